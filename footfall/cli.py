@@ -1,0 +1,99 @@
+"""The `footfall` command."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from footfall.cli_config import add_fields, apply_fields
+from footfall.planners import PLANNERS
+
+
+class UsageError(Exception):
+    """Bad input from the user: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (the full usage is in --help)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _train(args: argparse.Namespace) -> int:
+    from footfall.task.config import TaskConfig
+    from footfall.training.ppo_config import PPOConfig
+    from footfall.training.train import Trainer
+
+    task = apply_fields(args, TaskConfig(planner=args.planner, seed=args.seed), "")
+    ppo = apply_fields(args, PPOConfig(), "ppo.")
+    _validate_task(task)
+    iterations = args.iterations if args.iterations is not None else ppo.max_iterations
+    if iterations < 1:
+        raise UsageError(f"--iterations must be positive, got {iterations}")
+    run_dir = Path(args.run_dir or f"runs/{task.planner}")
+    command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    trainer = Trainer(task, ppo, run_dir, resume=args.resume, command=command, keep_every=args.keep_every)
+    print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps, "
+          f"{trainer.env.sim.num_threads} physics threads, run dir {run_dir}", flush=True)
+    try:
+        trainer.learn(iterations, log=lambda line: print(line, flush=True))
+    except KeyboardInterrupt:
+        return 130
+    print(f"saved {run_dir / 'checkpoint.pt'}")
+    return 0
+
+
+def _validate_task(task) -> None:
+    r = task.controller.ranges
+    if task.num_envs < 1:
+        raise UsageError(f"--num-envs must be positive, got {task.num_envs}")
+    lo, hi = r.step_duration_s
+    if not 0.1 <= lo <= hi <= 1.0:
+        raise UsageError(f"step duration range must satisfy 0.1 <= low <= high <= 1.0 s, got {lo} {hi}")
+    for name, (a, b) in (("vx", r.vx_mps), ("vy", r.vy_mps)):
+        if not (a <= b and max(abs(a), abs(b)) <= 2.0):
+            raise UsageError(f"{name} range must be ordered and within +-2 m/s, got {a} {b}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from footfall.task.config import TaskConfig
+    from footfall.training.ppo_config import PPOConfig
+
+    parser = _Parser(prog="footfall", description="Learned bipedal walking on planned footsteps (BRUCE).")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    train = sub.add_parser("train", help="train a walking policy with PPO in batched MuJoCo",
+                           description="Train a policy with rsl_rl PPO. Every config field is a flag below.")
+    train.add_argument("--planner", choices=PLANNERS, default="ls", help="step planner (default: ls)")
+    train.add_argument("--iterations", type=int, default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
+    train.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER)")
+    train.add_argument("--resume", action="store_true", help="continue the checkpoint in --run-dir")
+    train.add_argument("--seed", type=int, default=1)
+    train.add_argument("--keep-every", type=int, default=0,
+                       help="also keep checkpoint_NNNNN.pt every N iterations (default: 0, latest only)")
+    add_fields(train, TaskConfig(), "", skip=("planner", "seed"))
+    add_fields(train, PPOConfig(), "ppo.")
+    train.set_defaults(func=_train)
+
+    from footfall.experiments import check, bench
+    check.add_parser(sub)
+    bench.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from footfall.controller.policy import PolicyError
+    try:
+        return args.func(args)
+    except (UsageError, PolicyError) as err:
+        print(f"footfall {args.command}: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Expose every field of a (nested) config dataclass as a command-line flag.
+
+`add_fields(parser, TaskConfig(), prefix="")` adds `--num-envs`, `--rewards.contact-schedule`,
+`--randomization.friction LO HI`, ...; `apply_fields(args, cfg)` returns the config with the
+given flags replaced. Nested dataclasses get a dotted prefix; tuples take several values.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import typing
+
+
+def _flag(prefix: str, name: str) -> str:
+    return "--" + prefix + name.replace("_", "-")
+
+
+def _dest(prefix: str, name: str) -> str:
+    return "cfg__" + (prefix + name).replace(".", "__")
+
+
+def _bool(text: str) -> bool:
+    if text.lower() in ("1", "true", "yes", "on"):
+        return True
+    if text.lower() in ("0", "false", "no", "off"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
+
+
+def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tuple[str, ...] = ()) -> None:
+    hints = typing.get_type_hints(type(cfg))
+    for f in dataclasses.fields(cfg):
+        if f.name in skip:
+            continue
+        value = getattr(cfg, f.name)
+        if dataclasses.is_dataclass(value):
+            add_fields(parser, value, prefix + f.name + ".")
+            continue
+        hint = hints[f.name]
+        kwargs: dict = {"dest": _dest(prefix, f.name), "default": None, "metavar": "X"}
+        if isinstance(value, bool):
+            kwargs.update(type=_bool, metavar="BOOL")
+        elif isinstance(value, tuple):
+            inner = typing.get_args(hint)[0] if typing.get_args(hint) else float
+            fixed = Ellipsis not in typing.get_args(hint)
+            kwargs.update(type=inner, nargs=len(value) if fixed else "+", metavar=("X",) * len(value) if fixed else "X")
+        else:
+            kwargs.update(type=type(value))
+        shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
+        parser.add_argument(_flag(prefix, f.name), help=f"default: {shown}", **kwargs)
+
+
+def apply_fields(args: argparse.Namespace, cfg, prefix: str = ""):
+    changes = {}
+    for f in dataclasses.fields(cfg):
+        value = getattr(cfg, f.name)
+        if dataclasses.is_dataclass(value):
+            changes[f.name] = apply_fields(args, value, prefix + f.name + ".")
+            continue
+        given = getattr(args, _dest(prefix, f.name), None)
+        if given is not None:
+            changes[f.name] = tuple(given) if isinstance(value, tuple) else given
+    return dataclasses.replace(cfg, **changes)

@@ -1,0 +1,151 @@
+"""The footstep controller: gait clock, step planner, targets and PD set-points.
+
+The same object drives training, MuJoCo evaluation and PyBullet evaluation. It reads only
+`RobotState`; one control period is
+
+    state = backend.state(); events = ctrl.advance(state)      # clock, touchdowns, new targets
+    obs = observe(state, ctrl); a = policy(obs)
+    backend.step(ctrl.joint_targets(a))
+
+Gait clock (as the LIPM baseline): phase phi in [0, 1) advances dt / (2 T_d) per control step;
+phi in [0, 0.5) is right stance / left swing, then the reverse. When phi crosses 0.5 or 1 the
+swing foot touches down (its error to its target is recorded), the other foot becomes the swing
+foot and the planner gives it a new target. The stance foot keeps its previous target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from footfall.planners import PlannerInput, StepPlanner
+from footfall.planners.base import from_heading_frame
+from footfall.robot import constants as C
+from footfall.sim.state import LEFT, RIGHT, RobotState
+
+
+@dataclass(frozen=True)
+class CommandRanges:
+    """Commands a policy is trained for; evaluation refuses commands outside them."""
+
+    vx_mps: tuple[float, float] = (-0.3, 0.7)
+    vy_mps: tuple[float, float] = (-0.25, 0.25)
+    step_duration_s: tuple[float, float] = (0.2, 0.4)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    control_dt_s: float = 0.02
+    """Policy period. 50 Hz (the baseline runs at 100 Hz): 10-20 decisions per step for T_d in
+    [0.2, 0.4] s, and half the network evaluations, which matters on 2 cores."""
+    action_scale_rad: float = 0.25
+    action_clip: float = 10.0
+    ranges: CommandRanges = CommandRanges()
+
+
+@dataclass
+class StepEvents:
+    """What happened in the last `advance` call. Shapes (N,)."""
+
+    touchdown: Tensor  # bool: a scheduled step ended
+    touchdown_foot: Tensor  # long: which foot touched down (RIGHT / LEFT), valid where touchdown
+    touchdown_error_m: Tensor  # horizontal distance from that foot to its target at touchdown
+
+
+class FootstepController:
+    """Batched gait clock and footstep targets for N robots."""
+
+    def __init__(self, num_envs: int, planner: StepPlanner, cfg: ControllerConfig = ControllerConfig(),
+                 device: str | torch.device = "cpu"):
+        self.num_envs, self.planner, self.cfg, self.device = num_envs, planner, cfg, device
+        n, dev = num_envs, device
+        self.nominal_pose = torch.tensor(C.NOMINAL_POSE_RAD, device=dev)
+        self.phase = torch.zeros(n, device=dev)
+        self.cmd_vel = torch.zeros(n, 2, device=dev)  # heading frame, m/s
+        self.heading = torch.zeros(n, device=dev)  # rad
+        self.step_duration_s = torch.full((n,), 0.25, device=dev)
+        self.targets = torch.zeros(n, 2, 3, device=dev)  # per foot: x, y (world), heading
+        self.step_vel = torch.zeros(n, 2, device=dev)  # v^a_k, world xy
+        self.prev_step_vel = torch.zeros(n, 2, device=dev)
+        self._step_start_pos = torch.zeros(n, 2, device=dev)
+        self._step_elapsed_s = torch.zeros(n, device=dev)
+        self.steps_taken = torch.zeros(n, dtype=torch.long, device=dev)
+
+    # --- commands --------------------------------------------------------------------------
+    def set_command(self, ids: Tensor, vel: Tensor, step_duration_s: Tensor, heading: Tensor | None = None) -> None:
+        """Commanded (v_x, v_y) (M, 2) in the heading frame and step duration (M,) for robots ids."""
+        self.cmd_vel[ids] = vel
+        self.step_duration_s[ids] = step_duration_s
+        if heading is not None:
+            self.heading[ids] = heading
+
+    @property
+    def swing_is_left(self) -> Tensor:
+        return self.phase < 0.5
+
+    @property
+    def stance_foot(self) -> Tensor:
+        """(N,) long index of the stance foot."""
+        return torch.where(self.swing_is_left, RIGHT, LEFT)
+
+    # --- clock -----------------------------------------------------------------------------
+    def reset(self, ids: Tensor, state: RobotState) -> None:
+        """Start robots ids in right stance with the left foot about to swing."""
+        if len(ids) == 0:
+            return
+        self.phase[ids] = 0.0
+        self.targets[ids, :, :2] = state.foot_pos[ids, :, :2]
+        self.targets[ids, :, 2] = self.heading[ids, None]
+        v0 = from_heading_frame(self.cmd_vel[ids], self.heading[ids])  # so the regulator starts at rest
+        self.step_vel[ids], self.prev_step_vel[ids] = v0, v0
+        self._step_start_pos[ids] = state.base_pos[ids, :2]
+        self._step_elapsed_s[ids] = 0.0
+        self.steps_taken[ids] = 0
+        self._plan(ids, state)
+
+    def advance(self, state: RobotState) -> StepEvents:
+        """Advance the clock one control period; at each step switch, record the touchdown and plan."""
+        dt = self.cfg.control_dt_s
+        old_left_swing = self.swing_is_left
+        self.phase = torch.remainder(self.phase + dt / (2.0 * self.step_duration_s), 1.0)
+        self._step_elapsed_s += dt
+        touchdown = old_left_swing != self.swing_is_left
+        foot = torch.where(old_left_swing, LEFT, RIGHT)
+        rows = torch.arange(self.num_envs, device=self.device)
+        error = torch.linalg.norm(state.foot_pos[rows, foot, :2] - self.targets[rows, foot, :2], dim=-1)
+        ids = torch.nonzero(touchdown).squeeze(-1)
+        if len(ids):
+            v = (state.base_pos[ids, :2] - self._step_start_pos[ids]) / self._step_elapsed_s[ids, None]
+            self.prev_step_vel[ids], self.step_vel[ids] = self.step_vel[ids], v
+            self._step_start_pos[ids] = state.base_pos[ids, :2]
+            self._step_elapsed_s[ids] = 0.0
+            self.steps_taken[ids] += 1
+            self._plan(ids, state)
+        return StepEvents(touchdown=touchdown, touchdown_foot=foot, touchdown_error_m=error)
+
+    def _plan(self, ids: Tensor, state: RobotState) -> None:
+        swing_left = self.swing_is_left[ids]
+        stance = torch.where(swing_left, RIGHT, LEFT)
+        inp = PlannerInput(
+            com_pos=state.com_pos[ids], base_lin_vel=state.base_lin_vel[ids],
+            stance_foot_pos=state.foot_pos[ids, stance], swing_is_left=swing_left,
+            cmd_vel=self.cmd_vel[ids], heading=self.heading[ids], step_duration_s=self.step_duration_s[ids],
+            step_vel=self.step_vel[ids], prev_step_vel=self.prev_step_vel[ids],
+        )
+        swing = torch.where(swing_left, LEFT, RIGHT)
+        self.targets[ids, swing] = self.planner.plan(inp)
+
+    # --- actions ---------------------------------------------------------------------------
+    def joint_targets(self, actions: Tensor) -> Tensor:
+        """PD set-points (N, 10) rad: nominal pose + scaled, clipped policy actions."""
+        a = torch.clamp(actions, -self.cfg.action_clip, self.cfg.action_clip)
+        return self.nominal_pose + self.cfg.action_scale_rad * a
+
+    def stance_target_distance(self, state: RobotState) -> Tensor:
+        """(N,) 3-D distance from the stance foot's sole to its target on the ground (z = 0)."""
+        rows = torch.arange(self.num_envs, device=self.device)
+        stance = self.stance_foot
+        target = torch.cat([self.targets[rows, stance, :2], torch.zeros(self.num_envs, 1, device=self.device)], -1)
+        return torch.linalg.norm(state.foot_pos[rows, stance] - target, dim=-1)

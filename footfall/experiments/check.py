@@ -1,0 +1,106 @@
+"""`footfall check CHECKPOINT`: does a policy walk? Falls, velocity and footstep errors under the
+walking bar's fixed commands, all run side by side in one batched MuJoCo call."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from footfall.controller.policy import load_policy
+from footfall.experiments.rollout import CommandError, physics_config, rollout
+
+# (name, v_x, v_y, T_d): the walking bar of the shipped policies.
+COMMANDS = (
+    ("stand", 0.0, 0.0, 0.25),
+    ("vx0.3", 0.3, 0.0, 0.25),
+    ("vx0.5", 0.5, 0.0, 0.25),
+    ("vx0.6", 0.6, 0.0, 0.25),
+    ("vx0.5_T0.20", 0.5, 0.0, 0.20),
+    ("vx0.5_T0.30", 0.5, 0.0, 0.30),
+    ("vx0.5_T0.40", 0.5, 0.0, 0.40),
+    ("back0.2", -0.2, 0.0, 0.25),
+    ("left0.2", 0.0, 0.2, 0.25),
+    ("right0.2", 0.0, -0.2, 0.25),
+)
+
+
+def make_sim(name: str, num_envs: int, policy):
+    if name == "mujoco":
+        from footfall.sim.mujoco_batch import MujocoBatch
+        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics_config(policy))
+    raise CommandError(f"unknown simulator {name!r}; choose from mujoco")
+
+
+def run_check(checkpoint: str, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco") -> dict:
+    policy = load_policy(checkpoint)
+    vel = torch.tensor([[c[1], c[2]] for c in COMMANDS])
+    step_duration = torch.tensor([c[3] for c in COMMANDS])
+    log = rollout(policy, make_sim(sim, len(COMMANDS), policy), vel, step_duration, seconds, settle_s)
+    rows = []
+    for i, (name, vx, vy, t_d) in enumerate(COMMANDS):
+        v = np.array(log.step_velocity[i]).reshape(-1, 2)
+        err = np.array(log.footstep_error_m[i])
+        rows.append({
+            "command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": t_d,
+            "fell": bool(log.fell[i]), "fall_time_s": None if not log.fell[i] else float(log.fall_time_s[i]),
+            "steps": int(len(v)),
+            "mean_vx_mps": float(v[:, 0].mean()) if len(v) else None,
+            "mean_vy_mps": float(v[:, 1].mean()) if len(v) else None,
+            "step_vx_mae_mps": float(np.abs(v[:, 0] - vx).mean()) if len(v) else None,
+            "step_vy_mae_mps": float(np.abs(v[:, 1] - vy).mean()) if len(v) else None,
+            "footstep_error_mean_m": float(err.mean()) if len(err) else None,
+            "drift_m": float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])),
+        })
+    return {"checkpoint": str(checkpoint), "planner": policy.planner, "sim": sim, "seconds": seconds,
+            "settle_s": settle_s, "iterations": policy.meta.get("iterations"), "results": rows}
+
+
+def _fmt(x, spec: str) -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def format_table(report: dict) -> str:
+    lines = [f"{report['checkpoint']} ({report['planner']}, {report['sim']}, {report['seconds']:g} s per command)",
+             f"{'command':<12} {'fell':>5} {'steps':>5} {'mean vx':>8} {'vx MAE':>7} {'mean vy':>8} "
+             f"{'vy MAE':>7} {'step err':>8} {'drift':>6}"]
+    for r in report["results"]:
+        fell = f"{r['fall_time_s']:.1f}s" if r["fell"] else "no"
+        lines.append(f"{r['command']:<12} {fell:>5} {r['steps']:>5} {_fmt(r['mean_vx_mps'], '8.3f')} "
+                     f"{_fmt(r['step_vx_mae_mps'], '7.3f')} {_fmt(r['mean_vy_mps'], '8.3f')} "
+                     f"{_fmt(r['step_vy_mae_mps'], '7.3f')} {_fmt(r['footstep_error_mean_m'], '8.3f')} {r['drift_m']:6.2f}")
+    return "\n".join(lines)
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.cli import UsageError
+
+    if args.seconds <= 0 or args.settle < 0 or args.settle >= args.seconds:
+        raise UsageError("need --seconds > 0 and 0 <= --settle < --seconds")
+    try:
+        report = run_check(args.checkpoint, args.seconds, args.settle, args.sim)
+    except CommandError as err:
+        raise UsageError(str(err)) from None
+    print(format_table(report))
+    if args.json:
+        Path(args.json).write_text(json.dumps(report, indent=2))
+        print(f"wrote {args.json}")
+    else:
+        print(json.dumps(report))
+    return 1 if any(r["fell"] for r in report["results"]) and args.fail_on_fall else 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("check", help="walk a policy under fixed commands in MuJoCo; print falls and errors",
+                       description="Runs the walking bar's commands side by side and prints falls, per-step "
+                                   "velocity error and footstep error, as a table and as JSON.")
+    p.add_argument("checkpoint", help="a checkpoint written by `footfall train`")
+    p.add_argument("--sim", default="mujoco", help="simulator (default: mujoco)")
+    p.add_argument("--seconds", type=float, default=20.0, help="seconds per command (default: 20)")
+    p.add_argument("--settle", type=float, default=2.0, help="seconds ignored at the start (default: 2)")
+    p.add_argument("--json", default=None, help="also write the JSON report to this file")
+    p.add_argument("--fail-on-fall", action="store_true", help="exit 1 if any command fell")
+    p.set_defaults(func=_main)

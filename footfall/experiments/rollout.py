@@ -1,0 +1,126 @@
+"""Run a trained policy under fixed commands in a simulator backend and record what happened.
+
+Used by every experiment. The loop is the controller's own (see footfall.controller.controller),
+so evaluation and training run the same planner, observation, policy and PD code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from footfall.controller.controller import CommandRanges, ControllerConfig, FootstepController
+from footfall.controller.observations import observe
+from footfall.controller.policy import Policy
+from footfall.planners import make_planner
+from footfall.planners.base import to_heading_frame
+from footfall.planners.ls import LSConfig
+from footfall.robot import constants as C
+from footfall.sim.mujoco_model import PhysicsConfig
+from footfall.task.config import Terminations, fallen
+
+
+class CommandError(ValueError):
+    """A command outside what the policy was trained for."""
+
+
+def controller_config(policy: Policy) -> ControllerConfig:
+    m = policy.meta
+    r = m["command_ranges"]
+    ranges = CommandRanges(tuple(r["vx_mps"]), tuple(r["vy_mps"]), tuple(r["step_duration_s"]))
+    return ControllerConfig(control_dt_s=m["control_dt_s"], action_scale_rad=m["action_scale_rad"],
+                            action_clip=m["action_clip"], ranges=ranges)
+
+
+def physics_config(policy: Policy) -> PhysicsConfig:
+    p = policy.meta["physics"]
+    return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in p.items()})
+
+
+def make_controller(policy: Policy, num_envs: int) -> FootstepController:
+    m = policy.meta
+    cfg = LSConfig(regulator=m["ls_regulator"]) if m["planner"] == "ls" else None
+    return FootstepController(num_envs, make_planner(m["planner"], cfg), controller_config(policy))
+
+
+def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None:
+    r = controller_config(policy).ranges
+    eps = 1e-9
+    for name, values, (lo, hi) in (("v_x", vel[:, 0], r.vx_mps), ("v_y", vel[:, 1], r.vy_mps),
+                                   ("step duration", step_duration_s, r.step_duration_s)):
+        bad = (values < lo - eps) | (values > hi + eps)
+        if bad.any():
+            raise CommandError(f"{name} = {float(values[bad][0]):g} is outside the trained range [{lo:g}, {hi:g}]")
+
+
+@dataclass
+class RolloutLog:
+    """Per-robot records. Steps are counted after `settle_s`; arrays are numpy."""
+
+    dt_s: float
+    fell: np.ndarray  # (N,) bool
+    fall_time_s: np.ndarray  # (N,) s, inf if it did not fall
+    step_velocity: list[list[tuple[float, float]]] = field(default_factory=list)  # heading-frame mean v per step
+    footstep_error_m: list[list[float]] = field(default_factory=list)  # touchdown vs target, horizontal
+    touchdowns: list[list[tuple[int, float, float, float, float]]] = field(default_factory=list)
+    """(foot, x, y, target x, target y) per touchdown."""
+    base_xy: np.ndarray | None = None  # (T, N, 2) base position per control step
+    base_vel: np.ndarray | None = None  # (T, N, 2) base velocity, heading frame
+    final_xy: np.ndarray | None = None  # (N, 2)
+    start_xy: np.ndarray | None = None  # (N, 2) after settling
+
+
+def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: float, settle_s: float = 2.0,
+            terminations: Terminations = Terminations(), on_step=None) -> RolloutLog:
+    """Walk N robots (one per command row): vel (N, 2) m/s heading frame, step_duration_s (N,) s.
+
+    `sim` is a backend with N robots at the policy's control period. `on_step(k, state, ctrl)`
+    is called after every control step (pushes, video frames). A fallen robot stops recording.
+    """
+    n = vel.shape[0]
+    check_commands(policy, vel, step_duration_s)
+    ctrl = make_controller(policy, n)
+    ids = torch.arange(n)
+    ctrl.set_command(ids, vel, step_duration_s)
+    home = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(n, 1)
+    sim.set_state(ids, home, torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), ctrl.nominal_pose.repeat(n, 1))
+    ctrl.reset(ids, sim.state())
+    steps = int(round(seconds / ctrl.cfg.control_dt_s))
+    settle = int(round(settle_s / ctrl.cfg.control_dt_s))
+    log = RolloutLog(dt_s=ctrl.cfg.control_dt_s, fell=np.zeros(n, bool), fall_time_s=np.full(n, np.inf),
+                     step_velocity=[[] for _ in range(n)], footstep_error_m=[[] for _ in range(n)],
+                     touchdowns=[[] for _ in range(n)])
+    xy, v = [], []
+    for k in range(steps):
+        state = sim.state()
+        sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))))
+        state = sim.state()
+        events = ctrl.advance(state)
+        down = fallen(state, terminations).numpy()
+        new = down & ~log.fell
+        log.fall_time_s[new] = (k + 1) * log.dt_s
+        log.fell |= down
+        if k + 1 == settle:
+            log.start_xy = state.base_pos[:, :2].numpy().copy()
+        xy.append(state.base_pos[:, :2].numpy().copy())
+        v.append(to_heading_frame(state.base_lin_vel[:, :2], ctrl.heading).numpy())
+        if k + 1 > settle:
+            step_v = to_heading_frame(ctrl.step_vel, ctrl.heading).numpy()
+            for i in np.flatnonzero(events.touchdown.numpy() & ~log.fell):
+                foot = int(events.touchdown_foot[i])
+                log.step_velocity[i].append((float(step_v[i, 0]), float(step_v[i, 1])))
+                log.footstep_error_m[i].append(float(events.touchdown_error_m[i]))
+                # the target that foot was tracking was replaced only for the other foot, so it is still here
+                tx, ty = (float(t) for t in ctrl.targets[i, foot, :2])
+                fx, fy = (float(t) for t in state.foot_pos[i, foot, :2])
+                log.touchdowns[i].append((foot, fx, fy, tx, ty))
+        if on_step is not None:
+            on_step(k, state, ctrl)
+    log.base_xy, log.base_vel = np.stack(xy), np.stack(v)
+    log.final_xy = log.base_xy[-1]
+    if log.start_xy is None:
+        log.start_xy = log.base_xy[0]
+    return log

@@ -1,0 +1,36 @@
+"""Footstep planners: the paper's LS planner and the LIPM baseline, behind one interface."""
+
+from __future__ import annotations
+
+from .base import PlannerInput, StepPlanner, from_heading_frame, heading_rotation, to_heading_frame
+from .lipm import LIPMConfig, LIPMPlanner
+from .ls import LinearStepPlanner, LSConfig
+
+PLANNERS = ("ls", "lipm")
+
+_REGISTRY = {"ls": (LinearStepPlanner, LSConfig), "lipm": (LIPMPlanner, LIPMConfig)}
+
+
+def make_planner(name: str, cfg: LSConfig | LIPMConfig | None = None) -> StepPlanner:
+    """Planner by name ("ls" or "lipm"); cfg defaults to the planner's config defaults."""
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown planner {name!r}; choose from ls, lipm")
+    planner_cls, cfg_cls = _REGISTRY[name]
+    if cfg is not None and not isinstance(cfg, cfg_cls):
+        raise TypeError(f"planner {name!r} takes a {cfg_cls.__name__}, got {type(cfg).__name__}")
+    return planner_cls(cfg)
+
+
+__all__ = [
+    "PLANNERS",
+    "LIPMConfig",
+    "LIPMPlanner",
+    "LSConfig",
+    "LinearStepPlanner",
+    "PlannerInput",
+    "StepPlanner",
+    "from_heading_frame",
+    "heading_rotation",
+    "make_planner",
+    "to_heading_frame",
+]

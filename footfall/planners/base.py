@@ -1,0 +1,60 @@
+"""Common interface of the footstep planners and the heading-frame helpers they share.
+
+A planner runs once per step, at the moment a foot becomes the swing foot, and returns that
+foot's touchdown target. Everything is batched over N environments.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+
+@dataclass
+class PlannerInput:
+    """Everything a planner may read when a foot becomes the swing foot. World frame, metres, m/s, rad."""
+
+    com_pos: Tensor  # (N, 3) whole-body centre of mass
+    base_lin_vel: Tensor  # (N, 3) base linear velocity, world frame
+    stance_foot_pos: Tensor  # (N, 3) stance foot's sole position (its last contact location)
+    swing_is_left: Tensor  # (N,) bool, True when the left foot is about to swing
+    cmd_vel: Tensor  # (N, 2) commanded (v_x, v_y) in the heading frame, m/s
+    heading: Tensor  # (N,) commanded heading (yaw), rad; the heading frame is world rotated by it
+    step_duration_s: Tensor  # (N,) commanded step duration T_d
+    step_vel: Tensor  # (N, 2) v^a_k: mean base velocity (world xy) over the step that just ended
+    prev_step_vel: Tensor  # (N, 2) v^a_{k-1}: same for the step before
+
+
+class StepPlanner(abc.ABC):
+    """Maps a PlannerInput to the swing foot's touchdown target."""
+
+    name: str
+
+    @abc.abstractmethod
+    def plan(self, inp: PlannerInput) -> Tensor:
+        """(N, 3): the swing foot's touchdown target (x, y), world frame, m; its heading, rad."""
+
+
+def heading_rotation(yaw: Tensor) -> Tensor:
+    """(N, 2, 2) rotation matrices R(yaw) taking heading-frame xy vectors to the world."""
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    return torch.stack([torch.stack([c, -s], -1), torch.stack([s, c], -1)], -2)
+
+
+def from_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
+    """Heading-frame vectors (N, 2) -> world (N, 2): R(yaw) v."""
+    return (heading_rotation(yaw) @ vec_xy.unsqueeze(-1)).squeeze(-1)
+
+
+def to_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
+    """World vectors (N, 2) -> heading frame (N, 2): R(yaw)^T v."""
+    return (heading_rotation(yaw).transpose(-1, -2) @ vec_xy.unsqueeze(-1)).squeeze(-1)
+
+
+def swing_side(swing_is_left: Tensor, like: Tensor) -> Tensor:
+    """(N,) +1 for a left swing, -1 for a right swing (the heading frame's y points left)."""
+    one = torch.ones((), dtype=like.dtype, device=like.device)
+    return torch.where(swing_is_left, one, -one)

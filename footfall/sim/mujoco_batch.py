@@ -1,0 +1,157 @@
+"""Many MuJoCo simulations of BRUCE stepped in C on all cores (`mjbatch`), as torch views.
+
+The backend owns physics only: it fills `RobotState` and takes joint-position targets, which
+MuJoCo's position actuators turn into clipped PD torques at every physics step.
+"""
+
+from __future__ import annotations
+
+import re
+
+import mjbatch
+import mujoco
+import numpy as np
+import torch
+from torch import Tensor
+
+from footfall.geometry import yaw_of
+from footfall.robot import constants as C
+from footfall.sim.mujoco_model import PhysicsConfig, build_model, site_name
+from footfall.sim.state import RobotState
+
+_F32 = np.float32
+# MuJoCo resets a simulation whose qpos, qvel or qacc went bad and only counts a warning
+_UNSTABLE = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                              mujoco.mjtWarning.mjWARN_BADQACC)]
+
+
+class MujocoBatch:
+    """`num_envs` BRUCE simulations. `step()` advances one control period of `substeps` physics steps.
+
+    Tensors returned by `state()` may be live views that change with the next `step()`: clone
+    what must outlive a step.
+    """
+
+    def __init__(self, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
+                 num_threads: int = 0):
+        if num_envs < 1:
+            raise ValueError(f"number of environments must be positive, got {num_envs}")
+        self.physics = physics
+        self.num_envs = num_envs
+        self.substeps = max(1, round(control_dt_s / physics.timestep_s))
+        self.control_dt_s = self.substeps * physics.timestep_s
+        self.model = build_model(physics)
+        # forward=True: sites, CoM and sensors are current with qpos when the controller reads them.
+        self.batch = mjbatch.Batch(self.model, num_envs, num_threads, forward=True)
+        self.num_threads = self.batch.num_threads
+        m = self.model
+        self._qpos_adr = np.array([m.joint(j).qposadr[0] for j in C.LEG_JOINTS])
+        self._dof_adr = np.array([m.joint(j).dofadr[0] for j in C.LEG_JOINTS])
+        self._base_id = m.body("base_link").id
+        self._sole_ids = [m.site(site_name(f)).id for f in C.FOOT_LINKS]
+        self._knee_ids = [m.body(f"knee_pitch_link_{s}").id for s in "rl"]
+        self._home = self.model.key("home").qpos.copy()
+
+        b = self.batch
+        self._qpos64, self._qvel64 = b.bind("qpos"), b.bind("qvel")  # writable views of the state
+        t = torch.from_numpy
+        self._ctrl = b.bind("ctrl", _F32)
+        self._force = t(b.bind("actuator_force", _F32))
+        self._site_xpos, self._site_xmat = t(b.bind("site_xpos", _F32)), t(b.bind("site_xmat", _F32))
+        self._touch = t(b.bind("sensordata", _F32))
+        self._subtree_com, self._xpos = t(b.bind("subtree_com", _F32)), t(b.bind("xpos", _F32))
+        self._xfrc = b.bind("xfrc_applied", _F32)
+        self._warning = b.bind("warning")
+        self._gain, self._bias = b.expand("actuator_gainprm"), b.expand("actuator_biasprm")
+        self._friction, self._mass = b.expand("geom_friction"), b.expand("body_mass")
+        self._nominal_kp = np.array(physics.kp_nm_per_rad, dtype=np.float64)
+        self._nominal_kd = np.array(physics.kd_nms_per_rad, dtype=np.float64)
+        self._nominal_friction = self._friction.copy()
+        self._nominal_base_mass = float(m.body_mass[self._base_id])
+        self.reset_to_home(np.arange(num_envs))
+
+    # --- state ---------------------------------------------------------------------------
+    def state(self) -> RobotState:
+        q = torch.from_numpy(self._qpos64).float()  # the state rows are float64; copy to float32
+        v = torch.from_numpy(self._qvel64).float()
+        soles = self._site_xpos[:, self._sole_ids]
+        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 9): the sole's forward axis is its local y
+        foot_yaw = torch.atan2(mats[..., 4], mats[..., 1])  # row-major: y axis = (m[1], m[4], m[7])
+        return RobotState(
+            base_pos=q[:, 0:3], base_quat=q[:, 3:7], base_lin_vel=v[:, 0:3], base_ang_vel=v[:, 3:6],
+            joint_pos=q[:, self._qpos_adr], joint_vel=v[:, self._dof_adr], joint_torque=self._force,
+            foot_pos=soles, foot_yaw=foot_yaw, foot_force_z=self._touch,
+            com_pos=self._subtree_com[:, self._base_id], knee_height=self._xpos[:, self._knee_ids, 2],
+        )
+
+    # --- control -------------------------------------------------------------------------
+    def step(self, joint_targets: Tensor) -> Tensor:
+        """Hold `joint_targets` (N, 10) rad for one control period. Returns (N,) bool: simulations
+        whose state went non-finite or that MuJoCo flagged unstable; they are reset to home."""
+        self._ctrl[:] = joint_targets.detach().numpy()
+        before = self._warning[:, _UNSTABLE, 0].copy()
+        failed = np.zeros(self.num_envs, dtype=bool)
+        try:
+            self.batch.step(nstep=self.substeps)
+        except RuntimeError as err:  # a MuJoCo error names the first failing simulation
+            match = re.search(r"(\d+)", str(err))
+            if match is None:
+                raise
+            failed[int(match.group(1)) % self.num_envs] = True
+        failed |= (self._warning[:, _UNSTABLE, 0] != before).any(axis=1)
+        failed |= ~np.isfinite(self._qpos64).all(axis=1) | ~np.isfinite(self._qvel64).all(axis=1)
+        if failed.any():
+            self.reset_to_home(np.flatnonzero(failed))
+        return torch.from_numpy(failed)
+
+    def set_base_force(self, force_n: Tensor) -> None:
+        """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
+        self._xfrc[:, self._base_id, :3] = force_n.numpy()
+
+    # --- resets --------------------------------------------------------------------------
+    def reset_to_home(self, ids: np.ndarray) -> None:
+        ids = np.asarray(ids, dtype=np.int64)
+        self.batch.reset(ids, keyframe=0)
+        self._xfrc[ids] = 0.0
+
+    def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
+                  base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
+        """Place robots `ids` (M,) at a pose: base (M, 3), (M, 4), joints (M, 10); velocities zero
+        unless given."""
+        idx = ids.numpy().astype(np.int64)
+        if len(idx) == 0:
+            return
+        self.batch.reset(idx, keyframe=0)
+        qpos = self._home[None].repeat(len(idx), 0)
+        qpos[:, 0:3], qpos[:, 3:7] = base_pos.numpy(), base_quat.numpy()
+        qpos[:, self._qpos_adr] = joint_pos.numpy()
+        qvel = np.zeros((len(idx), self.model.nv))
+        if base_lin_vel is not None:
+            qvel[:, 0:3] = base_lin_vel.numpy()
+        if joint_vel is not None:
+            qvel[:, self._dof_adr] = joint_vel.numpy()
+        self._qpos64[idx], self._qvel64[idx] = qpos, qvel
+        self._xfrc[idx] = 0.0
+        self.batch.forward(idx)
+
+    def add_base_velocity(self, ids: Tensor, delta_xy: Tensor) -> None:
+        """Push: add (M, 2) m/s to the base's world-frame horizontal velocity."""
+        idx = ids.numpy().astype(np.int64)
+        self._qvel64[idx, 0:2] += delta_xy.numpy()
+
+    # --- randomisation -------------------------------------------------------------------
+    def set_actuator_scales(self, ids: Tensor, kp_scale: Tensor, kd_scale: Tensor, strength: Tensor) -> None:
+        """Per-robot PD gain and motor-strength factors, each (M, 10): tau = s (kp' e - kd' qdot)."""
+        idx = ids.numpy().astype(np.int64)
+        kp = self._nominal_kp[None] * kp_scale.numpy() * strength.numpy()
+        kd = self._nominal_kd[None] * kd_scale.numpy() * strength.numpy()
+        gain = self._gain[idx]
+        bias = self._bias[idx]
+        gain[..., 0], bias[..., 1], bias[..., 2] = kp, -kp, -kd
+        self._gain[idx], self._bias[idx] = gain, bias
+
+    def set_friction_and_mass(self, friction_scale: Tensor, added_base_mass_kg: Tensor) -> None:
+        """Per-robot ground friction factor (N,) and mass added to the base (N,), for the whole run."""
+        self._friction[:, :, 0] = self._nominal_friction[:, :, 0] * friction_scale.numpy()[:, None]
+        self._mass[:, self._base_id] = self._nominal_base_mass + added_base_mass_kg.numpy()
+        self.batch.set_const()

@@ -1,0 +1,172 @@
+"""PyBullet backend: the sim-to-sim simulator, same robot, same `RobotState`, same controller.
+
+One PyBullet world per robot (DIRECT, headless), 1 ms physics steps, PD torques
+tau = kp (q_des - q) - kd qdot, clipped, applied at every step as in MuJoCo.
+
+PyBullet has no joint armature, and without it BRUCE's foot (2.4e-5 kg m^2 about the ankle)
+makes an explicit PD unstable at any practical step. So PyBullet loads the same URDF with the
+rotor inertia folded into each leg link as a thin disk about its joint axis (`urdf_text(rotor_inertia_kgm2)`):
+exact for the joint's own inertia, slightly more for the joints above it (a few per cent of a
+leg's inertia about the hip). A real sim-to-sim difference, left for the policy to tolerate.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import torch
+from torch import Tensor
+
+from footfall.robot import constants as C
+from footfall.robot.urdf import urdf_text
+from footfall.sim.state import RobotState
+
+
+def _to_wxyz(q_xyzw) -> list[float]:
+    return [q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]]
+
+
+class PyBulletSim:
+    """`num_envs` independent PyBullet worlds stepped in turn; API as `MujocoBatch`."""
+
+    def __init__(self, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
+                 kp_nm_per_rad=C.KP_NM_PER_RAD * 2, kd_nms_per_rad=C.KD_NMS_PER_RAD * 2,
+                 armature_kgm2: float = C.ARMATURE_KGM2, ground_friction: float = 1.0,
+                 solver_iterations: int = 50):
+        if num_envs < 1:
+            raise ValueError(f"number of environments must be positive, got {num_envs}")
+        self.num_envs = num_envs
+        self.timestep_s = timestep_s
+        self.substeps = max(1, round(control_dt_s / timestep_s))
+        self.control_dt_s = self.substeps * timestep_s
+        self.num_threads = 1
+        self.kp = np.asarray(kp_nm_per_rad, dtype=np.float64)
+        self.kd = np.asarray(kd_nms_per_rad, dtype=np.float64)
+        self._clients, self._robots = [], []
+        self._urdf_dir = tempfile.TemporaryDirectory(prefix="footfall-pybullet-")
+        urdf = Path(self._urdf_dir.name) / "bruce_rotors.urdf"
+        urdf.write_text(urdf_text(rotor_inertia_kgm2=armature_kgm2))
+        for _ in range(num_envs):
+            c = pb.connect(pb.DIRECT)
+            pb.setGravity(0, 0, -9.81, physicsClientId=c)
+            pb.setPhysicsEngineParameter(fixedTimeStep=timestep_s, numSolverIterations=solver_iterations,
+                                         physicsClientId=c)
+            plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c),
+                                       physicsClientId=c)
+            pb.changeDynamics(plane, -1, lateralFriction=ground_friction, physicsClientId=c)
+            robot = pb.loadURDF(str(urdf), [0, 0, C.NOMINAL_BASE_HEIGHT_M],
+                                flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            self._clients.append(c)
+            self._robots.append(robot)
+        c, r = self._clients[0], self._robots[0]
+        names = {pb.getJointInfo(r, j, physicsClientId=c)[1].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
+        links = {pb.getJointInfo(r, j, physicsClientId=c)[12].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
+        self._joints = [names[n] for n in C.LEG_JOINTS]
+        self._feet = [links[f] for f in C.FOOT_LINKS]
+        self._knees = [links[f"knee_pitch_link_{s}"] for s in "rl"]
+        self._num_links = pb.getNumJoints(r, physicsClientId=c)
+        self._masses = np.array([pb.getDynamicsInfo(r, j, physicsClientId=c)[0] for j in range(-1, self._num_links)])
+        # PyBullet's base pose is that of its principal inertia frame; keep its offset from the link frame
+        info = pb.getDynamicsInfo(r, -1, physicsClientId=c)
+        self._inertial_local = (info[3], info[4])
+        self._inertial_local_inv = pb.invertTransform(info[3], info[4])
+        for c, r in zip(self._clients, self._robots):
+            pb.setJointMotorControlArray(r, list(range(self._num_links)), pb.VELOCITY_CONTROL,
+                                         forces=[0.0] * self._num_links, physicsClientId=c)
+            for foot in self._feet:
+                pb.changeDynamics(r, foot, lateralFriction=1.0, physicsClientId=c)
+        self._force = np.zeros((num_envs, 3))
+        self._torque = np.zeros((num_envs, C.NUM_JOINTS))
+        self._state: RobotState | None = None
+        self.set_state(torch.arange(num_envs), torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]]).repeat(num_envs, 1),
+                       torch.tensor([[1.0, 0, 0, 0]]).repeat(num_envs, 1),
+                       torch.tensor(C.NOMINAL_POSE_RAD).repeat(num_envs, 1))
+
+    def close(self) -> None:
+        for c in self._clients:
+            pb.disconnect(c)
+        self._clients = []
+        self._urdf_dir.cleanup()
+
+    # --- state ---------------------------------------------------------------------------
+    def _read(self, i: int) -> dict:
+        c, r = self._clients[i], self._robots[i]
+        com, com_quat = pb.getBasePositionAndOrientation(r, physicsClientId=c)
+        base, quat_xyzw = pb.multiplyTransforms(com, com_quat, *self._inertial_local_inv)
+        base = np.array(base)
+        rot = np.array(pb.getMatrixFromQuaternion(quat_xyzw)).reshape(3, 3)
+        v_com, omega = (np.array(x) for x in pb.getBaseVelocity(r, physicsClientId=c))
+        v_base = v_com + np.cross(omega, base - np.array(com))
+        joints = pb.getJointStates(r, self._joints, physicsClientId=c)
+        links = pb.getLinkStates(r, list(range(self._num_links)), computeForwardKinematics=True, physicsClientId=c)
+        link_com = np.array([com] + [l[0] for l in links])
+        feet, yaws = [], []
+        for f in self._feet:
+            frame_rot = np.array(pb.getMatrixFromQuaternion(links[f][5])).reshape(3, 3)
+            feet.append(np.array(links[f][4]) + frame_rot @ np.array(C.SOLE_POINT_M))
+            yaws.append(np.arctan2(frame_rot[1, 1], frame_rot[0, 1]))  # the sole's forward axis is its local y
+        force = [sum(pt[9] for pt in pb.getContactPoints(r, linkIndexA=f, physicsClientId=c)) for f in self._feet]
+        return {
+            "base_pos": base, "base_quat": _to_wxyz(quat_xyzw), "base_lin_vel": v_base,
+            "base_ang_vel": rot.T @ omega, "joint_pos": [j[0] for j in joints], "joint_vel": [j[1] for j in joints],
+            "joint_torque": self._torque[i], "foot_pos": feet, "foot_yaw": yaws, "foot_force_z": force,
+            "com_pos": (self._masses[:, None] * link_com).sum(0) / self._masses.sum(),
+            "knee_height": [links[k][4][2] for k in self._knees],
+        }
+
+    def state(self) -> RobotState:
+        if self._state is None:
+            rows = [self._read(i) for i in range(self.num_envs)]
+            self._state = RobotState(**{k: torch.tensor(np.array([row[k] for row in rows]), dtype=torch.float32)
+                                        for k in rows[0]})
+        return self._state
+
+    # --- control -------------------------------------------------------------------------
+    def step(self, joint_targets: Tensor) -> Tensor:
+        q_des = joint_targets.detach().numpy().astype(np.float64)
+        for i, (c, r) in enumerate(zip(self._clients, self._robots)):
+            for _ in range(self.substeps):
+                js = pb.getJointStates(r, self._joints, physicsClientId=c)
+                q = np.array([j[0] for j in js])
+                qd = np.array([j[1] for j in js])
+                tau = np.clip(self.kp * (q_des[i] - q) - self.kd * qd, -C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM)
+                pb.setJointMotorControlArray(r, self._joints, pb.TORQUE_CONTROL, forces=list(tau), physicsClientId=c)
+                if self._force[i].any():
+                    com = pb.getBasePositionAndOrientation(r, physicsClientId=c)[0]
+                    pb.applyExternalForce(r, -1, list(self._force[i]), com, pb.WORLD_FRAME, physicsClientId=c)
+                pb.stepSimulation(physicsClientId=c)
+                self._torque[i] = tau
+        self._state = None
+        state = self.state()
+        finite = torch.isfinite(state.base_pos).all(-1) & torch.isfinite(state.joint_pos).all(-1)
+        return ~finite
+
+    def set_base_force(self, force_n: Tensor) -> None:
+        """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
+        self._force[:] = force_n.numpy()
+
+    def add_base_velocity(self, ids: Tensor, delta_xy: Tensor) -> None:
+        for i, dv in zip(ids.tolist(), delta_xy.numpy()):
+            c, r = self._clients[i], self._robots[i]
+            v, w = pb.getBaseVelocity(r, physicsClientId=c)
+            pb.resetBaseVelocity(r, [v[0] + dv[0], v[1] + dv[1], v[2]], w, physicsClientId=c)
+        self._state = None
+
+    def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
+                  base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
+        for row, i in enumerate(ids.tolist()):
+            c, r = self._clients[i], self._robots[i]
+            w, x, y, z = base_quat[row].tolist()
+            com, com_quat = pb.multiplyTransforms(base_pos[row].tolist(), [x, y, z, w], *self._inertial_local)
+            pb.resetBasePositionAndOrientation(r, com, com_quat, physicsClientId=c)
+            v = [0.0, 0.0, 0.0] if base_lin_vel is None else base_lin_vel[row].tolist()
+            pb.resetBaseVelocity(r, v, [0.0, 0.0, 0.0], physicsClientId=c)
+            for k, j in enumerate(self._joints):
+                qd = 0.0 if joint_vel is None else float(joint_vel[row, k])
+                pb.resetJointState(r, j, float(joint_pos[row, k]), qd, physicsClientId=c)
+            self._force[i] = 0.0
+            self._torque[i] = 0.0
+        self._state = None

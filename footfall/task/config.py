@@ -1,0 +1,96 @@
+"""Typed configuration of the walking task, with the paper's defaults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+from torch import Tensor
+
+from footfall.controller.controller import ControllerConfig
+from footfall.controller.observations import projected_gravity
+from footfall.sim.state import RobotState
+from footfall.sim.mujoco_model import PhysicsConfig
+
+
+@dataclass
+class RewardWeights:
+    """Table 1 of the paper. Each is multiplied by the policy period, as in the baseline."""
+
+    joint_torques: float = 1e-4
+    joint_torque_limits: float = 0.01
+    joint_velocity: float = 1e-3
+    joint_limits: float = 10.0
+    action_smoothness_1: float = 0.1
+    action_smoothness_2: float = 0.005
+    base_roll_pitch_velocity: float = 0.01
+    base_height: float = 3.0
+    base_tilting: float = 1.0
+    base_heading: float = 3.0
+    velocity_tracking: float = 4.0
+    hip_joint_regularization: float = 1.0
+    contact_schedule: float = 9.0
+    termination: float = 1.0
+    """Baseline's -1 per non-timeout termination (not in Table 1, not scaled by the period)."""
+
+
+@dataclass
+class Randomization:
+    """Domain randomisation, BRUCE scale (the baseline's MIT Humanoid figures scaled by mass)."""
+
+    friction: tuple[float, float] = (0.5, 1.25)
+    added_base_mass_kg: tuple[float, float] = (-0.2, 0.4)
+    kp_scale: tuple[float, float] = (0.85, 1.15)
+    kd_scale: tuple[float, float] = (0.85, 1.15)
+    motor_strength: tuple[float, float] = (0.9, 1.1)
+    push_interval_s: float = 3.0
+    push_velocity_mps: float = 0.3
+    """Every push_interval_s the base's xy velocity gets U[-v, v] added (baseline: 0.5 m/s, 2.5 s)."""
+    observation_noise: bool = True
+
+
+@dataclass
+class Terminations:
+    """When a robot counts as fallen, in training and in every evaluation."""
+
+    min_base_height_m: float = 0.25
+    min_knee_height_m: float = 0.06
+    max_gravity_xy: float = 0.7
+    max_lin_vel_mps: float = 10.0
+    max_ang_vel_radps: float = 8.0
+
+
+def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
+    """(N,) bool: base or knees too low, tilted past |g_x| or |g_y| > max_gravity_xy, or tumbling."""
+    g = projected_gravity(state.base_quat)
+    return ((state.base_pos[:, 2] < t.min_base_height_m)
+            | (state.knee_height.min(-1).values < t.min_knee_height_m)
+            | (g[:, :2].abs().max(-1).values > t.max_gravity_xy)
+            | (torch.linalg.norm(state.base_lin_vel, dim=-1) > t.max_lin_vel_mps)
+            | (torch.linalg.norm(state.base_ang_vel, dim=-1) > t.max_ang_vel_radps))
+
+
+@dataclass
+class TaskConfig:
+    planner: str = "ls"
+    num_envs: int = 1024
+    episode_length_s: float = 10.0
+    command_resample_s: float = 5.0
+    zero_command_prob: float = 0.1
+    """Share of commands that ask to step in place."""
+    forward_only_prob: float = 0.5
+    """Share of the rest with v_y = 0."""
+    base_height_target_m: float = 0.40
+    only_positive_rewards: bool = True
+    """Clip each step's summed reward at zero before the termination penalty (legged_gym's default,
+    which the baseline inherits). Without it the early smoothness penalty makes living cost more
+    than falling, and the policy learns to fall."""
+    ls_regulator: bool = True
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    rewards: RewardWeights = field(default_factory=RewardWeights)
+    randomization: Randomization = field(default_factory=Randomization)
+    terminations: Terminations = field(default_factory=Terminations)
+    num_threads: int = 0
+    """Physics threads; 0 = every core."""
+    seed: int = 1

@@ -1,0 +1,161 @@
+"""The training task: BRUCE walking on planned footsteps, batched MuJoCo, rsl_rl `VecEnv`.
+
+One `step(actions)`:
+  1. PD set-points from the actions; physics for one control period (non-finite sims reset);
+  2. the controller's clock advances (touchdowns recorded, new footstep targets planned);
+  3. pushes; rewards (each term logged); terminations and time-outs;
+  4. finished episodes reset (randomised gains, new commands), commands resampled on schedule;
+  5. observations: actor gets uniform noise, critic the clean copy.
+
+`extras["log"]` keys (means over environments this step): `rew/<term>` weighted reward terms,
+`metrics/velocity_error_mps`, `metrics/footstep_error_m` (touchdowns this step),
+`metrics/nonfinite_resets` (count), `metrics/falls` (count).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import torch
+from tensordict import TensorDict
+from torch import Tensor
+
+from footfall.controller.controller import FootstepController
+from footfall.controller.observations import OBS_DIM, noise_scale, observe
+from footfall.planners import make_planner
+from footfall.planners.base import from_heading_frame
+from footfall.planners.ls import LSConfig
+from footfall.robot import constants as C
+from footfall.sim.mujoco_batch import MujocoBatch
+from footfall.task import rewards as R
+from footfall.task.config import TaskConfig, fallen
+
+
+def make_task_planner(cfg: TaskConfig):
+    if cfg.planner == "ls":
+        return make_planner("ls", LSConfig(regulator=cfg.ls_regulator))
+    return make_planner(cfg.planner)
+
+
+class WalkingEnv:
+    """rsl_rl VecEnv over `cfg.num_envs` MuJoCo simulations (CPU tensors)."""
+
+    def __init__(self, cfg: TaskConfig):
+        if cfg.num_envs < 1:
+            raise ValueError(f"--num-envs must be positive, got {cfg.num_envs}")
+        self.cfg = cfg
+        self.device = "cpu"
+        self.num_envs = n = cfg.num_envs
+        self.num_actions = C.NUM_JOINTS
+        self.generator = torch.Generator().manual_seed(cfg.seed)
+        self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads)
+        self.dt_s = self.sim.control_dt_s
+        self.ctrl = FootstepController(n, make_task_planner(cfg), cfg.controller)
+        self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
+        self._resample_every = max(1, int(round(cfg.command_resample_s / self.dt_s)))
+        self._push_every = max(1, int(round(cfg.randomization.push_interval_s / self.dt_s)))
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
+        self.actions = torch.zeros(n, C.NUM_JOINTS)
+        self.prev_actions = torch.zeros_like(self.actions)
+        self.prev_prev_actions = torch.zeros_like(self.actions)
+        self._noise = noise_scale() if cfg.randomization.observation_noise else torch.zeros(OBS_DIM)
+        self._weights = {name: getattr(cfg.rewards, name) for name in R.TERMS}
+
+        rnd = cfg.randomization
+        self.sim.set_friction_and_mass(self._uniform(rnd.friction, n), self._uniform(rnd.added_base_mass_kg, n))
+        self._reset(torch.arange(n))
+        self._obs = self._observations()
+
+    # --- rsl_rl VecEnv -------------------------------------------------------------------
+    def get_observations(self) -> TensorDict:
+        return self._obs
+
+    def step(self, actions: Tensor) -> tuple[TensorDict, Tensor, Tensor, dict]:
+        cfg = self.cfg
+        self.prev_prev_actions, self.prev_actions = self.prev_actions, self.actions
+        self.actions = torch.clamp(actions, -cfg.controller.action_clip, cfg.controller.action_clip)
+        nonfinite = self.sim.step(self.ctrl.joint_targets(self.actions))
+        state = self.sim.state()
+        self.episode_length_buf += 1
+        events = self.ctrl.advance(state)
+        self._push()
+
+        inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
+                                self.dt_s, cfg.base_height_target_m, cfg.controller.action_scale_rad)
+        reward = torch.zeros(self.num_envs)
+        log = {}
+        for name, term in R.TERMS.items():
+            value = term(inputs) * (self._weights[name] * self.dt_s)
+            reward += value
+            log[f"rew/{name}"] = value.mean()
+
+        if cfg.only_positive_rewards:
+            reward = torch.clamp(reward, min=0.0)
+        fell = fallen(state, cfg.terminations) & ~nonfinite
+        time_out = self.episode_length_buf >= self.max_episode_length
+        reward -= cfg.rewards.termination * fell.float()
+        reward[nonfinite] = 0.0  # the state was replaced by the home pose: nothing to credit
+        done = fell | time_out | nonfinite
+
+        cmd_world = from_heading_frame(self.ctrl.cmd_vel, self.ctrl.heading)
+        log["metrics/velocity_error_mps"] = torch.linalg.norm(cmd_world - state.base_lin_vel[:, :2], dim=-1).mean()
+        if events.touchdown.any():
+            log["metrics/footstep_error_m"] = events.touchdown_error_m[events.touchdown].mean()
+        log["metrics/nonfinite_resets"] = nonfinite.sum().float()
+        log["metrics/falls"] = fell.sum().float()
+
+        done_ids = torch.nonzero(done).squeeze(-1)
+        self._reset(done_ids)
+        resample = (self.episode_length_buf % self._resample_every == 0) & ~done
+        self._sample_commands(torch.nonzero(resample).squeeze(-1))
+        self._obs = self._observations()
+        extras = {"time_outs": time_out & ~fell, "log": log}
+        return self._obs, reward, done, extras
+
+    # --- pieces --------------------------------------------------------------------------
+    def _uniform(self, bounds: tuple[float, float], *shape: int) -> Tensor:
+        lo, hi = bounds
+        return lo + (hi - lo) * torch.rand(*shape, generator=self.generator)
+
+    def _observations(self) -> TensorDict:
+        clean = observe(self.sim.state(), self.ctrl)
+        noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator) - 1)
+        return TensorDict({"policy": noisy, "critic": clean}, batch_size=[self.num_envs])
+
+    def _sample_commands(self, ids: Tensor) -> None:
+        m = len(ids)
+        if m == 0:
+            return
+        r = self.cfg.controller.ranges
+        vel = torch.stack([self._uniform(r.vx_mps, m), self._uniform(r.vy_mps, m)], -1)
+        u = torch.rand(m, generator=self.generator)
+        vel[u < self.cfg.zero_command_prob] = 0.0
+        vel[(u >= self.cfg.zero_command_prob) & (u < self.cfg.zero_command_prob + self.cfg.forward_only_prob), 1] = 0.0
+        self.ctrl.set_command(ids, vel, self._uniform(r.step_duration_s, m))
+
+    def _reset(self, ids: Tensor) -> None:
+        m = len(ids)
+        if m == 0:
+            return
+        rnd = self.cfg.randomization
+        joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, C.NUM_JOINTS, generator=self.generator) - 1)
+        base = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(m, 1)
+        quat = torch.tensor([1.0, 0.0, 0.0, 0.0]).repeat(m, 1)
+        self.sim.set_state(ids, base, quat, joints)
+        self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, C.NUM_JOINTS),
+                                     self._uniform(rnd.kd_scale, m, C.NUM_JOINTS),
+                                     self._uniform(rnd.motor_strength, m, 1).expand(m, C.NUM_JOINTS))
+        self.episode_length_buf[ids] = 0
+        self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0
+        self._sample_commands(ids)
+        self.ctrl.reset(ids, self.sim.state())
+
+    def _push(self) -> None:
+        v = self.cfg.randomization.push_velocity_mps
+        due = (self.episode_length_buf % self._push_every == 0) & (self.episode_length_buf > 0)
+        ids = torch.nonzero(due).squeeze(-1)
+        if v > 0 and len(ids):
+            self.sim.add_base_velocity(ids, self._uniform((-v, v), len(ids), 2))
+
+    def config_dict(self) -> dict:
+        return dataclasses.asdict(self.cfg)

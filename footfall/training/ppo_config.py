@@ -1,0 +1,51 @@
+"""PPO hyper-parameters (rsl_rl), as the LIPM baseline unless noted."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class PPOConfig:
+    num_steps_per_env: int = 24
+    max_iterations: int = 1500
+    save_interval: int = 25
+    """Iterations between checkpoints (written atomically)."""
+    hidden_dims: tuple[int, ...] = (256, 256, 256)
+    activation: str = "elu"
+    init_noise_std: float = 0.3
+    """Baseline 1.0. At 0.3 (x 0.25 rad action scale) the smoothness penalty of the exploration noise
+    leaves about 1 step in 7 with a positive reward at the start (at 0.5: 1 in 80), so the clipped
+    reward carries a learning signal from the first iteration."""
+    learning_rate: float = 1e-3
+    schedule: str = "adaptive"
+    desired_kl: float = 0.01
+    num_learning_epochs: int = 5
+    num_mini_batches: int = 4
+    clip_param: float = 0.2
+    entropy_coef: float = 0.01
+    gamma: float = 0.99
+    lam: float = 0.95
+    value_loss_coef: float = 1.0
+    max_grad_norm: float = 1.0
+
+    def rsl_rl_dict(self) -> dict:
+        """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads."""
+        mlp = {"class_name": "MLPModel", "hidden_dims": list(self.hidden_dims), "activation": self.activation,
+               "obs_normalization": True}
+        return {
+            "num_steps_per_env": self.num_steps_per_env,
+            "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+            "multi_gpu": None,
+            "algorithm": {
+                "class_name": "PPO", "learning_rate": self.learning_rate, "schedule": self.schedule,
+                "desired_kl": self.desired_kl, "num_learning_epochs": self.num_learning_epochs,
+                "num_mini_batches": self.num_mini_batches, "clip_param": self.clip_param,
+                "entropy_coef": self.entropy_coef, "gamma": self.gamma, "lam": self.lam,
+                "value_loss_coef": self.value_loss_coef, "max_grad_norm": self.max_grad_norm,
+                "use_clipped_value_loss": True,
+            },
+            "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution",
+                                                  "init_std": self.init_noise_std, "std_type": "scalar"}},
+            "critic": dict(mlp),
+        }

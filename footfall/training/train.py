@@ -1,0 +1,172 @@
+"""`footfall train`: rsl_rl PPO on the walking task, with checkpoints, resume and a progress line.
+
+A run directory holds `checkpoint.pt` (latest, atomic, every `save_interval` iterations and on
+Ctrl-C), `progress.jsonl` (one line of figures per iteration, for plots) and `tb/` (TensorBoard).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+import time
+from collections import deque
+from pathlib import Path
+
+import torch
+from rsl_rl.algorithms import PPO
+from torch.utils.tensorboard import SummaryWriter
+
+from footfall.controller.observations import LAYOUT_ID, OBS_DIM
+from footfall.controller.policy import FORMAT, PolicyError, read_checkpoint, save_atomic
+from footfall.robot import constants as C
+from footfall.task.config import TaskConfig
+from footfall.task.env import WalkingEnv
+from footfall.training.ppo_config import PPOConfig
+
+CHECKPOINT = "checkpoint.pt"
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             cwd=Path(__file__).parent, timeout=5)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
+    """What a checkpoint records so that evaluation can run it without the training code's config."""
+    return {
+        "planner": task.planner,
+        "ls_regulator": task.ls_regulator,
+        "obs_layout": LAYOUT_ID,
+        "obs_dim": OBS_DIM,
+        "joints": list(C.LEG_JOINTS),
+        "control_dt_s": task.controller.control_dt_s,
+        "action_scale_rad": task.controller.action_scale_rad,
+        "action_clip": task.controller.action_clip,
+        "command_ranges": dataclasses.asdict(task.controller.ranges),
+        "physics": dataclasses.asdict(task.physics),
+        "task": dataclasses.asdict(task),
+        "ppo": dataclasses.asdict(ppo),
+        "torch": torch.__version__,
+    }
+
+
+def _fmt_duration(seconds: float) -> str:
+    seconds = int(max(seconds, 0))
+    return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
+
+
+class Trainer:
+    def __init__(self, task: TaskConfig, ppo: PPOConfig, run_dir: Path, resume: bool = False,
+                 command: str = "", keep_every: int = 0):
+        self.task, self.ppo, self.run_dir, self.keep_every = task, ppo, Path(run_dir), keep_every
+        ckpt_path = self.run_dir / CHECKPOINT
+        loaded = None
+        if resume:
+            loaded = read_checkpoint(ckpt_path)
+            if loaded["meta"]["planner"] != task.planner:
+                raise PolicyError(f"{ckpt_path} was trained with planner {loaded['meta']['planner']!r}, "
+                                  f"not {task.planner!r}")
+        elif ckpt_path.exists():
+            raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it or choose another --run-dir")
+        torch.manual_seed(task.seed)
+        self.env = WalkingEnv(task)
+        self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, ppo.rsl_rl_dict(), "cpu")
+        self.meta = policy_meta(task, ppo)
+        self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0)
+        if loaded is not None:
+            self.alg.load(loaded, None, True)
+            for key in ("iterations", "samples", "wall_clock_s"):
+                self.meta[key] = loaded["meta"][key]
+            self.meta["command"] = loaded["meta"].get("command", "") + " && " + command
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+
+    def save(self) -> Path:
+        path = self.run_dir / CHECKPOINT
+        save_atomic({"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}, path)
+        it = self.meta["iterations"]
+        if self.keep_every and it % self.keep_every == 0:
+            save_atomic({"format": FORMAT, "meta": dict(self.meta), **self.alg.save()},
+                        self.run_dir / f"checkpoint_{it:05d}.pt")
+        return path
+
+    def learn(self, iterations: int, log=print) -> dict:
+        env, alg, n = self.env, self.alg, self.env.num_envs
+        writer = SummaryWriter(str(self.run_dir / "tb"))
+        progress = open(self.run_dir / "progress.jsonl", "a")
+        ep_reward, ep_length = torch.zeros(n), torch.zeros(n)
+        done_rewards, done_lengths = deque(maxlen=200), deque(maxlen=200)
+        self._first_iteration, self._first_wall = self.meta["iterations"], self.meta["wall_clock_s"]
+        obs = env.get_observations()
+        alg.train_mode()
+        last = {}
+        try:
+            for _ in range(iterations):
+                t0 = time.perf_counter()
+                sums: dict[str, float] = {}
+                counts: dict[str, int] = {}
+                with torch.inference_mode():
+                    for _ in range(self.ppo.num_steps_per_env):
+                        actions = alg.act(obs)
+                        obs, reward, done, extras = env.step(actions)
+                        alg.process_env_step(obs, reward, done, extras)
+                        for key, value in extras["log"].items():
+                            sums[key] = sums.get(key, 0.0) + float(value)
+                            counts[key] = counts.get(key, 0) + 1
+                        ep_reward += reward
+                        ep_length += 1
+                        ids = done.nonzero().squeeze(-1)
+                        done_rewards.extend(ep_reward[ids].tolist())
+                        done_lengths.extend(ep_length[ids].tolist())
+                        ep_reward[ids] = 0.0
+                        ep_length[ids] = 0.0
+                    t_collect = time.perf_counter() - t0
+                    alg.compute_returns(obs)
+                losses = alg.update()
+                t_iter = time.perf_counter() - t0
+                samples = n * self.ppo.num_steps_per_env
+                self.meta["iterations"] += 1
+                self.meta["samples"] += samples
+                self.meta["wall_clock_s"] += t_iter
+                it = self.meta["iterations"]
+                means = {k: sums[k] / counts[k] for k in sums}
+                means["metrics/nonfinite_resets"] = sums.get("metrics/nonfinite_resets", 0.0)  # a count, not a mean
+                means["metrics/falls"] = sums.get("metrics/falls", 0.0)
+                last = {
+                    "iteration": it, "samples": self.meta["samples"], "wall_clock_s": round(self.meta["wall_clock_s"], 2),
+                    "samples_per_s": samples / t_iter, "collect_fraction": t_collect / t_iter,
+                    "mean_reward": sum(done_rewards) / len(done_rewards) if done_rewards else float("nan"),
+                    "mean_episode_length_s": (sum(done_lengths) / len(done_lengths) * env.dt_s) if done_lengths else float("nan"),
+                    "action_std": float(alg.get_policy().output_std.detach().mean()),
+                    **{f"loss/{k}": float(v) for k, v in losses.items()}, **means,
+                }
+                for key, value in last.items():
+                    if key != "iteration":
+                        writer.add_scalar(key, value, it)
+                progress.write(json.dumps(last) + "\n")
+                progress.flush()
+                log(self._progress_line(last, iterations))
+                if it % self.ppo.save_interval == 0:
+                    self.save()
+        except KeyboardInterrupt:
+            path = self.save()
+            log(f"interrupted: saved {path} at iteration {self.meta['iterations']}")
+            raise
+        finally:
+            writer.close()
+            progress.close()
+        self.save()
+        return last
+
+    def _progress_line(self, s: dict, iterations: int) -> str:
+        done = s["iteration"] - self._first_iteration
+        eta = (iterations - done) * (s["wall_clock_s"] - self._first_wall) / max(done, 1)
+        return (f"it {s['iteration']:5d} | {s['samples_per_s'] / 1e3:5.1f}k samples/s | reward {s['mean_reward']:7.2f} | "
+                f"ep len {s['mean_episode_length_s']:5.2f} s | vel err {s.get('metrics/velocity_error_mps', float('nan')):.3f} m/s | "
+                f"step err {s.get('metrics/footstep_error_m', float('nan')):.3f} m | falls {int(s['metrics/falls'])} | "
+                f"ETA {_fmt_duration(eta)}")

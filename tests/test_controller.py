@@ -1,0 +1,95 @@
+"""Gait clock, footstep bookkeeping and the observation layout."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from footfall.controller.controller import FootstepController
+from footfall.controller.observations import OBS_DIM, TERMS, noise_scale, observation_terms, observe
+from footfall.planners import make_planner
+from footfall.robot import constants as C
+from footfall.sim.mujoco_batch import MujocoBatch
+from footfall.sim.state import LEFT, RIGHT
+
+
+@pytest.fixture(scope="module")
+def home_state():
+    return MujocoBatch(3, num_threads=1).state()
+
+
+def test_step_switches_follow_the_commanded_step_duration(home_state):
+    ctrl = FootstepController(3, make_planner("ls"))
+    ids = torch.arange(3)
+    ctrl.set_command(ids, torch.zeros(3, 2), torch.tensor([0.2, 0.3, 0.4]))
+    ctrl.reset(ids, home_state)
+    assert ctrl.swing_is_left.all()  # phase 0: right stance, left swing
+    touchdowns = torch.zeros(3)
+    first = torch.full((3,), -1.0)
+    for k in range(120):  # 2.4 s
+        ev = ctrl.advance(home_state)
+        first[(first < 0) & ev.touchdown] = (k + 1) * ctrl.cfg.control_dt_s
+        touchdowns += ev.touchdown.float()
+    np.testing.assert_allclose(touchdowns.numpy(), [12, 8, 6], atol=1)  # 2.4 s / T_d
+    np.testing.assert_allclose(first.numpy(), [0.2, 0.3, 0.4], atol=0.021)
+
+
+def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_state):
+    ctrl = FootstepController(3, make_planner("ls"))
+    ids = torch.arange(3)
+    ctrl.set_command(ids, torch.tensor([[0.5, 0.0]] * 3), torch.full((3,), 0.2))
+    ctrl.reset(ids, home_state)
+    right_before = ctrl.targets[:, RIGHT].clone()
+    left_target = ctrl.targets[:, LEFT].clone()
+    # left target planned ahead of the CoM; right keeps its current foot position
+    assert (left_target[:, 0] > home_state.com_pos[:, 0]).all()
+    torch.testing.assert_close(right_before[:, :2], home_state.foot_pos[:, RIGHT, :2])
+    for _ in range(10):
+        ev = ctrl.advance(home_state)
+    assert ev.touchdown.all() and (ev.touchdown_foot == LEFT).all()
+    # the foot never moved, so its error is the distance to the target it was given
+    expected = torch.linalg.norm(home_state.foot_pos[:, LEFT, :2] - left_target[:, :2], dim=-1)
+    torch.testing.assert_close(ev.touchdown_error_m, expected)
+    torch.testing.assert_close(ctrl.targets[:, LEFT], left_target)  # stance keeps its target
+    assert not torch.allclose(ctrl.targets[:, RIGHT], right_before)
+    assert (~ctrl.swing_is_left).all()
+
+
+def test_joint_targets_are_nominal_plus_scaled_clipped_actions():
+    ctrl = FootstepController(2, make_planner("ls"))
+    a = torch.tensor([[0.0] * 10, [100.0] * 10])
+    q = ctrl.joint_targets(a)
+    torch.testing.assert_close(q[0], torch.tensor(C.NOMINAL_POSE_RAD))
+    torch.testing.assert_close(q[1], torch.tensor(C.NOMINAL_POSE_RAD) + 0.25 * 10.0)
+
+
+def test_observation_layout_is_defined_once_and_each_term_has_its_dimension(home_state):
+    ctrl = FootstepController(3, make_planner("lipm"))
+    ctrl.reset(torch.arange(3), home_state)
+    terms = observation_terms(home_state, ctrl)
+    assert list(terms) == [t.name for t in TERMS]
+    for t in TERMS:
+        assert terms[t.name].shape == (3, t.dim), t.name
+    obs = observe(home_state, ctrl)
+    assert obs.shape == (3, OBS_DIM) == (3, 53)
+    assert noise_scale().shape == (OBS_DIM,)
+
+
+def test_observation_values_at_the_nominal_stance(home_state):
+    ctrl = FootstepController(3, make_planner("ls"))
+    ids = torch.arange(3)
+    ctrl.set_command(ids, torch.tensor([[0.3, -0.1]] * 3), torch.full((3,), 0.35))
+    ctrl.reset(ids, home_state)
+    t = observation_terms(home_state, ctrl)
+    torch.testing.assert_close(t["projected_gravity"][0], torch.tensor([0.0, 0.0, -1.0]), atol=1e-5, rtol=0)
+    torch.testing.assert_close(t["right_foot"][0], torch.tensor([0.04, -0.07, -0.42, 0.0]), atol=1e-3, rtol=0)
+    torch.testing.assert_close(t["left_foot"][0], torch.tensor([0.04, 0.07, -0.42, 0.0]), atol=1e-3, rtol=0)
+    # the stance (right) target is its own foot, on the ground
+    torch.testing.assert_close(t["right_step_target"][0], torch.tensor([0.04, -0.07, -0.42, 0.0]), atol=1e-3, rtol=0)
+    torch.testing.assert_close(t["velocity_command"][0], torch.tensor([0.3, -0.1, 0.0]))
+    assert float(t["step_duration_command"][0]) == pytest.approx(0.35)
+    torch.testing.assert_close(t["phase_sin_cos"][0], torch.tensor([0.0, 1.0]))
+    torch.testing.assert_close(t["joint_pos"][0], torch.tensor(C.NOMINAL_POSE_RAD), atol=1e-5, rtol=0)
+    assert float(t["base_height"][0]) == pytest.approx(C.NOMINAL_BASE_HEIGHT_M, abs=1e-4)
+    assert math.isclose(float(t["base_heading"][0]), 0.0, abs_tol=1e-6)

@@ -1,0 +1,56 @@
+"""The training task as rsl_rl sees it: shapes, logging, resets, and robustness to blow-ups."""
+
+import numpy as np
+import pytest
+import torch
+
+from footfall.controller.observations import OBS_DIM
+from footfall.planners import PLANNERS
+from footfall.task import rewards as R
+from footfall.task.config import TaskConfig
+from footfall.task.env import WalkingEnv
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_env_steps_with_vecenv_shapes_and_per_term_logs(planner):
+    env = WalkingEnv(TaskConfig(planner=planner, num_envs=8, num_threads=1))
+    obs = env.get_observations()
+    assert obs["policy"].shape == obs["critic"].shape == (8, OBS_DIM)
+    for _ in range(30):
+        obs, reward, done, extras = env.step(0.3 * torch.randn(8, 10))
+    assert reward.shape == done.shape == (8,) and torch.isfinite(reward).all()
+    assert torch.isfinite(obs["policy"]).all()
+    assert {f"rew/{name}" for name in R.TERMS} <= set(extras["log"])
+    assert extras["time_outs"].dtype == torch.bool
+    # actor noise is on, critic copy is clean: they differ, but only by the noise bound
+    diff = (obs["policy"] - obs["critic"]).abs()
+    assert diff.max() > 0 and diff.max() <= 0.5 + 1e-6
+
+
+def test_a_non_finite_simulation_is_reset_counted_and_training_goes_on():
+    env = WalkingEnv(TaskConfig(num_envs=4, num_threads=1))
+    env.step(torch.zeros(4, 10))
+    env.sim._qpos64[2, 2] = np.nan  # blow up robot 2's state
+    obs, reward, done, extras = env.step(torch.zeros(4, 10))
+    assert float(extras["log"]["metrics/nonfinite_resets"]) == 1.0
+    assert bool(done[2]) and not bool(extras["time_outs"][2])
+    assert float(reward[2]) == 0.0
+    assert torch.isfinite(obs["policy"]).all() and torch.isfinite(reward).all()
+    assert float(env.sim.state().base_pos[2, 2]) == pytest.approx(0.42, abs=0.01)  # back at home
+    env.step(torch.zeros(4, 10))  # and it keeps stepping
+
+
+def test_episodes_time_out_at_the_configured_length():
+    env = WalkingEnv(TaskConfig(num_envs=2, num_threads=1, episode_length_s=0.2))
+    outs = [env.step(torch.zeros(2, 10))[3]["time_outs"] for _ in range(10)]
+    assert any(bool(o.all()) for o in outs)
+
+
+def test_commands_are_sampled_inside_the_trained_ranges():
+    env = WalkingEnv(TaskConfig(num_envs=256, num_threads=1))
+    r = env.cfg.controller.ranges
+    v, t = env.ctrl.cmd_vel, env.ctrl.step_duration_s
+    assert (v[:, 0] >= r.vx_mps[0]).all() and (v[:, 0] <= r.vx_mps[1]).all()
+    assert (v[:, 1] >= r.vy_mps[0]).all() and (v[:, 1] <= r.vy_mps[1]).all()
+    assert (t >= 0.2).all() and (t <= 0.4).all() and t.std() > 0.03
+    assert 0.02 < float((v.abs().sum(-1) == 0).float().mean()) < 0.25  # some step-in-place commands

@@ -1,0 +1,434 @@
+"""Tests of the LS and LIPM footstep planners (float64, small batches, CPU)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from footfall.planners import (
+    PLANNERS,
+    LIPMConfig,
+    LIPMPlanner,
+    LinearStepPlanner,
+    LSConfig,
+    PlannerInput,
+    from_heading_frame,
+    heading_rotation,
+    make_planner,
+    to_heading_frame,
+)
+from footfall.planners.lipm import (
+    capture_point_end_of_step,
+    lipm_state_at,
+    lipm_step_offsets,
+    push_out_min_distance,
+)
+from footfall.planners.ls import ls_step_offsets, raibert_offset
+
+F64 = torch.float64
+E = math.e
+OMEGA_4_COM_Z = 9.81 / 16  # com_z = 0.613125 m gives omega = 4 1/s
+
+
+def t(*values) -> torch.Tensor:
+    """float64 tensor: t(1.0, 2.0) -> (2,); t([1, 2], [3, 4]) -> (2, 2); one list: as written."""
+    one_list = len(values) == 1 and isinstance(values[0], list)
+    return torch.tensor(values[0] if one_list else values, dtype=F64)
+
+
+def make_input(n: int, **fields) -> PlannerInput:
+    """PlannerInput of n envs: zeros, CoM at 0.5 m height, left swing, T = 0.25 s, unless given."""
+    z2, z3 = torch.zeros(n, 2, dtype=F64), torch.zeros(n, 3, dtype=F64)
+    com = z3.clone()
+    com[:, 2] = 0.5
+    base = dict(
+        com_pos=com,
+        base_lin_vel=z3.clone(),
+        stance_foot_pos=z3.clone(),
+        swing_is_left=torch.ones(n, dtype=torch.bool),
+        cmd_vel=z2.clone(),
+        heading=torch.zeros(n, dtype=F64),
+        step_duration_s=torch.full((n,), 0.25, dtype=F64),
+        step_vel=z2.clone(),
+        prev_step_vel=z2.clone(),
+    )
+    base.update(fields)
+    return PlannerInput(**base)
+
+
+def lateral_in_heading(target_xy, stance_xy, heading):
+    """y of target - stance in the heading frame, written out independently of the package."""
+    d = target_xy - stance_xy
+    return -torch.sin(heading) * d[:, 0] + torch.cos(heading) * d[:, 1]
+
+
+# ---------------------------------------------------------------- interface
+
+
+def test_registry_and_errors():
+    assert PLANNERS == ("ls", "lipm")
+    assert isinstance(make_planner("ls"), LinearStepPlanner)
+    assert isinstance(make_planner("lipm", LIPMConfig(step_width_m=0.2)), LIPMPlanner)
+    assert make_planner("ls").name == "ls" and make_planner("lipm").name == "lipm"
+    with pytest.raises(ValueError, match=r"unknown planner 'raibert'; choose from ls, lipm"):
+        make_planner("raibert")
+    with pytest.raises(TypeError):
+        make_planner("ls", LIPMConfig())
+
+
+def test_heading_frame_round_trip():
+    yaw = t(0.0, math.pi / 2, -2.0)
+    v = t([1.0, 0.0], [1.0, 0.0], [0.3, -0.7])
+    world = from_heading_frame(v, yaw)
+    torch.testing.assert_close(world[1], t(0.0, 1.0))  # heading +90 deg: forward is world +y
+    torch.testing.assert_close(to_heading_frame(world, yaw), v)
+    assert heading_rotation(yaw).shape == (3, 2, 2)
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_output_shape_and_heading(name):
+    cmd = torch.full((5, 2), 0.3, dtype=F64)
+    inp = make_input(5, heading=t(0.0, 0.5, -1.0, 3.0, 2.0), cmd_vel=cmd)
+    out = make_planner(name).plan(inp)
+    assert out.shape == (5, 3) and out.dtype == F64
+    torch.testing.assert_close(out[:, 2], inp.heading)  # target heading = commanded heading
+
+
+# ---------------------------------------------------------------- LS: (c) literal formula
+
+
+def test_x_step_literal_cases():
+    cfg = LSConfig()  # l_max = 0.30
+    vx = t(0.8, 1.2, 2.0, -0.8, -1.2, -2.0)
+    cmd = torch.stack([vx, torch.zeros_like(vx)], -1)
+    left = torch.ones(6, dtype=torch.bool)
+    x_step, _ = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), left, cfg)
+    # 0.8*0.25 = 0.2 inside; 1.2*0.25 = 0.3 at the bound; 2*0.25 = 0.5 -> 0.3; mirrored backwards
+    torch.testing.assert_close(x_step, t(0.2, 0.3, 0.3, -0.2, -0.3, -0.3))
+
+
+def test_y_step_literal_cases():
+    cfg = LSConfig()  # w_min = 0.04
+    vy = t(0.2, 0.2, -0.2, -0.2, 0.0, 0.0)
+    left = torch.tensor([True, False, False, True, True, False])
+    cmd = torch.stack([torch.zeros_like(vy), vy], -1)
+    _, y_step = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), left, cfg)
+    # v_y>=0 & left: 0.05; v_y>0 & right: -w_min; v_y<=0 & right: -0.05; v_y<0 & left: +w_min;
+    # v_y = 0: both feet take the first branch, 0
+    torch.testing.assert_close(y_step, t(0.05, -0.04, -0.05, 0.04, 0.0, 0.0))
+
+
+def test_raibert_offset_literal_formula_and_cap():
+    cfg = LSConfig()
+    v_a, v_prev, v_d = t([[0.5, 0.1]]), t([[0.4, 0.2]]), t([[0.4, 0.0]])
+    # 0.3 (0.1, 0.1) + 0.1 (0.1, -0.1) = (0.04, 0.02)
+    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg), t([[0.04, 0.02]]))
+    # T = 0.3: cap min(0.3, 1 * 0.3) inactive; T = 0.2: Kp -> 0.2: 0.2 (0.1, 0.1) + (0.01, -0.01)
+    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.3)), t([[0.04, 0.02]]))
+    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.2)), t([[0.03, 0.01]]))
+    uncapped = LSConfig(kp_max_steps=math.inf)
+    delta = raibert_offset(v_a, v_prev, v_d, uncapped, t(0.2))
+    torch.testing.assert_close(delta, t([[0.04, 0.02]]))
+
+
+def test_ls_target_hand_computed_with_heading():
+    # heading 90 deg, v^d = (0.4, 0.2), T = 0.25, no velocity error. Heading frame: c_td = CoM +
+    # (0.1, 0.05); left swing leads (v_y >= 0): (0.05, 0.07 + 0.05); right: (0.05, -0.07 - 0.04).
+    # Left offset (0.15, 0.17) -> world (-0.17, 0.15); right (0.15, -0.06) -> world (0.06, 0.15)
+    cmd = t([0.4, 0.2], [0.4, 0.2])
+    yaw = t(math.pi / 2, math.pi / 2)
+    v_world = from_heading_frame(cmd, yaw)
+    inp = make_input(2, com_pos=t([[1.0, 2.0, 0.5]] * 2), stance_foot_pos=t([[1.0, 2.0, 0.0]] * 2),
+                     swing_is_left=torch.tensor([True, False]), cmd_vel=cmd, heading=yaw,
+                     step_vel=v_world, prev_step_vel=v_world)
+    target = LinearStepPlanner().plan(inp)
+    torch.testing.assert_close(target[:, :2], t([1.0 - 0.17, 2.15], [1.06, 2.15]))
+
+
+# ---------------------------------------------------------------- LS: (d) regulator direction
+
+
+def regulated_target_h(cfg, step_vel_h, prev_step_vel_h, heading, swing_left=True):
+    """Heading-frame target of a swing with v^d = (0.4, 0), T = 0.3 s, the stance foot far away."""
+    n = step_vel_h.shape[0]
+    yaw = torch.full((n,), heading, dtype=F64)
+    side = 1.0 if swing_left else -1.0
+    stance = torch.zeros(n, 3, dtype=F64)
+    stance[:, :2] = from_heading_frame(t([0.0, -0.3 * side]).expand(n, 2), yaw)
+    inp = make_input(
+        n,
+        stance_foot_pos=stance,
+        swing_is_left=torch.full((n,), swing_left),
+        cmd_vel=t([0.4, 0.0]).expand(n, 2),
+        heading=yaw,
+        step_duration_s=torch.full((n,), 0.3, dtype=F64),
+        step_vel=from_heading_frame(step_vel_h, yaw),
+        prev_step_vel=from_heading_frame(prev_step_vel_h, yaw),
+    )
+    return to_heading_frame(LinearStepPlanner(cfg).plan(inp)[:, :2], yaw)
+
+
+@pytest.mark.parametrize("heading", [0.0, 0.7, -2.5])
+@pytest.mark.parametrize("swing_left", [True, False])
+def test_regulator_corrects_velocity_error(heading, swing_left):
+    v_a = t([0.4, 0.0], [0.5, 0.0], [0.3, 0.0], [0.4, 0.1], [0.4, -0.1], [0.4, 0.0], [3.0, -3.0])
+    v_prev = v_a.clone()
+    v_prev[5] = t(0.3, 0.0)  # accelerating: v^a_k - v^a_{k-1} = +0.1 forward
+    tgt = regulated_target_h(LSConfig(), v_a, v_prev, heading, swing_left)
+    shift = tgt - tgt[0]  # against the same swing without any velocity error
+    expected = t([0, 0], [0.03, 0], [-0.03, 0], [0, 0.03], [0, -0.03], [0.01, 0], [0.08, -0.08])
+    # too fast -> foot ahead of the neutral point (decelerates), too slow -> behind; the same
+    # laterally; the Kd term leans forward when accelerating; |Delta| <= max_offset_m
+    torch.testing.assert_close(shift, expected.to(F64))
+    off = regulated_target_h(LSConfig(regulator=False), v_a, v_prev, heading, swing_left)
+    torch.testing.assert_close(off, tgt[:1].expand_as(off))  # regulator off: Delta = 0
+
+
+# ---------------------------------------------------------------- LS: (a) average advance
+
+
+@pytest.mark.parametrize("regulator", [True, False])
+def test_footholds_advance_at_commanded_velocity(regulator):
+    cmd = t([0.5, 0.0], [-0.3, 0.0], [0.0, 0.3], [0.0, -0.3], [0.4, 0.2], [0.6, -0.1])
+    yaw = t(0.0, 0.0, 0.0, 1.0, -0.6, 2.5)
+    step = t(0.25, 0.3, 0.25, 0.4, 0.2, 0.35)
+    n = cmd.shape[0]
+    v_world = from_heading_frame(cmd, yaw)
+    planner = LinearStepPlanner(LSConfig(regulator=regulator))
+    stance = torch.zeros(n, 3, dtype=F64)
+    stance[:, :2] = from_heading_frame(t([0.0, -0.07]).expand(n, 2), yaw)
+    com0 = torch.tensor([0.0, 0.0, 0.5], dtype=F64).expand(n, 3)
+    targets, left = [], torch.ones(n, dtype=torch.bool)
+    for k in range(8):  # the CoM moves exactly at v^d; the previous target becomes the stance
+        com = com0.clone()
+        com[:, :2] += v_world * k * step.unsqueeze(-1)
+        inp = make_input(n, com_pos=com, stance_foot_pos=stance, swing_is_left=left, cmd_vel=cmd,
+                         heading=yaw, step_duration_s=step, step_vel=v_world, prev_step_vel=v_world)
+        target = planner.plan(inp)
+        targets.append(target[:, :2])
+        stance = torch.cat([target[:, :2], torch.zeros(n, 1, dtype=F64)], -1)
+        left = ~left
+    tg = torch.stack(targets)  # (steps, N, 2)
+    same_foot_vel = (tg[2:] - tg[:-2]) / (2 * step.unsqueeze(-1))
+    torch.testing.assert_close(same_foot_vel.mean(0), v_world)
+    torch.testing.assert_close(same_foot_vel, v_world.expand_as(same_foot_vel))
+
+
+# ---------------------------------------------------------------- LS: (b) feet never cross
+
+
+@pytest.mark.parametrize(
+    "cfg",
+    [LSConfig(), LSConfig(regulator=False), LSConfig(kp_max_steps=math.inf)],
+    ids=["default", "no_regulator", "uncapped"],
+)
+def test_feet_never_cross(cfg):
+    g = torch.Generator().manual_seed(0)
+    n = 4096
+
+    def u(lo, hi, *shape):
+        return lo + (hi - lo) * torch.rand(*shape, generator=g, dtype=F64)
+
+    stance = torch.cat([u(-2, 2, n, 2), torch.zeros(n, 1, dtype=F64)], -1)
+    com = stance.clone()
+    com[:, :2] += u(-0.6, 0.6, n, 2)  # adversarial: CoM far to either side of the stance foot
+    com[:, 2] = 0.5
+    yaw = u(-math.pi, math.pi, n)
+    yaw[: n // 4] = 0.0
+    inp = make_input(
+        n,
+        com_pos=com,
+        stance_foot_pos=stance,
+        swing_is_left=torch.rand(n, generator=g) < 0.5,
+        cmd_vel=u(-2, 2, n, 2),  # big lateral commands, both signs
+        heading=yaw,
+        step_duration_s=u(0.2, 0.4, n),
+        step_vel=u(-3, 3, n, 2),  # large regulator errors
+        prev_step_vel=u(-3, 3, n, 2),
+    )
+    target = LinearStepPlanner(cfg).plan(inp)
+    side = inp.swing_is_left.to(F64) * 2 - 1
+    gap = side * lateral_in_heading(target[:, :2], stance[:, :2], yaw)
+    assert (gap >= cfg.w_min_m - 1e-6).all()
+    assert torch.isfinite(target).all()
+
+
+# ---------------------------------------------------------------- LS: (e) the stalling trap
+
+
+def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False):
+    """Kinematic walker that lands exactly on its targets, started from stepping in place.
+
+    The CoM at each touchdown is the midpoint of the feet. Forward step velocity: (new foothold -
+    previous foothold) / T, or with com_velocity the CoM's displacement over the step / T.
+    Lateral step velocity: always the CoM's (the foothold difference would be the stance width).
+    Returns the (steps, N, 2) step velocities.
+    """
+    n = step_s.shape[0]
+    stance = t([0.0, -0.07]).expand(n, 2).clone()  # right foot just landed
+    swing = t([0.0, 0.07]).expand(n, 2).clone()
+    vel = prev_vel = torch.zeros(n, 2, dtype=F64)
+    left, history = torch.ones(n, dtype=torch.bool), []
+    for _ in range(steps):
+        com = (stance + swing) / 2
+        inp = make_input(
+            n,
+            com_pos=torch.cat([com, torch.full((n, 1), 0.5, dtype=F64)], -1),
+            base_lin_vel=torch.cat([vel, torch.zeros(n, 1, dtype=F64)], -1),
+            stance_foot_pos=torch.cat([stance, torch.zeros(n, 1, dtype=F64)], -1),
+            swing_is_left=left,
+            cmd_vel=t([v_cmd_x, 0.0]).expand(n, 2),
+            step_duration_s=step_s,
+            step_vel=vel,
+            prev_step_vel=prev_vel,
+        )
+        new = plan(inp)[:, :2]
+        com_vel = ((stance + new) / 2 - com) / step_s.unsqueeze(-1)
+        foot_vel_x = (new[:, 0] - stance[:, 0]) / step_s
+        prev_vel = vel
+        vel = torch.stack([com_vel[:, 0] if com_velocity else foot_vel_x, com_vel[:, 1]], -1)
+        swing, stance, left = stance, new, ~left
+        history.append(vel)
+    return torch.stack(history)
+
+
+STEP_DURATIONS = t(0.2, 0.25, 0.3, 0.4)
+
+
+@pytest.mark.parametrize("com_velocity", [False, True], ids=["foothold_velocity", "com_velocity"])
+def test_regulated_walker_reaches_command_from_stepping_in_place(com_velocity):
+    vel = target_tracking_walk(LinearStepPlanner().plan, STEP_DURATIONS, com_velocity=com_velocity)
+    last = vel[-5:]  # (5, N, 2)
+    assert ((last[..., 0] - 0.5).abs() < 0.02).all(), last[..., 0]
+    assert (last[..., 1].abs() < 0.02).all(), last[..., 1]
+
+
+def test_stance_reading_does_not_converge():
+    """target = stance + v^d T + Kp (v^a - v^d) (+ lateral width): loop gain Kp/T = 1.5 at 0.2 s."""
+
+    def stance_plan(inp: PlannerInput) -> torch.Tensor:
+        side = inp.swing_is_left.to(F64) * 2 - 1
+        lateral = torch.stack([torch.zeros_like(side), 0.14 * side], -1)
+        v_err = inp.step_vel - inp.cmd_vel
+        t_d = inp.step_duration_s.unsqueeze(-1)
+        regulator = 0.3 * v_err * t([1.0, 0.0])  # forward only; the lateral loop plays no part
+        target = inp.stance_foot_pos[:, :2] + inp.cmd_vel * t_d + regulator + lateral
+        return torch.cat([target, inp.heading.unsqueeze(-1)], -1)
+
+    vel = target_tracking_walk(stance_plan, t(0.2))
+    final = vel[-1, 0, 0]
+    assert not (torch.isfinite(final) and (final - 0.5).abs() < 0.1), final
+
+
+def test_paper_gains_uncapped_leave_a_speed_error_at_shortest_step():
+    """Documents the Kp cap: with Kp = 0.3 s at T = 0.2 s the loop gain is -1/2 + Kp/T = 1, so
+    from rest the walker settles at a wrong speed (0.70 m/s for a 0.5 m/s command)."""
+    plan = LinearStepPlanner(LSConfig(kp_max_steps=math.inf)).plan
+    vel = target_tracking_walk(plan, t(0.2))
+    assert (vel[-1, 0, 0] - 0.5).abs() > 0.1, vel[-1, 0, 0]
+    assert (vel[-5:, 0, 0] - vel[-1, 0, 0]).abs().max() < 1e-3  # settled there, not still moving
+
+
+# ---------------------------------------------------------------- LIPM
+
+
+def test_lipm_closed_form_matches_rk4():
+    omega = t(3.5, 4.0, 4.5, 5.0)
+    step = t(0.2, 0.27, 0.33, 0.4)
+    x0 = t([0.05, -0.07], [-0.1, 0.02], [0.0, 0.07], [0.12, -0.03])
+    v0 = t([0.3, 0.1], [0.5, -0.2], [-0.4, 0.0], [0.0, 0.25])
+    x_cf, v_cf = lipm_state_at(x0, v0, omega, step)
+
+    n_sub = 1000
+    h = (step / n_sub).unsqueeze(-1)
+    w2 = (omega**2).unsqueeze(-1)
+    x, v = x0.clone(), v0.clone()
+    for _ in range(n_sub):  # RK4 on (x, v)' = (v, omega^2 x)
+        k1x, k1v = v, w2 * x
+        k2x, k2v = v + h / 2 * k1v, w2 * (x + h / 2 * k1x)
+        k3x, k3v = v + h / 2 * k2v, w2 * (x + h / 2 * k2x)
+        k4x, k4v = v + h * k3v, w2 * (x + h * k3x)
+        x = x + h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x)
+        v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    torch.testing.assert_close(x_cf, x, rtol=1e-6, atol=1e-9)
+    torch.testing.assert_close(v_cf, v, rtol=1e-6, atol=1e-9)
+
+
+def test_capture_point_hand_computed():
+    # omega T = 1: xi = p + (x0 + v0 / omega) e = (1, -0.5) + (0.1 + 0.05, -0.04 + 0.02) e
+    com, com_vel, stance = t([[1.1, -0.54]]), t([[0.2, 0.08]]), t([[1.0, -0.5]])
+    xi = capture_point_end_of_step(com, com_vel, stance, t(4.0), t(0.25))
+    torch.testing.assert_close(xi, t([[1.0 + 0.40774227426885673, -0.5 - 0.054365636569180906]]))
+
+
+def test_lipm_offsets_hand_computed():
+    # L = |(0.4, 0.3)| * 0.25 = 0.125, omega T = 1: b_x = 0.125 / (e - 1) = 0.072747,
+    # b_y = 0.14 / (e + 1) = 0.037652
+    b_x, b_y = lipm_step_offsets(t(0.5 * 0.25), 0.14, t(4.0), t(0.25))
+    torch.testing.assert_close(b_x, t(0.0727470883586658))
+    torch.testing.assert_close(b_y, t(0.03765179899179932))
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi / 2, -1.2])
+def test_lipm_offset_sign_per_swing_foot(heading):
+    n = 2
+    yaw = torch.full((n,), heading, dtype=F64)
+    cmd = t([0.4, 0.0], [0.4, 0.0])
+    com = torch.tensor([[0.1, 0.0, OMEGA_4_COM_Z]] * n, dtype=F64)
+    vel = torch.zeros(n, 3, dtype=F64)
+    vel[:, :2] = from_heading_frame(cmd, yaw)
+    inp = make_input(n, com_pos=com, base_lin_vel=vel, swing_is_left=torch.tensor([True, False]),
+                     cmd_vel=cmd, heading=yaw)
+    target = LIPMPlanner().plan(inp)
+    origin = torch.zeros(n, 2, dtype=F64)
+    xi = capture_point_end_of_step(com[:, :2], vel[:, :2], origin, t(4.0, 4.0), inp.step_duration_s)
+    offset_h = to_heading_frame(target[:, :2] - xi, yaw)  # theta = heading here (v_y = 0)
+    b_x, b_y = 0.1 / (E - 1), 0.14 / (E + 1)
+    torch.testing.assert_close(offset_h, t([-b_x, b_y], [-b_x, -b_y]))  # left: +b_y, right: -b_y
+
+
+def test_lipm_offset_follows_velocity_direction_but_not_heading():
+    # sideways command to the left, heading 90 deg: theta = 180 deg, offset R(theta) [-b_x, b_y]
+    cmd, yaw = t([[0.0, 0.4]]), t(math.pi / 2)
+    com = torch.tensor([[0.0, 0.0, OMEGA_4_COM_Z]], dtype=F64)
+    inp = make_input(1, com_pos=com, cmd_vel=cmd, heading=yaw, stance_foot_pos=t([[0.5, 0.5, 0.0]]))
+    target = LIPMPlanner().plan(inp)
+    at_rest = torch.zeros(1, 2, dtype=F64)
+    xi = capture_point_end_of_step(com[:, :2], at_rest, t([[0.5, 0.5]]), t(4.0), t(0.25))
+    b_x, b_y = 0.1 / (E - 1), 0.14 / (E + 1)
+    torch.testing.assert_close(target[0, :2] - xi[0], t(b_x, -b_y))
+    torch.testing.assert_close(target[0, 2], yaw[0])
+
+
+def test_min_distance_rule():
+    stance = torch.zeros(3, 2, dtype=F64)
+    target = t([0.03, 0.04], [0.1, 0.0], [0.0, 0.0])
+    fallback = t([0.0, 1.0], [0.0, 1.0], [0.0, -1.0])
+    out = push_out_min_distance(target, stance, fallback, 0.09)
+    # 0.05 m away along (0.6, 0.8) -> 0.09 m along it; 0.1 m away: kept; coincident: fallback
+    torch.testing.assert_close(out, t([0.054, 0.072], [0.1, 0.0], [0.0, -0.09]))
+
+
+def test_min_distance_rule_in_planner_pushes_to_swing_side():
+    # W = 0, CoM above the stance foot at rest, zero command: the target coincides with the stance
+    # foot, so it goes 0.09 m to the swing side (heading 90 deg: left is world -x)
+    inp = make_input(2, com_pos=t([[1.0, 2.0, 0.5]] * 2), stance_foot_pos=t([[1.0, 2.0, 0.0]] * 2),
+                     swing_is_left=torch.tensor([True, False]), heading=t(math.pi / 2, math.pi / 2))
+    target = LIPMPlanner(LIPMConfig(step_width_m=0.0)).plan(inp)
+    torch.testing.assert_close(target[:, :2], t([1.0 - 0.09, 2.0], [1.0 + 0.09, 2.0]))
+
+
+def test_stationary_symmetric_stance():
+    # CoM at rest above the midpoint of feet at y = +-0.07, zero command, omega T = 1:
+    # xi_y = p_y + 0.07 s e, target_y = xi_y + s 0.14 / (e + 1): separation 0.07 (e - 1) + 0.07
+    # + 0.037652 = 0.227932 m, to the swing side (above 0.09, so no push)
+    com = torch.tensor([[0.0, 0.0, OMEGA_4_COM_Z]] * 2, dtype=F64)
+    stance = t([[0.0, -0.07, 0.0], [0.0, 0.07, 0.0]])
+    left = torch.tensor([True, False])
+    inp = make_input(2, com_pos=com, stance_foot_pos=stance, swing_is_left=left)
+    target = LIPMPlanner().plan(inp)
+    y = 0.15793152698393248
+    torch.testing.assert_close(target[:, :2], t([0.0, y], [0.0, -y]))
+    torch.testing.assert_close((target[:, 1] - stance[:, 1]).abs(), t(0.2279315269839325).expand(2))

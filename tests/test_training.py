@@ -1,0 +1,88 @@
+"""Training smoke test, checkpoints, resume and the policy loader's guards."""
+
+import math
+
+import pytest
+import torch
+
+from footfall.controller.observations import OBS_DIM
+from footfall.controller.policy import PolicyError, load_policy, read_checkpoint
+from footfall.task.config import TaskConfig
+from footfall.training.ppo_config import PPOConfig
+from footfall.training.train import CHECKPOINT, Trainer
+
+TINY = PPOConfig(num_steps_per_env=8, num_mini_batches=2, num_learning_epochs=2, save_interval=1)
+
+
+def _task(planner="ls"):
+    return TaskConfig(planner=planner, num_envs=8, num_threads=1)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    run = tmp_path_factory.mktemp("run")
+    trainer = Trainer(_task(), TINY, run, command="pytest")
+    lines = []
+    last = trainer.learn(3, log=lines.append)
+    return run, trainer, last, lines
+
+
+def test_smoke_training_has_finite_losses_and_a_progress_line(trained):
+    run, trainer, last, lines = trained
+    assert last["iteration"] == 3 and last["samples"] == 3 * 8 * 8
+    losses = {k: v for k, v in last.items() if k.startswith("loss/")}
+    assert losses and all(math.isfinite(v) for v in losses.values())
+    assert len(lines) == 3 and "samples/s" in lines[-1] and "ETA" in lines[-1]
+    assert (run / "progress.jsonl").read_text().count("\n") == 3
+    assert any((run / "tb").iterdir())
+
+
+def test_checkpoint_reloads_to_the_same_actions(trained):
+    run, trainer, _, _ = trained
+    obs = torch.randn(16, OBS_DIM)
+    trainer.alg.eval_mode()
+    with torch.no_grad():
+        expected = trainer.alg.get_policy()(trainer.env.get_observations().__class__(
+            {"policy": obs}, batch_size=[16]))
+    policy = load_policy(run / CHECKPOINT)
+    torch.testing.assert_close(policy.act(obs), expected)
+    meta = policy.meta
+    assert meta["planner"] == "ls" and meta["iterations"] == 3 and meta["command"] == "pytest"
+    assert meta["control_dt_s"] == pytest.approx(0.02) and len(meta["physics"]["kp_nm_per_rad"]) == 10
+
+
+def test_resume_continues_the_iteration_count(trained):
+    run, _, _, _ = trained
+    again = Trainer(_task(), TINY, run, resume=True, command="pytest resume")
+    last = again.learn(1, log=lambda _: None)
+    assert last["iteration"] == 4 and read_checkpoint(run / CHECKPOINT)["meta"]["iterations"] == 4
+
+
+def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(trained):
+    run, _, _, _ = trained
+    before = (run / CHECKPOINT).read_bytes()
+    with pytest.raises(PolicyError, match="--resume"):
+        Trainer(_task(), TINY, run)
+    with pytest.raises(PolicyError, match="planner"):
+        Trainer(_task("lipm"), TINY, run, resume=True)
+    assert (run / CHECKPOINT).read_bytes() == before
+
+
+def test_loader_rejects_missing_corrupt_and_foreign_files(tmp_path, trained):
+    with pytest.raises(PolicyError, match="not found"):
+        load_policy(tmp_path / "nope.pt")
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"\x00garbage")
+    with pytest.raises(PolicyError, match="cannot read"):
+        load_policy(bad)
+    foreign = tmp_path / "foreign.pt"
+    torch.save({"weights": 1}, foreign)
+    with pytest.raises(PolicyError, match="not a footfall checkpoint"):
+        load_policy(foreign)
+    run = trained[0]
+    ckpt = torch.load(run / CHECKPOINT, weights_only=False)
+    ckpt["meta"]["obs_layout"] = "footfall-obs-v0:other"
+    other = tmp_path / "other_layout.pt"
+    torch.save(ckpt, other)
+    with pytest.raises(PolicyError, match="observation layout"):
+        load_policy(other)
