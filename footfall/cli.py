@@ -78,8 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_fields(train, PPOConfig(), "ppo.")
     train.set_defaults(func=_train)
 
-    from footfall.experiments import check, bench
+    from footfall.experiments import bench, check, play
     check.add_parser(sub)
+    play.add_parser(sub)
     bench.add_parser(sub)
     return parser
 

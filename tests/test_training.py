@@ -86,3 +86,17 @@ def test_loader_rejects_missing_corrupt_and_foreign_files(tmp_path, trained):
     torch.save(ckpt, other)
     with pytest.raises(PolicyError, match="observation layout"):
         load_policy(other)
+
+
+def test_ctrl_c_saves_a_checkpoint_before_leaving(tmp_path):
+    trainer = Trainer(_task(), TINY, tmp_path / "run")
+    calls = []
+
+    def interrupt_on_second(line):
+        calls.append(line)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        trainer.learn(10, log=interrupt_on_second)
+    assert read_checkpoint(tmp_path / "run" / CHECKPOINT)["meta"]["iterations"] == 2

@@ -1,5 +1,6 @@
 """`footfall check CHECKPOINT`: does a policy walk? Falls, velocity and footstep errors under the
-walking bar's fixed commands, all run side by side in one batched MuJoCo call."""
+walking bar's fixed commands, all run side by side (one batched MuJoCo call, or one PyBullet world
+per command)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import numpy as np
 import torch
 
 from footfall.controller.policy import load_policy
-from footfall.experiments.rollout import CommandError, physics_config, rollout
+from footfall.policies import resolve
+from footfall.experiments.rollout import SIMULATORS, CommandError, make_sim, rollout
 
 # (name, v_x, v_y, T_d): the walking bar of the shipped policies.
 COMMANDS = (
@@ -28,15 +30,8 @@ COMMANDS = (
 )
 
 
-def make_sim(name: str, num_envs: int, policy):
-    if name == "mujoco":
-        from footfall.sim.mujoco_batch import MujocoBatch
-        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics_config(policy))
-    raise CommandError(f"unknown simulator {name!r}; choose from mujoco")
-
-
 def run_check(checkpoint: str, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco") -> dict:
-    policy = load_policy(checkpoint)
+    policy = load_policy(resolve(checkpoint))
     vel = torch.tensor([[c[1], c[2]] for c in COMMANDS])
     step_duration = torch.tensor([c[3] for c in COMMANDS])
     log = rollout(policy, make_sim(sim, len(COMMANDS), policy), vel, step_duration, seconds, settle_s)
@@ -94,11 +89,11 @@ def _main(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="walk a policy under fixed commands in MuJoCo; print falls and errors",
+    p = sub.add_parser("check", help="walk a policy under fixed commands; print falls and errors",
                        description="Runs the walking bar's commands side by side and prints falls, per-step "
                                    "velocity error and footstep error, as a table and as JSON.")
-    p.add_argument("checkpoint", help="a checkpoint written by `footfall train`")
-    p.add_argument("--sim", default="mujoco", help="simulator (default: mujoco)")
+    p.add_argument("checkpoint", help="a checkpoint written by `footfall train`, or ls / lipm (shipped)")
+    p.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: mujoco)")
     p.add_argument("--seconds", type=float, default=20.0, help="seconds per command (default: 20)")
     p.add_argument("--settle", type=float, default=2.0, help="seconds ignored at the start (default: 2)")
     p.add_argument("--json", default=None, help="also write the JSON report to this file")

@@ -40,6 +40,23 @@ def physics_config(policy: Policy) -> PhysicsConfig:
     return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in p.items()})
 
 
+SIMULATORS = ("mujoco", "pybullet")
+
+
+def make_sim(name: str, num_envs: int, policy: Policy):
+    """A backend for `num_envs` robots at the policy's control rate and PD gains."""
+    physics = physics_config(policy)
+    if name == "mujoco":
+        from footfall.sim.mujoco_batch import MujocoBatch
+        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics)
+    if name == "pybullet":
+        from footfall.sim.pybullet_backend import PyBulletSim
+        return PyBulletSim(num_envs, policy.meta["control_dt_s"], kp_nm_per_rad=physics.kp_nm_per_rad,
+                           kd_nms_per_rad=physics.kd_nms_per_rad, armature_kgm2=physics.armature_kgm2,
+                           ground_friction=physics.ground_friction)
+    raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
+
+
 def make_controller(policy: Policy, num_envs: int) -> FootstepController:
     m = policy.meta
     cfg = LSConfig(regulator=m["ls_regulator"]) if m["planner"] == "ls" else None

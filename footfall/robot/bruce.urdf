@@ -5,9 +5,11 @@
   <link name="base_link">
     <inertial><origin xyz="0.02259605 -0.00011305 0.06140054"/><mass value="1.31688922"/><inertia ixx="0.0133543" ixy="-3.36e-06" ixz="0.00182725" iyy="0.01023631" iyz="-1.163e-05" izz="0.005471"/></inertial>
     <collision><origin xyz="0.02 0 0.07"/><geometry><box size="0.11 0.17 0.2"/></geometry></collision>
+    <visual><origin xyz="0.02 0 0.07"/><geometry><box size="0.11 0.17 0.2"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="hip_yaw_link_r">
     <inertial><origin xyz="2.71e-06 -0.00024824 0.00522427"/><mass value="0.63756264"/><inertia ixx="0.00048541" ixy="1.12e-06" ixz="1.74e-06" iyy="0.00161689" iyz="-7.02e-06" izz="0.00152129"/></inertial>
+    <visual><origin xyz="0 0 0.005"/><geometry><box size="0.05 0.06 0.05"/></geometry><material name="dark"><color rgba="0.25 0.27 0.3 1"/></material></visual>
   </link>
   <link name="hip_roll_link_r">
     <inertial><origin xyz="-1.51e-07 0 6.88e-06"/><mass value="0.05"/><inertia ixx="1e-05" ixy="0" ixz="0" iyy="1e-05" iyz="0" izz="1e-05"/></inertial>
@@ -15,18 +17,22 @@
   <link name="hip_pitch_link_r">
     <inertial><origin xyz="0.14071429 -0.0086817 0.00167429"/><mass value="0.72848988"/><inertia ixx="0.00050614" ixy="-0.00065644" ixz="0.00019343" iyy="0.01792426" iyz="1.68e-06" izz="0.01819732"/></inertial>
     <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.022" length="0.15"/></geometry></collision>
+    <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.022" length="0.15"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="knee_pitch_link_r">
     <inertial><origin xyz="0.07293079 0.01746447 0.00216432"/><mass value="0.09566544"/><inertia ixx="0.00010962" ixy="5.276e-05" ixz="1.568e-05" iyy="0.00101941" iyz="-6.68e-06" izz="0.00108317"/></inertial>
     <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.018" length="0.15"/></geometry></collision>
+    <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.018" length="0.15"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="ankle_pitch_link_r">
     <inertial><origin xyz="0.0120775 0.0019746 0.00029511"/><mass value="0.02762647"/><inertia ixx="2.043e-05" ixy="2.87e-06" ixz="-3e-08" iyy="6.2e-06" iyz="-2.4e-07" izz="2.588e-05"/></inertial>
     <collision name="ankle_pitch_link_r_toe"><origin xyz="0.016 0.05 0"/><geometry><sphere radius="0.008"/></geometry></collision>
     <collision name="ankle_pitch_link_r_heel"><origin xyz="0.016 -0.035 0"/><geometry><sphere radius="0.008"/></geometry></collision>
+    <visual><origin xyz="0.018 0.0075 0"/><geometry><box size="0.012 0.101 0.03"/></geometry><material name="dark"><color rgba="0.25 0.27 0.3 1"/></material></visual>
   </link>
   <link name="hip_yaw_link_l">
     <inertial><origin xyz="0 -0.00020849 0.00528032"/><mass value="0.63738621"/><inertia ixx="0.0004852" ixy="0" ixz="-1.6e-07" iyy="0.0016181" iyz="-7.5e-06" izz="0.00152105"/></inertial>
+    <visual><origin xyz="0 0 0.005"/><geometry><box size="0.05 0.06 0.05"/></geometry><material name="dark"><color rgba="0.25 0.27 0.3 1"/></material></visual>
   </link>
   <link name="hip_roll_link_l">
     <inertial><origin xyz="-1.51e-07 0 6.88e-06"/><mass value="0.05"/><inertia ixx="1e-05" ixy="0" ixz="0" iyy="1e-05" iyz="0" izz="1e-05"/></inertial>
@@ -34,33 +40,40 @@
   <link name="hip_pitch_link_l">
     <inertial><origin xyz="0.1424467 -0.00832054 0.00049317"/><mass value="0.72062828"/><inertia ixx="0.00048935" ixy="-0.00066556" ixz="-0.0001932" iyy="0.01792901" iyz="3.2e-07" izz="0.01819268"/></inertial>
     <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.022" length="0.15"/></geometry></collision>
+    <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.022" length="0.15"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="knee_pitch_link_l">
     <inertial><origin xyz="0.07309957 0.01781024 -0.00219767"/><mass value="0.09526543"/><inertia ixx="0.00010799" ixy="5.259e-05" ixz="-1.742e-05" iyy="0.00101705" iyz="6.07e-06" izz="0.0010792"/></inertial>
     <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.018" length="0.15"/></geometry></collision>
+    <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.018" length="0.15"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="ankle_pitch_link_l">
     <inertial><origin xyz="0.01233982 0.00253004 -0.00030441"/><mass value="0.02748291"/><inertia ixx="2.042e-05" ixy="2.91e-06" ixz="3e-08" iyy="6.27e-06" iyz="2.4e-07" izz="2.602e-05"/></inertial>
     <collision name="ankle_pitch_link_l_toe"><origin xyz="0.016 0.05 0"/><geometry><sphere radius="0.008"/></geometry></collision>
     <collision name="ankle_pitch_link_l_heel"><origin xyz="0.016 -0.035 0"/><geometry><sphere radius="0.008"/></geometry></collision>
+    <visual><origin xyz="0.018 0.0075 0"/><geometry><box size="0.012 0.101 0.03"/></geometry><material name="dark"><color rgba="0.25 0.27 0.3 1"/></material></visual>
   </link>
   <link name="shoulder_pitch_link_r">
     <inertial><origin xyz="0 -0.00038323 -0.01413682"/><mass value="0.04931686"/><inertia ixx="2.507e-05" ixy="0" ixz="0" iyy="2.403e-05" iyz="1.8e-07" izz="8.32e-06"/></inertial>
   </link>
   <link name="shoulder_roll_link_r">
     <inertial><origin xyz="0.05709386 -0.00419463 0.00093738"/><mass value="0.024"/><inertia ixx="7.75e-06" ixy="-6.9e-06" ixz="2.62e-06" iyy="0.00012556" iyz="-1.1e-07" izz="0.00012619"/></inertial>
+    <visual><origin xyz="0.055 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.015" length="0.11"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="elbow_pitch_link_r">
     <inertial><origin xyz="0.02178843 0 0.0003604"/><mass value="0.05244037"/><inertia ixx="7.53e-06" ixy="0" ixz="1.8e-07" iyy="7.261e-05" iyz="0" izz="7.103e-05"/></inertial>
+    <visual><origin xyz="0.055 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.015" length="0.11"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="shoulder_pitch_link_l">
     <inertial><origin xyz="0 0.00038323 -0.01413682"/><mass value="0.04931686"/><inertia ixx="2.507e-05" ixy="0" ixz="0" iyy="2.403e-05" iyz="-1.8e-07" izz="8.32e-06"/></inertial>
   </link>
   <link name="shoulder_roll_link_l">
     <inertial><origin xyz="0.05709387 0.00419463 0.00094155"/><mass value="0.03136525"/><inertia ixx="1.013e-05" ixy="9.02e-06" ixz="3.42e-06" iyy="0.00016409" iyz="1.5e-07" izz="0.00016491"/></inertial>
+    <visual><origin xyz="0.055 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.015" length="0.11"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <link name="elbow_pitch_link_l">
     <inertial><origin xyz="0.02178843 0 0.0003604"/><mass value="0.05244037"/><inertia ixx="7.53e-06" ixy="0" ixz="1.8e-07" iyy="7.261e-05" iyz="0" izz="7.103e-05"/></inertial>
+    <visual><origin xyz="0.055 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.015" length="0.11"/></geometry><material name="light"><color rgba="0.78 0.8 0.83 1"/></material></visual>
   </link>
   <joint name="hip_yaw_r" type="revolute"><parent link="base_link"/><child link="hip_yaw_link_r"/><origin xyz="0.029216 -0.075855745 -0.039765" rpy="0 0 -1.57079633"/><axis xyz="0 0 1"/><limit lower="-1.57079633" upper="1.57079633" effort="10.5" velocity="100"/><dynamics damping="0.002"/></joint>
   <joint name="hip_roll_r" type="revolute"><parent link="hip_yaw_link_r"/><child link="hip_roll_link_r"/><origin xyz="0 0 0" rpy="-1.57079633 1.57079633 0"/><axis xyz="0 0 1"/><limit lower="-0.785398163" upper="0.785398163" effort="10.5" velocity="100"/><dynamics damping="0.002"/></joint>

@@ -55,6 +55,27 @@ def _collision(link: str) -> list[str]:
     return []
 
 
+_DARK, _LIGHT = '<material name="dark"><color rgba="0.25 0.27 0.3 1"/></material>', \
+    '<material name="light"><color rgba="0.78 0.8 0.83 1"/></material>'
+
+
+def _visual(link: str) -> list[str]:
+    """Visual-only shapes (MuJoCo discards them): the collision shapes plus hips, soles and arms."""
+    shapes = [c.replace("<collision", "<visual").replace("</collision>", f"{_LIGHT}</visual>")
+              for c in _collision(link) if "sphere" not in c]
+    if link.startswith("hip_yaw_link"):
+        shapes.append(f'<visual><origin xyz="0 0 0.005"/><geometry><box size="0.05 0.06 0.05"/></geometry>{_DARK}</visual>')
+    if link in C.FOOT_LINKS:
+        mid = (C.TOE_Y_M + C.HEEL_Y_M) / 2
+        length = C.TOE_Y_M - C.HEEL_Y_M + 2 * C.FOOT_SPHERE_RADIUS_M
+        shapes.append(f'<visual><origin xyz="{_f((C.SOLE_DEPTH_M - 0.006, mid, 0.0))}"/>'
+                      f'<geometry><box size="0.012 {length:.6g} 0.03"/></geometry>{_DARK}</visual>')
+    if link.startswith(("shoulder_roll_link", "elbow_pitch_link")):
+        shapes.append('<visual><origin xyz="0.055 0 0" rpy="0 1.57079633 0"/>'
+                      f'<geometry><cylinder radius="0.015" length="0.11"/></geometry>{_LIGHT}</visual>')
+    return shapes
+
+
 def _link(name: str, rotor_inertia_kgm2: float) -> str:
     i = C.INERTIALS[name]
     ixx, ixy, ixz, iyy, iyz, izz = i.inertia
@@ -64,7 +85,7 @@ def _link(name: str, rotor_inertia_kgm2: float) -> str:
             f'    <inertial><origin xyz="{_f(i.com_m)}"/><mass value="{i.mass_kg:.9g}"/>'
             f'<inertia ixx="{ixx:.9g}" ixy="{ixy:.9g}" ixz="{ixz:.9g}" iyy="{iyy:.9g}" iyz="{iyz:.9g}" izz="{izz:.9g}"/>'
             '</inertial>']
-    body += [f"    {c}" for c in _collision(name)]
+    body += [f"    {c}" for c in _collision(name) + _visual(name)]
     body.append("  </link>")
     return "\n".join(body)
 

@@ -29,6 +29,20 @@ def _to_wxyz(q_xyzw) -> list[float]:
     return [q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]]
 
 
+def inertial_offset(client: int, body: int):
+    """Pose of the base's inertial frame in its link frame. PyBullet's base pose is that of its
+    principal inertia frame, not the URDF link frame we report."""
+    info = pb.getDynamicsInfo(body, -1, physicsClientId=client)
+    return info[3], info[4]
+
+
+def reset_base_pose(client: int, body: int, offset, pos, quat_wxyz) -> None:
+    """Place the base link frame at pos (3,) with orientation quat_wxyz (4,)."""
+    w, x, y, z = quat_wxyz
+    com, com_quat = pb.multiplyTransforms(list(pos), [x, y, z, w], *offset)
+    pb.resetBasePositionAndOrientation(body, com, com_quat, physicsClientId=client)
+
+
 class PyBulletSim:
     """`num_envs` independent PyBullet worlds stepped in turn; API as `MujocoBatch`."""
 
@@ -69,10 +83,8 @@ class PyBulletSim:
         self._knees = [links[f"knee_pitch_link_{s}"] for s in "rl"]
         self._num_links = pb.getNumJoints(r, physicsClientId=c)
         self._masses = np.array([pb.getDynamicsInfo(r, j, physicsClientId=c)[0] for j in range(-1, self._num_links)])
-        # PyBullet's base pose is that of its principal inertia frame; keep its offset from the link frame
-        info = pb.getDynamicsInfo(r, -1, physicsClientId=c)
-        self._inertial_local = (info[3], info[4])
-        self._inertial_local_inv = pb.invertTransform(info[3], info[4])
+        self._inertial_local = inertial_offset(c, r)
+        self._inertial_local_inv = pb.invertTransform(*self._inertial_local)
         for c, r in zip(self._clients, self._robots):
             pb.setJointMotorControlArray(r, list(range(self._num_links)), pb.VELOCITY_CONTROL,
                                          forces=[0.0] * self._num_links, physicsClientId=c)
@@ -159,9 +171,7 @@ class PyBulletSim:
                   base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
         for row, i in enumerate(ids.tolist()):
             c, r = self._clients[i], self._robots[i]
-            w, x, y, z = base_quat[row].tolist()
-            com, com_quat = pb.multiplyTransforms(base_pos[row].tolist(), [x, y, z, w], *self._inertial_local)
-            pb.resetBasePositionAndOrientation(r, com, com_quat, physicsClientId=c)
+            reset_base_pose(c, r, self._inertial_local, base_pos[row].tolist(), base_quat[row].tolist())
             v = [0.0, 0.0, 0.0] if base_lin_vel is None else base_lin_vel[row].tolist()
             pb.resetBaseVelocity(r, v, [0.0, 0.0, 0.0], physicsClientId=c)
             for k, j in enumerate(self._joints):

@@ -1,0 +1,77 @@
+"""`footfall play`: run a policy under one command and optionally write a GIF of it walking."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import torch
+
+from footfall.controller.policy import load_policy
+from footfall.experiments.rollout import SIMULATORS, CommandError, make_sim, rollout
+from footfall.policies import resolve
+
+
+def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s: float, seconds: float,
+         gif: str | None = None, fps: float = 25.0, log=print) -> dict:
+    policy = load_policy(resolve(policy_name))
+    sim = make_sim(sim_name, 1, policy)
+    frames, viewer = [], None
+    every = max(1, round(1.0 / (fps * policy.meta["control_dt_s"])))
+    if gif:
+        from footfall.experiments.render import Viewer
+        viewer = Viewer()
+
+    def on_step(k, state, ctrl):
+        if viewer is not None and k % every == 0:
+            frames.append(viewer.frame(state, ctrl.targets[0].numpy()))
+        t = (k + 1) * policy.meta["control_dt_s"]
+        if abs(t - round(t)) < 1e-9:
+            log(f"t = {t:4.1f} s  base x = {float(state.base_pos[0, 0]):6.2f} m  y = {float(state.base_pos[0, 1]):6.2f} m")
+
+    out = rollout(policy, sim, torch.tensor([[vx, vy]]), torch.tensor([step_duration_s]), seconds,
+                  settle_s=min(1.0, seconds / 2), on_step=on_step)
+    v = np.array(out.step_velocity[0]).reshape(-1, 2)
+    summary = {"fell": bool(out.fell[0]), "fall_time_s": float(out.fall_time_s[0]),
+               "mean_step_velocity_mps": v.mean(0).tolist() if len(v) else None,
+               "footstep_error_mean_m": float(np.mean(out.footstep_error_m[0])) if out.footstep_error_m[0] else None}
+    if viewer is not None:
+        import imageio.v2 as imageio
+        imageio.mimsave(gif, frames, duration=1000.0 * every * policy.meta["control_dt_s"], loop=0)  # ms per frame
+        viewer.close()
+        summary["gif"] = gif
+    return summary
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.cli import UsageError
+
+    if args.seconds <= 0 or args.fps <= 0:
+        raise UsageError("--seconds and --fps must be positive")
+    try:
+        s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps)
+    except CommandError as err:
+        raise UsageError(str(err)) from None
+    fell = f"fell after {s['fall_time_s']:.2f} s" if s["fell"] else "no fall"
+    v, err = s["mean_step_velocity_mps"], s["footstep_error_mean_m"]
+    velocity = "-" if v is None else f"({v[0]:.3f}, {v[1]:.3f}) m/s"
+    footstep = "-" if err is None else f"{err:.3f} m"
+    print(f"{fell}; mean step velocity {velocity}; footstep error {footstep}")
+    if args.gif:
+        print(f"wrote {args.gif}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("play", help="run a policy under one command, optionally as a GIF",
+                       description="Walk a policy in MuJoCo or PyBullet; --gif writes a headless rendering "
+                                   "with the right (red) and left (blue) footstep targets.")
+    p.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
+    p.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
+    p.add_argument("--vx", type=float, default=0.5, help="forward velocity command, m/s (default: 0.5)")
+    p.add_argument("--vy", type=float, default=0.0, help="lateral velocity command, m/s (default: 0)")
+    p.add_argument("--step-duration", type=float, default=0.25, help="step duration T_d, s (default: 0.25)")
+    p.add_argument("--seconds", type=float, default=10.0, help="(default: 10)")
+    p.add_argument("--gif", default=None, help="write a GIF here")
+    p.add_argument("--fps", type=float, default=25.0, help="GIF frame rate (default: 25)")
+    p.set_defaults(func=_main)

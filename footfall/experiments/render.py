@@ -1,0 +1,65 @@
+"""Headless pictures of BRUCE and its footstep targets, for any backend.
+
+A kinematic mirror in its own PyBullet world: the robot is posed from a `RobotState` and drawn
+with PyBullet's software renderer (no display or GPU needed), right targets red and left blue as
+in the paper's figure 3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+
+from footfall.robot import constants as C
+from footfall.sim.pybullet_backend import inertial_offset, reset_base_pose
+from footfall.sim.state import LEFT, RIGHT, RobotState
+
+TARGET_RGBA = {RIGHT: (0.9, 0.1, 0.1, 0.85), LEFT: (0.1, 0.3, 0.95, 0.85)}
+
+
+class Viewer:
+    def __init__(self, width: int = 480, height: int = 360, distance_m: float = 1.3, yaw_deg: float = 50.0,
+                 pitch_deg: float = -15.0):
+        self.width, self.height = width, height
+        self.distance_m, self.yaw_deg, self.pitch_deg = distance_m, yaw_deg, pitch_deg
+        c = self._client = pb.connect(pb.DIRECT)
+        ground = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[20, 20, 0.001], rgbaColor=[0.82, 0.84, 0.86, 1],
+                                      physicsClientId=c)
+        pb.createMultiBody(0, -1, ground, [0, 0, -0.001], physicsClientId=c)
+        for x in np.arange(-5, 20, 0.5):  # floor lines every 0.5 m show the walking speed
+            line = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.004, 3, 0.0005], rgbaColor=[0.6, 0.6, 0.65, 1],
+                                        physicsClientId=c)
+            pb.createMultiBody(0, -1, line, [float(x), 0, 0.0], physicsClientId=c)
+        self._robot = pb.loadURDF(str(C.URDF_PATH), [0, 0, 0.42], flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                                  physicsClientId=c)
+        self._offset = inertial_offset(c, self._robot)
+        names = {pb.getJointInfo(self._robot, j, physicsClientId=c)[1].decode(): j
+                 for j in range(pb.getNumJoints(self._robot, physicsClientId=c))}
+        self._joints = [names[n] for n in C.LEG_JOINTS]
+        self._targets = {}
+        for foot, rgba in TARGET_RGBA.items():
+            shape = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.045, 0.02, 0.002], rgbaColor=rgba, physicsClientId=c)
+            self._targets[foot] = pb.createMultiBody(0, -1, shape, [0, 0, 0.002], physicsClientId=c)
+
+    def close(self) -> None:
+        pb.disconnect(self._client)
+
+    def frame(self, state: RobotState, targets: np.ndarray | None = None, row: int = 0,
+              look_at: np.ndarray | None = None) -> np.ndarray:
+        """(H, W, 3) uint8 picture of robot `row`; targets (2, 3) per foot (x, y, heading)."""
+        c, r = self._client, self._robot
+        reset_base_pose(c, r, self._offset, state.base_pos[row].tolist(), state.base_quat[row].tolist())
+        for j, q in zip(self._joints, state.joint_pos[row].tolist()):
+            pb.resetJointState(r, j, q, physicsClientId=c)
+        if targets is not None:
+            for foot, body in self._targets.items():
+                tx, ty, yaw = (float(v) for v in targets[foot])
+                pb.resetBasePositionAndOrientation(body, [tx, ty, 0.002], pb.getQuaternionFromEuler([0, 0, yaw]),
+                                                   physicsClientId=c)
+        focus = state.base_pos[row].numpy() if look_at is None else look_at
+        view = pb.computeViewMatrixFromYawPitchRoll([float(focus[0]), float(focus[1]), 0.25], self.distance_m,
+                                                    self.yaw_deg, self.pitch_deg, 0, 2)
+        proj = pb.computeProjectionMatrixFOV(45, self.width / self.height, 0.05, 20)
+        _, _, rgb, _, _ = pb.getCameraImage(self.width, self.height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                            physicsClientId=c)
+        return np.reshape(np.asarray(rgb, dtype=np.uint8), (self.height, self.width, 4))[:, :, :3]

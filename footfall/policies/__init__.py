@@ -1,0 +1,22 @@
+"""Policies shipped with footfall: `footfall/policies/<planner>/policy.pt` (weights, normaliser and
+metadata in one checkpoint file; see footfall.controller.policy)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from footfall.controller.policy import PolicyError
+
+SHIPPED = ("ls", "lipm")
+_DIR = Path(__file__).parent
+
+
+def resolve(name_or_path: str) -> Path:
+    """A shipped policy's file by planner name, or the path given."""
+    if name_or_path in SHIPPED:
+        path = _DIR / name_or_path / "policy.pt"
+        if not path.is_file():
+            raise PolicyError(f"no shipped {name_or_path!r} policy in this checkout yet; "
+                              f"train one with `footfall train --planner {name_or_path}` and pass its checkpoint")
+        return path
+    return Path(name_or_path)
