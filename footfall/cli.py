@@ -78,9 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_fields(train, PPOConfig(), "ppo.")
     train.set_defaults(func=_train)
 
-    from footfall.experiments import bench, check, play
+    from footfall.experiments import bench, check, curves, play
     check.add_parser(sub)
     play.add_parser(sub)
+    curves.add_parser(sub)
     bench.add_parser(sub)
     return parser
 

@@ -77,3 +77,38 @@ def test_every_config_field_is_a_flag(capsys):
     for flag in ("--ppo.learning-rate", "--rewards.contact-schedule", "--randomization.friction",
                  "--physics.timestep-s", "--controller.ranges.step-duration-s", "--ls-regulator"):
         assert flag in help_text
+
+
+def test_play_writes_a_gif_in_pybullet(capsys, run_dir, tmp_path):
+    gif = tmp_path / "walk.gif"
+    assert main(["play", "--policy", str(run_dir / CHECKPOINT), "--sim", "pybullet", "--seconds", "0.4",
+                 "--fps", "10", "--gif", str(gif)]) == 0
+    from PIL import Image
+    with Image.open(gif) as im:
+        assert im.n_frames == 4 and im.size == (480, 360)
+    assert "wrote" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["play", "--policy", "lipm"], "no shipped 'lipm' policy"),
+    (["play", "--sim", "gazebo"], "invalid choice"),
+    (["play", "--policy", "/no/such.pt"], "checkpoint not found"),
+])
+def test_play_bad_input(capsys, argv, expected):
+    import footfall.policies
+    if argv[1:3] == ["--policy", "lipm"] and (footfall.policies._DIR / "lipm" / "policy.pt").exists():
+        pytest.skip("a lipm policy is shipped")
+    _fails_with_one_line(capsys, argv, expected)
+
+
+def test_play_refuses_a_command_outside_the_trained_range(capsys, run_dir):
+    _fails_with_one_line(capsys, ["play", "--policy", str(run_dir / CHECKPOINT), "--vx", "1.5"],
+                         "outside the trained range")
+    _fails_with_one_line(capsys, ["play", "--policy", str(run_dir / CHECKPOINT), "--step-duration", "0.6"],
+                         "outside the trained range")
+
+
+def test_curves_plots_a_run(run_dir, tmp_path):
+    out = tmp_path / "curves.png"
+    assert main(["curves", str(run_dir), "--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000

@@ -100,3 +100,22 @@ def test_ctrl_c_saves_a_checkpoint_before_leaving(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         trainer.learn(10, log=interrupt_on_second)
     assert read_checkpoint(tmp_path / "run" / CHECKPOINT)["meta"]["iterations"] == 2
+
+
+def test_walking_bar_verdicts_on_a_hand_made_report():
+    from footfall.experiments.check import COMMANDS, walking_bar
+
+    def row(name, **kw):
+        base = {"command": name, "fell": False, "fall_time_s": None, "step_vx_mae_mps": 0.01,
+                "footstep_error_mean_m": 0.01, "drift_m": 0.05}
+        return {**base, **kw}
+
+    good = {"planner": "ls", "results": [row(c[0]) for c in COMMANDS]}
+    assert all(c["passed"] for c in walking_bar(good))
+    bad = {"planner": "ls", "results": [row(c[0]) for c in COMMANDS]}
+    bad["results"][2] = row("vx0.5", step_vx_mae_mps=0.07)  # fine for LIPM (0.10), not for LS (0.05)
+    bad["results"][3] = row("vx0.6", footstep_error_mean_m=0.021)
+    failed = {c["criterion"] for c in walking_bar(bad) if not c["passed"]}
+    assert failed == {"step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", "footstep error at 0.6 m/s [m]"}
+    bad["planner"] = "lipm"
+    assert {c["criterion"] for c in walking_bar(bad) if not c["passed"]} == {"footstep error at 0.6 m/s [m]"}

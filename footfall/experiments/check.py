@@ -54,6 +54,29 @@ def run_check(checkpoint: str, seconds: float = 20.0, settle_s: float = 2.0, sim
             "settle_s": settle_s, "iterations": policy.meta.get("iterations"), "results": rows}
 
 
+# The walking bar of the shipped policies: (criterion, command, field, limit per planner).
+BAR_VELOCITY_MAE_MPS = {"ls": 0.05, "lipm": 0.10}  # paper: 0.0136 / 0.0767
+BAR_FOOTSTEP_ERROR_M = 0.02
+BAR_STAND_DRIFT_M = 0.2
+
+
+def walking_bar(report: dict) -> list[dict]:
+    """Each criterion of the walking bar with its measured value and verdict."""
+    rows = {r["command"]: r for r in report["results"]}
+    checks = [{"criterion": f"no fall: {name}", "value": r["fall_time_s"], "limit": None, "passed": not r["fell"]}
+              for name, r in rows.items()]
+
+    def at_most(criterion, value, limit):
+        checks.append({"criterion": criterion, "value": value, "limit": limit,
+                       "passed": value is not None and value <= limit})
+
+    at_most("step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
+            BAR_VELOCITY_MAE_MPS[report["planner"]])
+    at_most("footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"], BAR_FOOTSTEP_ERROR_M)
+    at_most("drift when stepping in place [m]", rows["stand"]["drift_m"], BAR_STAND_DRIFT_M)
+    return checks
+
+
 def _fmt(x, spec: str) -> str:
     return "-" if x is None else format(x, spec)
 
@@ -80,12 +103,17 @@ def _main(args: argparse.Namespace) -> int:
     except CommandError as err:
         raise UsageError(str(err)) from None
     print(format_table(report))
+    report["walking_bar"] = walking_bar(report)
+    report["passes_walking_bar"] = all(c["passed"] for c in report["walking_bar"])
+    failed = [c["criterion"] for c in report["walking_bar"] if not c["passed"]]
+    print("walking bar: " + ("PASSED" if not failed else f"not passed ({len(failed)} of "
+                             f"{len(report['walking_bar'])} criteria failed: {'; '.join(failed)})"))
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
         print(f"wrote {args.json}")
     else:
         print(json.dumps(report))
-    return 1 if any(r["fell"] for r in report["results"]) and args.fail_on_fall else 0
+    return 1 if args.require_bar and not report["passes_walking_bar"] else 0
 
 
 def add_parser(sub) -> None:
@@ -97,5 +125,5 @@ def add_parser(sub) -> None:
     p.add_argument("--seconds", type=float, default=20.0, help="seconds per command (default: 20)")
     p.add_argument("--settle", type=float, default=2.0, help="seconds ignored at the start (default: 2)")
     p.add_argument("--json", default=None, help="also write the JSON report to this file")
-    p.add_argument("--fail-on-fall", action="store_true", help="exit 1 if any command fell")
+    p.add_argument("--require-bar", action="store_true", help="exit 1 unless the walking bar is passed")
     p.set_defaults(func=_main)
