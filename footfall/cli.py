@@ -46,6 +46,14 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from footfall.controller.policy import export_policy
+
+    path = export_policy(args.checkpoint, args.out)
+    print(f"wrote {path} and {path.with_suffix('.json')}")
+    return 0
+
+
 def _validate_task(task) -> None:
     r = task.controller.ranges
     if task.num_envs < 1:
@@ -77,6 +85,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_fields(train, TaskConfig(), "", skip=("planner", "seed"))
     add_fields(train, PPOConfig(), "ppo.")
     train.set_defaults(func=_train)
+
+    export = sub.add_parser("export", help="write a checkpoint's policy (weights, normaliser, metadata) for shipping",
+                            description="Writes OUT/policy.pt (actor and normaliser only) and OUT/policy.json.")
+    export.add_argument("checkpoint")
+    export.add_argument("--out", required=True, help="directory, e.g. footfall/policies/ls")
+    export.set_defaults(func=_export)
 
     from footfall.experiments import bench, check, curves, play
     check.add_parser(sub)

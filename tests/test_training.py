@@ -119,3 +119,24 @@ def test_walking_bar_verdicts_on_a_hand_made_report():
     assert failed == {"step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", "footstep error at 0.6 m/s [m]"}
     bad["planner"] = "lipm"
     assert {c["criterion"] for c in walking_bar(bad) if not c["passed"]} == {"footstep error at 0.6 m/s [m]"}
+
+
+def test_export_keeps_only_what_inference_needs(trained, tmp_path):
+    from footfall.controller.policy import export_policy
+
+    run = trained[0]
+    path = export_policy(run / CHECKPOINT, tmp_path / "ls")
+    slim = torch.load(path, weights_only=False)
+    assert set(slim) == {"format", "meta", "actor_state_dict"}
+    assert (tmp_path / "ls" / "policy.json").is_file()
+    obs = torch.randn(4, OBS_DIM)
+    torch.testing.assert_close(load_policy(path).act(obs), load_policy(run / CHECKPOINT).act(obs))
+
+
+def test_metadata_from_another_version_is_refused(trained, tmp_path):
+    ckpt = torch.load(trained[0] / CHECKPOINT, weights_only=False)
+    ckpt["meta"]["physics"]["warp_factor"] = 9
+    odd = tmp_path / "odd.pt"
+    torch.save(ckpt, odd)
+    with pytest.raises(PolicyError, match="metadata does not match"):
+        load_policy(odd)

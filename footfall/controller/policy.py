@@ -7,6 +7,7 @@ leaves a broken file behind.
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from dataclasses import dataclass
@@ -16,8 +17,10 @@ import torch
 from rsl_rl.models import MLPModel
 from tensordict import TensorDict
 
+from footfall.controller.controller import CommandRanges, ControllerConfig
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
 from footfall.robot import constants as C
+from footfall.sim.mujoco_model import PhysicsConfig
 
 FORMAT = "footfall-checkpoint-v1"
 
@@ -77,6 +80,17 @@ class Policy:
     def planner(self) -> str:
         return self.meta["planner"]
 
+    def controller_config(self) -> ControllerConfig:
+        """The control rate, action scaling and command ranges the policy was trained with."""
+        m, r = self.meta, self.meta["command_ranges"]
+        ranges = CommandRanges(tuple(r["vx_mps"]), tuple(r["vy_mps"]), tuple(r["step_duration_s"]))
+        return ControllerConfig(control_dt_s=m["control_dt_s"], action_scale_rad=m["action_scale_rad"],
+                                action_clip=m["action_clip"], ranges=ranges)
+
+    def physics_config(self) -> PhysicsConfig:
+        """Simulation settings and PD gains of training."""
+        return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in self.meta["physics"].items()})
+
     @torch.inference_mode()
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         return self.net(obs)
@@ -90,5 +104,21 @@ def load_policy(path: str | Path) -> Policy:
         actor.load_state_dict(ckpt["actor_state_dict"])
     except (RuntimeError, KeyError) as err:
         raise PolicyError(f"{path}: weights do not match the recorded network ({type(err).__name__})") from None
-    net = actor.as_jit().eval()  # normaliser + MLP, no distribution
-    return Policy(net=net, meta=meta)
+    policy = Policy(net=actor.as_jit().eval(), meta=meta)  # normaliser + MLP, no distribution
+    try:
+        policy.controller_config(), policy.physics_config()
+    except (KeyError, TypeError) as err:
+        raise PolicyError(f"{path}: metadata does not match this version of footfall ({err})") from None
+    return policy
+
+
+def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
+    """Write what inference needs (actor weights, normaliser, metadata) as out_dir/policy.pt, and the
+    metadata as out_dir/policy.json for people and tools."""
+    ckpt = read_checkpoint(checkpoint)
+    out_dir = Path(out_dir)
+    path = out_dir / "policy.pt"
+    save_atomic({"format": FORMAT, "meta": ckpt["meta"], "actor_state_dict": ckpt["actor_state_dict"]}, path)
+    (out_dir / "policy.json").write_text(json.dumps(ckpt["meta"], indent=2, default=str) + "\n")
+    load_policy(path)
+    return path

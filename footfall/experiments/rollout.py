@@ -12,14 +12,12 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from footfall.controller.controller import CommandRanges, ControllerConfig, FootstepController
+from footfall.controller.controller import FootstepController
 from footfall.controller.observations import observe
 from footfall.controller.policy import Policy
-from footfall.planners import make_planner
+from footfall.planners import planner_for
 from footfall.planners.base import to_heading_frame
-from footfall.planners.ls import LSConfig
 from footfall.robot import constants as C
-from footfall.sim.mujoco_model import PhysicsConfig
 from footfall.task.config import Terminations, fallen
 
 
@@ -27,25 +25,12 @@ class CommandError(ValueError):
     """A command outside what the policy was trained for."""
 
 
-def controller_config(policy: Policy) -> ControllerConfig:
-    m = policy.meta
-    r = m["command_ranges"]
-    ranges = CommandRanges(tuple(r["vx_mps"]), tuple(r["vy_mps"]), tuple(r["step_duration_s"]))
-    return ControllerConfig(control_dt_s=m["control_dt_s"], action_scale_rad=m["action_scale_rad"],
-                            action_clip=m["action_clip"], ranges=ranges)
-
-
-def physics_config(policy: Policy) -> PhysicsConfig:
-    p = policy.meta["physics"]
-    return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in p.items()})
-
-
 SIMULATORS = ("mujoco", "pybullet")
 
 
 def make_sim(name: str, num_envs: int, policy: Policy):
     """A backend for `num_envs` robots at the policy's control rate and PD gains."""
-    physics = physics_config(policy)
+    physics = policy.physics_config()
     if name == "mujoco":
         from footfall.sim.mujoco_batch import MujocoBatch
         return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics)
@@ -58,13 +43,12 @@ def make_sim(name: str, num_envs: int, policy: Policy):
 
 
 def make_controller(policy: Policy, num_envs: int) -> FootstepController:
-    m = policy.meta
-    cfg = LSConfig(regulator=m["ls_regulator"]) if m["planner"] == "ls" else None
-    return FootstepController(num_envs, make_planner(m["planner"], cfg), controller_config(policy))
+    planner = planner_for(policy.meta["planner"], policy.meta["ls_regulator"])
+    return FootstepController(num_envs, planner, policy.controller_config())
 
 
 def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None:
-    r = controller_config(policy).ranges
+    r = policy.controller_config().ranges
     eps = 1e-9
     for name, values, (lo, hi) in (("v_x", vel[:, 0], r.vx_mps), ("v_y", vel[:, 1], r.vy_mps),
                                    ("step duration", step_duration_s, r.step_duration_s)):

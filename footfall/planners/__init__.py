@@ -21,7 +21,13 @@ def make_planner(name: str, cfg: LSConfig | LIPMConfig | None = None) -> StepPla
     return planner_cls(cfg)
 
 
+def planner_for(name: str, ls_regulator: bool = True) -> StepPlanner:
+    """The planner a task or a trained policy names; LS with or without its Raibert regulator."""
+    return make_planner(name, LSConfig(regulator=ls_regulator) if name == "ls" else None)
+
+
 __all__ = [
+    "planner_for",
     "PLANNERS",
     "LIPMConfig",
     "LIPMPlanner",

@@ -22,19 +22,12 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController
 from footfall.controller.observations import OBS_DIM, noise_scale, observe
-from footfall.planners import make_planner
+from footfall.planners import planner_for
 from footfall.planners.base import from_heading_frame
-from footfall.planners.ls import LSConfig
 from footfall.robot import constants as C
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig, fallen
-
-
-def make_task_planner(cfg: TaskConfig):
-    if cfg.planner == "ls":
-        return make_planner("ls", LSConfig(regulator=cfg.ls_regulator))
-    return make_planner(cfg.planner)
 
 
 class WalkingEnv:
@@ -50,7 +43,7 @@ class WalkingEnv:
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads)
         self.dt_s = self.sim.control_dt_s
-        self.ctrl = FootstepController(n, make_task_planner(cfg), cfg.controller)
+        self.ctrl = FootstepController(n, planner_for(cfg.planner, cfg.ls_regulator), cfg.controller)
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
         self._resample_every = max(1, int(round(cfg.command_resample_s / self.dt_s)))
         self._push_every = max(1, int(round(cfg.randomization.push_interval_s / self.dt_s)))
