@@ -125,18 +125,19 @@ def test_raibert_offset_literal_formula_and_cap():
     v_a, v_prev, v_d = t([[0.5, 0.1]]), t([[0.4, 0.2]]), t([[0.4, 0.0]])
     # 0.3 (0.1, 0.1) + 0.1 (0.1, -0.1) = (0.04, 0.02)
     torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg), t([[0.04, 0.02]]))
-    # T = 0.3: cap min(0.3, 1 * 0.3) inactive; T = 0.2: Kp -> 0.2: 0.2 (0.1, 0.1) + (0.01, -0.01)
-    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.3)), t([[0.04, 0.02]]))
-    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.2)), t([[0.03, 0.01]]))
+    # cap min(0.3, 0.75 T): inactive at T = 0.4; at T = 0.2 Kp -> 0.15: 0.15 (0.1, 0.1) + (0.01, -0.01)
+    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.4)), t([[0.04, 0.02]]))
+    torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.2)), t([[0.025, 0.005]]))
     uncapped = LSConfig(kp_max_steps=math.inf)
     delta = raibert_offset(v_a, v_prev, v_d, uncapped, t(0.2))
     torch.testing.assert_close(delta, t([[0.04, 0.02]]))
 
 
 def test_ls_target_hand_computed_with_heading():
-    # heading 90 deg, v^d = (0.4, 0.2), T = 0.25, no velocity error. Heading frame: c_td = CoM +
-    # (0.1, 0.05); left swing leads (v_y >= 0): (0.05, 0.07 + 0.05); right: (0.05, -0.07 - 0.04).
-    # Left offset (0.15, 0.17) -> world (-0.17, 0.15); right (0.15, -0.06) -> world (0.06, 0.15)
+    # heading 90 deg, v^d = (0.4, 0.2), T = 0.25, no velocity error, CoM above the stance foot.
+    # Heading frame, from the stance foot: x = x_step = 0.1; y = CoM path 0.05 + s 0.07 + y_step:
+    # left leads (v_y >= 0): 0.05 + 0.07 + 0.05 = 0.17; right: 0.05 - 0.07 - 0.04 = -0.06.
+    # Rotated by 90 deg: left (0.1, 0.17) -> world (-0.17, 0.1); right (0.1, -0.06) -> (0.06, 0.1)
     cmd = t([0.4, 0.2], [0.4, 0.2])
     yaw = t(math.pi / 2, math.pi / 2)
     v_world = from_heading_frame(cmd, yaw)
@@ -144,14 +145,24 @@ def test_ls_target_hand_computed_with_heading():
                      swing_is_left=torch.tensor([True, False]), cmd_vel=cmd, heading=yaw,
                      step_vel=v_world, prev_step_vel=v_world)
     target = LinearStepPlanner().plan(inp)
-    torch.testing.assert_close(target[:, :2], t([1.0 - 0.17, 2.15], [1.06, 2.15]))
+    torch.testing.assert_close(target[:, :2], t([1.0 - 0.17, 2.1], [1.06, 2.1]))
+
+
+def test_step_length_is_measured_from_the_stance_foot_not_the_com():
+    """Moving the CoM forward or back over the feet changes the lateral foothold only."""
+    cmd = t([0.5, 0.0], [0.5, 0.0])
+    stance = t([[0.3, -0.07, 0.0]] * 2)
+    com = t([[0.25, 0.0, 0.36], [0.40, 0.0, 0.36]])
+    inp = make_input(2, com_pos=com, stance_foot_pos=stance, cmd_vel=cmd, step_vel=cmd, prev_step_vel=cmd)
+    target = LinearStepPlanner().plan(inp)
+    torch.testing.assert_close(target[:, 0], t(0.3 + 0.125, 0.3 + 0.125))
 
 
 # ---------------------------------------------------------------- LS: (d) regulator direction
 
 
 def regulated_target_h(cfg, step_vel_h, prev_step_vel_h, heading, swing_left=True):
-    """Heading-frame target of a swing with v^d = (0.4, 0), T = 0.3 s, the stance foot far away."""
+    """Heading-frame target of a swing with v^d = (0.4, 0), T = 0.4 s, the stance foot far away."""
     n = step_vel_h.shape[0]
     yaw = torch.full((n,), heading, dtype=F64)
     side = 1.0 if swing_left else -1.0
@@ -163,7 +174,7 @@ def regulated_target_h(cfg, step_vel_h, prev_step_vel_h, heading, swing_left=Tru
         swing_is_left=torch.full((n,), swing_left),
         cmd_vel=t([0.4, 0.0]).expand(n, 2),
         heading=yaw,
-        step_duration_s=torch.full((n,), 0.3, dtype=F64),
+        step_duration_s=torch.full((n,), 0.4, dtype=F64),  # Kp cap 0.75 T = 0.3 s: the paper's gain
         step_vel=from_heading_frame(step_vel_h, yaw),
         prev_step_vel=from_heading_frame(prev_step_vel_h, yaw),
     )
@@ -258,10 +269,10 @@ def test_feet_never_cross(cfg):
 # ---------------------------------------------------------------- LS: (e) the stalling trap
 
 
-def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False):
+def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False, com_lag_m=0.0):
     """Kinematic walker that lands exactly on its targets, started from stepping in place.
 
-    The CoM at each touchdown is the midpoint of the feet. Forward step velocity: (new foothold -
+    The CoM at each touchdown is the midpoint of the feet, less com_lag_m in x. Forward step velocity: (new foothold -
     previous foothold) / T, or with com_velocity the CoM's displacement over the step / T.
     Lateral step velocity: always the CoM's (the foothold difference would be the stance width).
     Returns the (steps, N, 2) step velocities.
@@ -272,7 +283,7 @@ def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False
     vel = prev_vel = torch.zeros(n, 2, dtype=F64)
     left, history = torch.ones(n, dtype=torch.bool), []
     for _ in range(steps):
-        com = (stance + swing) / 2
+        com = (stance + swing) / 2 - t([com_lag_m, 0.0])
         inp = make_input(
             n,
             com_pos=torch.cat([com, torch.full((n, 1), 0.5, dtype=F64)], -1),
@@ -285,7 +296,7 @@ def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False
             prev_step_vel=prev_vel,
         )
         new = plan(inp)[:, :2]
-        com_vel = ((stance + new) / 2 - com) / step_s.unsqueeze(-1)
+        com_vel = ((stance + new) / 2 - t([com_lag_m, 0.0]) - com) / step_s.unsqueeze(-1)
         foot_vel_x = (new[:, 0] - stance[:, 0]) / step_s
         prev_vel = vel
         vel = torch.stack([com_vel[:, 0] if com_velocity else foot_vel_x, com_vel[:, 1]], -1)
@@ -305,30 +316,20 @@ def test_regulated_walker_reaches_command_from_stepping_in_place(com_velocity):
     assert (last[..., 1].abs() < 0.02).all(), last[..., 1]
 
 
-def test_stance_reading_does_not_converge():
-    """target = stance + v^d T + Kp (v^a - v^d) (+ lateral width): loop gain Kp/T = 1.5 at 0.2 s."""
-
-    def stance_plan(inp: PlannerInput) -> torch.Tensor:
-        side = inp.swing_is_left.to(F64) * 2 - 1
-        lateral = torch.stack([torch.zeros_like(side), 0.14 * side], -1)
-        v_err = inp.step_vel - inp.cmd_vel
-        t_d = inp.step_duration_s.unsqueeze(-1)
-        regulator = 0.3 * v_err * t([1.0, 0.0])  # forward only; the lateral loop plays no part
-        target = inp.stance_foot_pos[:, :2] + inp.cmd_vel * t_d + regulator + lateral
-        return torch.cat([target, inp.heading.unsqueeze(-1)], -1)
-
-    vel = target_tracking_walk(stance_plan, t(0.2))
-    final = vel[-1, 0, 0]
-    assert not (torch.isfinite(final) and (final - 0.5).abs() < 0.1), final
+@pytest.mark.parametrize("com_lag_m", [-0.03, 0.03])
+def test_walker_speed_does_not_depend_on_where_the_com_sits_over_the_feet(com_lag_m):
+    """A CoM behind (or ahead of) the feet's midpoint shifted the equilibrium speed by about
+    -8 x the lag in the neutral-point reading; measured from the stance foot it does not."""
+    vel = target_tracking_walk(LinearStepPlanner().plan, STEP_DURATIONS, com_lag_m=com_lag_m)
+    assert ((vel[-5:, :, 0] - 0.5).abs() < 0.02).all(), vel[-1, :, 0]
 
 
-def test_paper_gains_uncapped_leave_a_speed_error_at_shortest_step():
-    """Documents the Kp cap: with Kp = 0.3 s at T = 0.2 s the loop gain is -1/2 + Kp/T = 1, so
-    from rest the walker settles at a wrong speed (0.70 m/s for a 0.5 m/s command)."""
+def test_paper_gains_uncapped_fall_into_the_stalling_trap_at_short_steps():
+    """Documents the Kp cap: with Kp = 0.3 s at T = 0.2 s the speed error grows step by step."""
     plan = LinearStepPlanner(LSConfig(kp_max_steps=math.inf)).plan
     vel = target_tracking_walk(plan, t(0.2))
-    assert (vel[-1, 0, 0] - 0.5).abs() > 0.1, vel[-1, 0, 0]
-    assert (vel[-5:, 0, 0] - vel[-1, 0, 0]).abs().max() < 1e-3  # settled there, not still moving
+    final = vel[-1, 0, 0]
+    assert not (torch.isfinite(final) and (final - 0.5).abs() < 0.1), final
 
 
 # ---------------------------------------------------------------- LIPM

@@ -3,33 +3,27 @@
 Paper (heading frame): x_step = clip(v_x T_d, +-l_max); y_step = v_y T_d when the swing foot leads
 the lateral motion, else -sign(v_y) w_min; Delta = Kp (v^a_k - v^d) + Kd (v^a_k - v^a_{k-1}).
 
-Our reading. Footholds are measured from the neutral point, the CoM's predicted position at
-touchdown, not from the stance foot:
+Our reading (heading frame, s = +1 for a left swing, -1 for a right one):
 
-    c_td   = com_xy + R(heading) v^d T_d
-    target = c_td + R(heading) [x_step / 2 + Delta_x,  s w_nominal / 2 + y_step + Delta_y]
+    target_x = stance_x + x_step + Delta_x
+    target_y = c_y + v^d_y T_d + s w_nominal / 2 + y_step + Delta_y      (c: CoM now)
 
-with s = +1 for a left swing, -1 for a right one. Why:
-- stance-referenced targets (stance + v^d T + Kp (v^a - v^d)) make a policy that lands on its
-  targets walk at v_{k+1} = v^d + (Kp / T)(v_k - v^d): unstable for T < Kp, it stalls in place;
-- c_td uses the command, not the measured velocity, so a slow gait does not plan short steps;
-- x_step / 2: the CoM sits midway between consecutive footholds, which are then x_step apart;
-- w_nominal: with v_y = 0 the paper's y_step is 0 for both feet, so it is an offset on top of a
-  nominal lateral foothold.
+- x_step is measured from the stance foot: the step length the paper defines. A policy that lands
+  on its targets then walks at exactly v^d, wherever its CoM sits over its feet. (We first measured
+  x from the neutral point, the CoM predicted at touchdown; that puts the equilibrium speed at
+  v^d - b / (1.5 T_d - Kp) for a CoM lagging the feet by b, i.e. about -8 b at T_d = 0.25 s, and a
+  policy trained on it walked at half the commanded speed and drifted while stepping in place.)
+- Laterally the foothold is the neutral point beside the CoM's predicted path, w_nominal / 2 out:
+  with v_y = 0 the paper's y_step is 0 for both feet, so it must be an offset on a nominal
+  foothold, and measured from the stance foot the literal trailing rule (-sign(v_y) w_min) would
+  not advance the feet at v_y.
+- Kp cap. Stance-referenced, the regulator feeds a speed error back as
+  e_(k+1) = ((Kp + Kd) / T_d) e_k - (Kd / T_d) e_(k-1): with the paper's Kp = 0.3 s that is
+  unstable for T_d < Kp, the stalling trap of design.md. Kp is therefore capped at
+  kp_max_steps * T_d (0.75: worst root modulus 0.71 at T_d = 0.2 s); the paper's gains hold as
+  they are at T_d = 0.4 s. kp_max_steps = math.inf gives the literal, trapped gains.
 Delta is clipped to +-max_offset_m per axis (0 with regulator=False). Last, the target is kept at
-least w_min_m to the swing side of the stance foot (heading frame), so the feet never cross.
-
-Kp cap (our addition). In a walker that lands on its targets, the neutral point feeds a speed
-error back with gain -1/2 (the CoM lags the stance foot by half the last step) and Raibert's term
-with +Kp/T_d: a constant error e becomes (Kp/T_d - 1/2) e, stable only for Kp < 1.5 T_d. With
-Kp = 0.3 s that fails at T_d = 0.2 s, where any error with |Kp e| < max_offset_m persists (from
-rest, a 0.5 m/s command settles at 0.70 or 0.28 m/s, as v^a comes from footholds or the CoM).
-Kp is therefore capped at kp_max_steps * T_d (the foot moves no further than the error carries
-the CoM in one step): loop gain <= 1/2, and the paper's gains hold unchanged for T_d >= 0.3 s.
-kp_max_steps = math.inf gives the literal gains.
-
-Known property: l_max bounds x_step, i.e. the foot's lead over the predicted CoM (l_max / 2), not
-the CoM advance v^d T_d, so commands beyond l_max / T_d still give steps of v^d T_d.
+least w_min_m to the swing side of the stance foot, so the feet never cross.
 """
 
 from __future__ import annotations
@@ -51,7 +45,7 @@ class LSConfig:
     kd: tuple[float, float] = (0.1, 0.1)  # s (paper)
     regulator: bool = True  # add the Raibert-like offset Delta
     max_offset_m: float = 0.08  # bound on |Delta| per axis
-    kp_max_steps: float = 1.0  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
+    kp_max_steps: float = 0.75  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
 
 
 def ls_step_offsets(
@@ -101,7 +95,7 @@ def keep_feet_apart(
 
 
 class LinearStepPlanner(StepPlanner):
-    """The paper's LS planner in the neutral-point reading above."""
+    """The paper's LS planner in the reading above."""
 
     name = "ls"
 
@@ -118,10 +112,12 @@ class LinearStepPlanner(StepPlanner):
             delta = raibert_offset(v_h, v_prev_h, inp.cmd_vel, cfg, t_d)
         else:
             delta = torch.zeros_like(inp.cmd_vel)
-        c_td = inp.com_pos[:, :2] + from_heading_frame(inp.cmd_vel * t_d.unsqueeze(-1), yaw)
-        offset_h = torch.stack(
-            [x_step / 2 + delta[:, 0], side * cfg.w_nominal_m / 2 + y_step + delta[:, 1]], -1
-        )
-        target = c_td + from_heading_frame(offset_h, yaw)
+        stance_h = to_heading_frame(inp.stance_foot_pos[:, :2], yaw)
+        com_h = to_heading_frame(inp.com_pos[:, :2], yaw)
+        target_h = torch.stack([
+            stance_h[:, 0] + x_step + delta[:, 0],
+            com_h[:, 1] + inp.cmd_vel[:, 1] * t_d + side * cfg.w_nominal_m / 2 + y_step + delta[:, 1],
+        ], -1)
+        target = from_heading_frame(target_h, yaw)
         target = keep_feet_apart(target, inp.stance_foot_pos[:, :2], side, yaw, cfg.w_min_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)
