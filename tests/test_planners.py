@@ -269,10 +269,12 @@ def test_feet_never_cross(cfg):
 # ---------------------------------------------------------------- LS: (e) the stalling trap
 
 
-def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False, com_lag_m=0.0):
+def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False, com_lag_m=0.0,
+                         undershoot_m=0.0):
     """Kinematic walker that lands exactly on its targets, started from stepping in place.
 
-    The CoM at each touchdown is the midpoint of the feet, less com_lag_m in x. Forward step velocity: (new foothold -
+    The CoM at each touchdown is the midpoint of the feet, less com_lag_m in x; each footstep lands
+    undershoot_m short of its target in x. Forward step velocity: (new foothold -
     previous foothold) / T, or with com_velocity the CoM's displacement over the step / T.
     Lateral step velocity: always the CoM's (the foothold difference would be the stance width).
     Returns the (steps, N, 2) step velocities.
@@ -295,7 +297,7 @@ def target_tracking_walk(plan, step_s, v_cmd_x=0.5, steps=60, com_velocity=False
             step_vel=vel,
             prev_step_vel=prev_vel,
         )
-        new = plan(inp)[:, :2]
+        new = plan(inp)[:, :2] - t([undershoot_m, 0.0])
         com_vel = ((stance + new) / 2 - t([com_lag_m, 0.0]) - com) / step_s.unsqueeze(-1)
         foot_vel_x = (new[:, 0] - stance[:, 0]) / step_s
         prev_vel = vel
@@ -322,6 +324,18 @@ def test_walker_speed_does_not_depend_on_where_the_com_sits_over_the_feet(com_la
     -8 x the lag in the neutral-point reading; measured from the stance foot it does not."""
     vel = target_tracking_walk(LinearStepPlanner().plan, STEP_DURATIONS, com_lag_m=com_lag_m)
     assert ((vel[-5:, :, 0] - 0.5).abs() < 0.02).all(), vel[-1, :, 0]
+
+
+def test_regulator_amplifies_a_footstep_undershoot():
+    """Landing 1 cm short of every target: v = v_d - delta / (T - Kp) with the (capped) regulator,
+    v_d - delta / T without it. This is why the regulator slows a target-tracking policy."""
+    step = t(0.25)
+    kp = 0.75 * 0.25
+    with_reg = target_tracking_walk(LinearStepPlanner().plan, step, undershoot_m=0.01)[-1, 0, 0]
+    without = target_tracking_walk(LinearStepPlanner(LSConfig(regulator=False)).plan, step,
+                                   undershoot_m=0.01)[-1, 0, 0]
+    assert float(with_reg) == pytest.approx(0.5 - 0.01 / (0.25 - kp), abs=1e-3)  # 0.34 m/s
+    assert float(without) == pytest.approx(0.5 - 0.01 / 0.25, abs=1e-3)  # 0.46 m/s
 
 
 def test_paper_gains_uncapped_fall_into_the_stalling_trap_at_short_steps():

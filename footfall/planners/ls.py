@@ -24,6 +24,12 @@ Our reading (heading frame, s = +1 for a left swing, -1 for a right one):
   they are at T_d = 0.4 s. kp_max_steps = math.inf gives the literal, trapped gains.
 Delta is clipped to +-max_offset_m per axis (0 with regulator=False). Last, the target is kept at
 least w_min_m to the swing side of the stance foot, so the feet never cross.
+
+What the regulator does to a policy that lands on its targets: it walks at step length / T_d, so a
+constant undershoot delta of its footsteps gives v - v^d = -delta / (T_d - Kp) with the regulator
+and -delta / T_d without it (4x less at T_d = 0.25 s with the capped Kp). Raibert's sign helps a
+body whose speed is set by where the foot lands relative to the CoM, not by the step length; our
+training runs bear this out (see README, "The Raibert regulator").
 """
 
 from __future__ import annotations
