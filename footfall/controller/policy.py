@@ -36,6 +36,7 @@ def save_atomic(obj: dict, path: Path) -> None:
     os.close(fd)
     try:
         torch.save(obj, tmp)
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make shared checkpoints unreadable to others
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
