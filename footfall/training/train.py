@@ -56,6 +56,23 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     }
 
 
+# Settings a resumed run may change: they do not alter what is learned.
+_RESUMABLE = {"task.num_threads", "ppo.max_iterations", "ppo.save_interval"}
+
+
+def _config_changes(old_meta: dict, new_meta: dict) -> list[str]:
+    """Flattened config keys ('task.rewards.base_height', ...) whose values differ."""
+    def flat(d, prefix):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                yield from flat(v, f"{prefix}{k}.")
+            else:
+                yield f"{prefix}{k}", list(v) if isinstance(v, tuple) else v
+    old = dict(flat({"task": old_meta["task"], "ppo": old_meta["ppo"]}, ""))
+    new = dict(flat({"task": new_meta["task"], "ppo": new_meta["ppo"]}, ""))
+    return sorted(k for k in old.keys() | new.keys() if k not in _RESUMABLE and old.get(k) != new.get(k))
+
+
 def _fmt_duration(seconds: float) -> str:
     seconds = int(max(seconds, 0))
     return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
@@ -72,6 +89,9 @@ class Trainer:
             if loaded["meta"]["planner"] != task.planner:
                 raise PolicyError(f"{ckpt_path} was trained with planner {loaded['meta']['planner']!r}, "
                                   f"not {task.planner!r}")
+            changed = _config_changes(loaded["meta"], policy_meta(task, ppo))
+            if changed:
+                raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")
         elif ckpt_path.exists():
             raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it or choose another --run-dir")
         torch.manual_seed(task.seed)
