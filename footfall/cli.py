@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import shlex
+import signal
 import sys
 from pathlib import Path
 
@@ -22,6 +23,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def _train(args: argparse.Namespace) -> int:
     from footfall.task.config import TaskConfig
     from footfall.training.ppo_config import PPOConfig
@@ -38,6 +43,7 @@ def _train(args: argparse.Namespace) -> int:
     trainer = Trainer(task, ppo, run_dir, resume=args.resume, command=command, keep_every=args.keep_every)
     print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps, "
           f"{trainer.env.sim.num_threads} physics threads, run dir {run_dir}", flush=True)
+    signal.signal(signal.SIGTERM, _interrupt)  # a kill (or a batch scheduler) saves like Ctrl-C
     try:
         trainer.learn(iterations, log=lambda line: print(line, flush=True))
     except KeyboardInterrupt:

@@ -112,3 +112,23 @@ def test_curves_plots_a_run(run_dir, tmp_path):
     out = tmp_path / "curves.png"
     assert main(["curves", str(run_dir), "--out", str(out)]) == 0
     assert out.stat().st_size > 10_000
+
+
+def test_sigterm_saves_a_checkpoint_like_ctrl_c(tmp_path):
+    import subprocess
+    import sys
+
+    from footfall.controller.policy import read_checkpoint
+
+    run = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "footfall.cli", "train", "--num-envs", "4", "--num-threads", "1",
+                             "--iterations", "1000", "--run-dir", str(run), "--ppo.num-steps-per-env", "4",
+                             "--ppo.save-interval", "1000"], stdout=subprocess.PIPE, text=True)
+    for line in proc.stdout:
+        if line.startswith("it "):
+            break
+    proc.terminate()
+    out = proc.communicate(timeout=60)[0]
+    assert proc.returncode == 130
+    assert "interrupted: saved" in out
+    assert read_checkpoint(run / "checkpoint.pt")["meta"]["iterations"] >= 1
