@@ -1,7 +1,6 @@
 """Bad input gives one line on stderr and a non-zero exit, and damages nothing."""
 
 import pytest
-import torch
 
 from footfall.cli import main
 from footfall.task.config import TaskConfig

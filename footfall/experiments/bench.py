@@ -44,7 +44,6 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     env = WalkingEnv(task)
     task_rate = _rate(lambda: env.step(0.3 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen)), steps)
     task_sps = task_rate * num_envs * env.sim.substeps
-    del env
 
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(task, PPOConfig(), Path(tmp) / "run")

@@ -40,7 +40,7 @@ def _f(v) -> str:
 def _collision(link: str) -> list[str]:
     """Collision elements for a link, in its own frame."""
     if link == "base_link":
-        return [f'<collision><origin xyz="0.02 0 0.07"/><geometry><box size="0.11 0.17 0.2"/></geometry></collision>']
+        return ['<collision><origin xyz="0.02 0 0.07"/><geometry><box size="0.11 0.17 0.2"/></geometry></collision>']
     if link.startswith("hip_pitch_link"):
         return ['<collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/>'
                 '<geometry><cylinder radius="0.022" length="0.15"/></geometry></collision>']

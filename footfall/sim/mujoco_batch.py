@@ -14,7 +14,6 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from footfall.geometry import yaw_of
 from footfall.robot import constants as C
 from footfall.sim.mujoco_model import PhysicsConfig, build_model, site_name
 from footfall.sim.state import RobotState

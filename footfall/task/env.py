@@ -14,8 +14,6 @@ One `step(actions)`:
 
 from __future__ import annotations
 
-import dataclasses
-
 import torch
 from tensordict import TensorDict
 from torch import Tensor
@@ -149,6 +147,3 @@ class WalkingEnv:
         ids = torch.nonzero(due).squeeze(-1)
         if v > 0 and len(ids):
             self.sim.add_base_velocity(ids, self._uniform((-v, v), len(ids), 2))
-
-    def config_dict(self) -> dict:
-        return dataclasses.asdict(self.cfg)

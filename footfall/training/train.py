@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import subprocess
-import sys
 import time
 from collections import deque
 from pathlib import Path
@@ -108,11 +107,11 @@ class Trainer:
 
     def save(self) -> Path:
         path = self.run_dir / CHECKPOINT
-        save_atomic({"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}, path)
+        ckpt = {"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}
+        save_atomic(ckpt, path)
         it = self.meta["iterations"]
         if self.keep_every and it % self.keep_every == 0:
-            save_atomic({"format": FORMAT, "meta": dict(self.meta), **self.alg.save()},
-                        self.run_dir / f"checkpoint_{it:05d}.pt")
+            save_atomic(ckpt, self.run_dir / f"checkpoint_{it:05d}.pt")
         return path
 
     def learn(self, iterations: int, log=print) -> dict:
