@@ -110,9 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from footfall.controller.policy import PolicyError
+    from footfall.experiments.rollout import CommandError
     try:
         return args.func(args)
-    except (UsageError, PolicyError) as err:
+    except (UsageError, PolicyError, CommandError) as err:
         print(f"footfall {args.command}: error: {err}", file=sys.stderr)
         return 2
 

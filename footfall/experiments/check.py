@@ -13,7 +13,7 @@ import torch
 
 from footfall.controller.policy import load_policy
 from footfall.policies import resolve
-from footfall.experiments.rollout import SIMULATORS, CommandError, make_sim, rollout
+from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
 
 # (name, v_x, v_y, T_d): the walking bar of the shipped policies.
 COMMANDS = (
@@ -98,10 +98,7 @@ def _main(args: argparse.Namespace) -> int:
 
     if args.seconds <= 0 or args.settle < 0 or args.settle >= args.seconds:
         raise UsageError("need --seconds > 0 and 0 <= --settle < --seconds")
-    try:
-        report = run_check(args.checkpoint, args.seconds, args.settle, args.sim)
-    except CommandError as err:
-        raise UsageError(str(err)) from None
+    report = run_check(args.checkpoint, args.seconds, args.settle, args.sim)
     print(format_table(report))
     report["walking_bar"] = walking_bar(report)
     report["passes_walking_bar"] = all(c["passed"] for c in report["walking_bar"])

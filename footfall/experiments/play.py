@@ -8,7 +8,7 @@ import numpy as np
 import torch
 
 from footfall.controller.policy import load_policy
-from footfall.experiments.rollout import SIMULATORS, CommandError, make_sim, rollout
+from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
 from footfall.policies import resolve
 
 
@@ -48,10 +48,7 @@ def _main(args: argparse.Namespace) -> int:
 
     if args.seconds <= 0 or args.fps <= 0:
         raise UsageError("--seconds and --fps must be positive")
-    try:
-        s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps)
-    except CommandError as err:
-        raise UsageError(str(err)) from None
+    s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps)
     fell = f"fell after {s['fall_time_s']:.2f} s" if s["fell"] else "no fall"
     v, err = s["mean_step_velocity_mps"], s["footstep_error_mean_m"]
     velocity = "-" if v is None else f"({v[0]:.3f}, {v[1]:.3f}) m/s"
