@@ -40,7 +40,8 @@ def _train(args: argparse.Namespace) -> int:
         raise UsageError(f"--iterations must be positive, got {iterations}")
     run_dir = Path(args.run_dir or f"runs/{task.planner}")
     command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    trainer = Trainer(task, ppo, run_dir, resume=args.resume, command=command, keep_every=args.keep_every)
+    trainer = Trainer(task, ppo, run_dir, resume=args.resume, command=command, keep_every=args.keep_every,
+                      init_from=args.init_from)
     print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps, "
           f"{trainer.env.sim.num_threads} physics threads, run dir {run_dir}", flush=True)
     signal.signal(signal.SIGTERM, _interrupt)  # a kill (or a batch scheduler) saves like Ctrl-C
@@ -85,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--iterations", type=int, default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
     train.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER)")
     train.add_argument("--resume", action="store_true", help="continue the checkpoint in --run-dir")
+    train.add_argument("--init-from", metavar="CHECKPOINT", default=None,
+                       help="start from another run's networks (fine-tuning); its cost is kept in the metadata")
     train.add_argument("--seed", type=int, default=1)
     train.add_argument("--keep-every", type=int, default=0,
                        help="also keep checkpoint_NNNNN.pt every N iterations (default: 0, latest only)")

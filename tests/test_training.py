@@ -143,3 +143,20 @@ def test_metadata_from_another_version_is_refused(trained, tmp_path):
     torch.save(ckpt, odd)
     with pytest.raises(PolicyError, match="metadata does not match"):
         load_policy(odd)
+
+
+def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(trained, tmp_path):
+    run, _, _, _ = trained
+    parent = read_checkpoint(run / CHECKPOINT)
+    child = Trainer(_task("lipm"), TINY, tmp_path / "child", command="pytest", init_from=run / CHECKPOINT)
+    for key, value in child.alg.save()["actor_state_dict"].items():
+        torch.testing.assert_close(value, parent["actor_state_dict"][key])
+    assert child.meta["iterations"] == 0 and child.meta["planner"] == "lipm"
+    assert child.meta["init_from"]["samples"] == parent["meta"]["samples"] > 0
+    child.learn(1, log=lambda _: None)
+    resumed = Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True)
+    assert resumed.meta["init_from"]["planner"] == "ls"
+    with pytest.raises(PolicyError, match="only one"):
+        Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True, init_from=run / CHECKPOINT)
+    with pytest.raises(PolicyError, match="another network"):
+        Trainer(_task("lipm"), PPOConfig(hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)

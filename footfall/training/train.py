@@ -2,6 +2,10 @@
 
 A run directory holds `checkpoint.pt` (latest, atomic, every `save_interval` iterations and on
 Ctrl-C), `progress.jsonl` (one line of figures per iteration, for plots) and `tb/` (TensorBoard).
+
+`init_from` starts a new run from another run's networks and optimiser (fine-tuning, e.g. a LIPM
+policy from a walking LS policy). Its counters start at zero and the parent's are kept in
+`meta["init_from"]`, so a policy's full training cost stays on record.
 """
 
 from __future__ import annotations
@@ -79,10 +83,17 @@ def _fmt_duration(seconds: float) -> str:
 
 class Trainer:
     def __init__(self, task: TaskConfig, ppo: PPOConfig, run_dir: Path, resume: bool = False,
-                 command: str = "", keep_every: int = 0):
+                 command: str = "", keep_every: int = 0, init_from: str | Path | None = None):
         self.task, self.ppo, self.run_dir, self.keep_every = task, ppo, Path(run_dir), keep_every
         ckpt_path = self.run_dir / CHECKPOINT
-        loaded = None
+        loaded = parent = None
+        if resume and init_from is not None:
+            raise PolicyError("--resume continues a run; --init-from starts one: pass only one")
+        if init_from is not None:
+            parent = read_checkpoint(init_from)
+            for key in ("hidden_dims", "activation"):
+                if parent["meta"]["ppo"][key] != getattr(ppo, key):
+                    raise PolicyError(f"{init_from} has another network ({key} {parent['meta']['ppo'][key]})")
         if resume:
             loaded = read_checkpoint(ckpt_path)
             if loaded["meta"]["planner"] != task.planner:
@@ -91,7 +102,7 @@ class Trainer:
             changed = _config_changes(loaded["meta"], policy_meta(task, ppo))
             if changed:
                 raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")
-        elif ckpt_path.exists():
+        if not resume and ckpt_path.exists():
             raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it or choose another --run-dir")
         torch.manual_seed(task.seed)
         self.env = WalkingEnv(task)
@@ -103,6 +114,14 @@ class Trainer:
             for key in ("iterations", "samples", "wall_clock_s"):
                 self.meta[key] = loaded["meta"][key]
             self.meta["command"] = loaded["meta"].get("command", "") + " && " + command
+            if "init_from" in loaded["meta"]:
+                self.meta["init_from"] = loaded["meta"]["init_from"]
+        if parent is not None:
+            self.alg.load(parent, None, True)
+            pm = parent["meta"]
+            self.meta["init_from"] = {"path": str(init_from), "planner": pm["planner"], "command": pm.get("command", ""),
+                                      **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
+                                      "init_from": pm.get("init_from")}
         self.run_dir.mkdir(parents=True, exist_ok=True)
 
     def save(self) -> Path:
