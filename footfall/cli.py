@@ -101,9 +101,11 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--out", required=True, help="directory, e.g. footfall/policies/ls")
     export.set_defaults(func=_export)
 
-    from footfall.experiments import bench, check, curves, play
+    from footfall.experiments import bench, check, curves, eval, play, report
     check.add_parser(sub)
     play.add_parser(sub)
+    eval.add_parser(sub)
+    report.add_parser(sub)
     curves.add_parser(sub)
     bench.add_parser(sub)
     return parser

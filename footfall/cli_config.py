@@ -20,7 +20,7 @@ def _dest(prefix: str, name: str) -> str:
     return "cfg__" + (prefix + name).replace(".", "__")
 
 
-def _bool(text: str) -> bool:
+def parse_bool(text: str) -> bool:
     if text.lower() in ("1", "true", "yes", "on"):
         return True
     if text.lower() in ("0", "false", "no", "off"):
@@ -40,7 +40,7 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
         hint = hints[f.name]
         kwargs: dict = {"dest": _dest(prefix, f.name), "default": None, "metavar": "X"}
         if isinstance(value, bool):
-            kwargs.update(type=_bool, metavar="BOOL")
+            kwargs.update(type=parse_bool, metavar="BOOL")
         elif isinstance(value, tuple):
             inner = typing.get_args(hint)[0] if typing.get_args(hint) else float
             fixed = Ellipsis not in typing.get_args(hint)

@@ -103,21 +103,25 @@ def test_x_step_literal_cases():
     cfg = LSConfig()  # l_max = 0.30
     vx = t(0.8, 1.2, 2.0, -0.8, -1.2, -2.0)
     cmd = torch.stack([vx, torch.zeros_like(vx)], -1)
-    left = torch.ones(6, dtype=torch.bool)
-    x_step, _ = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), left, cfg)
+    x_step, _ = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), cfg)
     # 0.8*0.25 = 0.2 inside; 1.2*0.25 = 0.3 at the bound; 2*0.25 = 0.5 -> 0.3; mirrored backwards
     torch.testing.assert_close(x_step, t(0.2, 0.3, 0.3, -0.2, -0.3, -0.3))
 
 
-def test_y_step_literal_cases():
-    cfg = LSConfig()  # w_min = 0.04
-    vy = t(0.2, 0.2, -0.2, -0.2, 0.0, 0.0)
-    left = torch.tensor([True, False, False, True, True, False])
+def test_lateral_steps_lead_out_and_trail_in_never_nearer_than_w_min():
+    """Leading foot: w_nominal + v_y T out; trailing foot: w_nominal - v_y T, floored at w_min (the
+    paper's trailing case)."""
+    cfg = LSConfig()  # w_nominal 0.14, w_min 0.04
+    vy = t(0.2, 0.2, -0.2, -0.2, 0.0, 0.0, 0.45)
+    left = torch.tensor([True, False, False, True, True, False, False])
+    n = len(vy)
     cmd = torch.stack([torch.zeros_like(vy), vy], -1)
-    _, y_step = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), left, cfg)
-    # v_y>=0 & left: 0.05; v_y>0 & right: -w_min; v_y<=0 & right: -0.05; v_y<0 & left: +w_min;
-    # v_y = 0: both feet take the first branch, 0
-    torch.testing.assert_close(y_step, t(0.05, -0.04, -0.05, 0.04, 0.0, 0.0))
+    _, y_step = ls_step_offsets(cmd, torch.full((n,), 0.25, dtype=F64), cfg)
+    torch.testing.assert_close(y_step, vy * 0.25)
+    inp = make_input(n, swing_is_left=left, cmd_vel=cmd, stance_foot_pos=torch.zeros(n, 3, dtype=F64))
+    gap = (left.to(F64) * 2 - 1) * LinearStepPlanner(LSConfig(regulator=False)).plan(inp)[:, 1]
+    # leading 0.19, trailing 0.09, in place 0.14; v_y T = 0.1125 > 0.1 would close to 0.0275: floored
+    torch.testing.assert_close(gap, t(0.19, 0.09, 0.19, 0.09, 0.14, 0.14, 0.04))
 
 
 def test_raibert_offset_literal_formula_and_cap():
@@ -134,10 +138,10 @@ def test_raibert_offset_literal_formula_and_cap():
 
 
 def test_ls_target_hand_computed_with_heading():
-    # heading 90 deg, v^d = (0.4, 0.2), T = 0.25, no velocity error, CoM above the stance foot.
-    # Heading frame, from the stance foot: x = x_step = 0.1; y = CoM path 0.05 + s 0.07 + y_step:
-    # left leads (v_y >= 0): 0.05 + 0.07 + 0.05 = 0.17; right: 0.05 - 0.07 - 0.04 = -0.06.
-    # Rotated by 90 deg: left (0.1, 0.17) -> world (-0.17, 0.1); right (0.1, -0.06) -> (0.06, 0.1)
+    # heading 90 deg, v^d = (0.4, 0.2), T = 0.25, no velocity error.
+    # Heading frame, from the stance foot: x = x_step = 0.1; y = s 0.14 + v_y T:
+    # left: 0.14 + 0.05 = 0.19; right: -0.14 + 0.05 = -0.09.
+    # Rotated by 90 deg: left (0.1, 0.19) -> world (-0.19, 0.1); right (0.1, -0.09) -> (0.09, 0.1)
     cmd = t([0.4, 0.2], [0.4, 0.2])
     yaw = t(math.pi / 2, math.pi / 2)
     v_world = from_heading_frame(cmd, yaw)
@@ -145,17 +149,17 @@ def test_ls_target_hand_computed_with_heading():
                      swing_is_left=torch.tensor([True, False]), cmd_vel=cmd, heading=yaw,
                      step_vel=v_world, prev_step_vel=v_world)
     target = LinearStepPlanner().plan(inp)
-    torch.testing.assert_close(target[:, :2], t([1.0 - 0.17, 2.1], [1.06, 2.1]))
+    torch.testing.assert_close(target[:, :2], t([1.0 - 0.19, 2.1], [1.09, 2.1]))
 
 
-def test_step_length_is_measured_from_the_stance_foot_not_the_com():
-    """Moving the CoM forward or back over the feet changes the lateral foothold only."""
-    cmd = t([0.5, 0.0], [0.5, 0.0])
-    stance = t([[0.3, -0.07, 0.0]] * 2)
-    com = t([[0.25, 0.0, 0.36], [0.40, 0.0, 0.36]])
-    inp = make_input(2, com_pos=com, stance_foot_pos=stance, cmd_vel=cmd, step_vel=cmd, prev_step_vel=cmd)
+def test_footholds_are_measured_from_the_stance_foot_not_the_com():
+    """Moving the CoM over the feet (forward, back, sideways) does not move the foothold."""
+    cmd = t([0.5, 0.0], [0.5, 0.0], [0.5, 0.0])
+    stance = t([[0.3, -0.07, 0.0]] * 3)
+    com = t([[0.25, 0.0, 0.36], [0.40, 0.0, 0.36], [0.3, 0.05, 0.36]])
+    inp = make_input(3, com_pos=com, stance_foot_pos=stance, cmd_vel=cmd, step_vel=cmd, prev_step_vel=cmd)
     target = LinearStepPlanner().plan(inp)
-    torch.testing.assert_close(target[:, 0], t(0.3 + 0.125, 0.3 + 0.125))
+    torch.testing.assert_close(target[:, :2], t([0.425, 0.07], [0.425, 0.07], [0.425, 0.07]))
 
 
 # ---------------------------------------------------------------- LS: (d) regulator direction
@@ -202,7 +206,8 @@ def test_regulator_corrects_velocity_error(heading, swing_left):
 
 @pytest.mark.parametrize("regulator", [True, False])
 def test_footholds_advance_at_commanded_velocity(regulator):
-    cmd = t([0.5, 0.0], [-0.3, 0.0], [0.0, 0.3], [0.0, -0.3], [0.4, 0.2], [0.6, -0.1])
+    # lateral commands up to |v_y| T_d = w_nominal - w_min = 0.1 m, the edge of the trained range
+    cmd = t([0.5, 0.0], [-0.3, 0.0], [0.0, 0.3], [0.0, -0.25], [0.4, 0.2], [0.6, -0.1])
     yaw = t(0.0, 0.0, 0.0, 1.0, -0.6, 2.5)
     step = t(0.25, 0.3, 0.25, 0.4, 0.2, 0.35)
     n = cmd.shape[0]

@@ -145,6 +145,20 @@ def test_metadata_from_another_version_is_refused(trained, tmp_path):
         load_policy(odd)
 
 
+def test_a_policy_trained_on_another_planner_reading_is_refused(trained, tmp_path):
+    run = trained[0]
+    ckpt = torch.load(run / CHECKPOINT, weights_only=False)
+    ckpt["meta"]["planner_reading"] = "x from the neutral point"
+    old = tmp_path / "old" / CHECKPOINT
+    old.parent.mkdir()
+    torch.save(ckpt, old)
+    with pytest.raises(PolicyError, match="another reading of the ls planner"):
+        load_policy(old)
+    with pytest.raises(PolicyError, match="another reading.*--init-from"):
+        Trainer(_task(), TINY, old.parent, resume=True)
+    Trainer(_task(), TINY, tmp_path / "fine_tune", init_from=old)  # fine-tuning it is allowed
+
+
 def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(trained, tmp_path):
     run, _, _, _ = trained
     parent = read_checkpoint(run / CHECKPOINT)

@@ -1,15 +1,12 @@
 """Trained policies on disk: one checkpoint file holds the weights, the observation normaliser and
 the metadata needed to run them (planner, observation layout, rates, gains, command ranges).
 
-Checkpoints are written atomically (temporary file, then rename), so an interrupted save never
-leaves a broken file behind.
+Checkpoints are written atomically (footfall.io), so an interrupted save never leaves a broken file.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +16,8 @@ from tensordict import TensorDict
 
 from footfall.controller.controller import CommandRanges, ControllerConfig
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
+from footfall.io import write_atomic
+from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.sim.mujoco_model import PhysicsConfig
 
@@ -30,17 +29,7 @@ class PolicyError(Exception):
 
 
 def save_atomic(obj: dict, path: Path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        torch.save(obj, tmp)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make shared checkpoints unreadable to others
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_atomic(path, lambda tmp: torch.save(obj, tmp))
 
 
 def read_checkpoint(path: str | Path) -> dict:
@@ -105,6 +94,10 @@ def load_policy(path: str | Path) -> Policy:
         actor.load_state_dict(ckpt["actor_state_dict"])
     except (RuntimeError, KeyError) as err:
         raise PolicyError(f"{path}: weights do not match the recorded network ({type(err).__name__})") from None
+    if meta.get("planner_reading") != planner_reading(meta["planner"]):
+        raise PolicyError(f"{path} was trained on another reading of the {meta['planner']} planner "
+                          f"({meta.get('planner_reading', 'an earlier one')}); this footfall implements "
+                          f"{planner_reading(meta['planner'])!r}")
     policy = Policy(net=actor.as_jit().eval(), meta=meta)  # normaliser + MLP, no distribution
     try:
         policy.controller_config(), policy.physics_config()

@@ -49,7 +49,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         trainer = Trainer(task, PPOConfig(), Path(tmp) / "run")
         trainer.learn(1, log=lambda _: None)  # warm-up
         t0 = time.perf_counter()
-        trainer.learn(iterations, log=lambda _: None)
+        last = trainer.learn(iterations, log=lambda _: None)
         wall = time.perf_counter() - t0
     train_sps = iterations * num_envs * trainer.ppo.num_steps_per_env / wall
     return {
@@ -60,6 +60,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "training_samples_per_s": train_sps,
         "task_over_physics": task_sps / physics_sps,
         "training_over_task_env_steps": train_sps / (task_rate * num_envs),
+        "ppo_update_fraction": 1.0 - last["collect_fraction"],  # of the last iteration's wall-clock
     }
 
 
@@ -73,7 +74,8 @@ def _main(args: argparse.Namespace) -> int:
     print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
     print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
           f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")
-    print(f"training (PPO)    {r['training_samples_per_s'] / 1e3:8.1f}k samples/s")
+    print(f"training (PPO)    {r['training_samples_per_s'] / 1e3:8.1f}k samples/s, "
+          f"{100 * r['ppo_update_fraction']:.0f} % of it in the PPO update")
     print(f"ratios: task / physics {r['task_over_physics']:.2f}, "
           f"training samples / task env steps {r['training_over_task_env_steps']:.2f}")
     print(json.dumps(r))

@@ -15,6 +15,7 @@ from torch import Tensor
 from footfall.controller.controller import FootstepController
 from footfall.controller.observations import observe
 from footfall.controller.policy import Policy
+from footfall.experiments.metrics import joint_energy
 from footfall.planners import planner_for
 from footfall.planners.base import to_heading_frame
 from footfall.robot import constants as C
@@ -72,6 +73,8 @@ class RolloutLog:
     base_vel: np.ndarray | None = None  # (T, N, 2) base velocity, heading frame
     final_xy: np.ndarray | None = None  # (N, 2)
     start_xy: np.ndarray | None = None  # (N, 2) after settling
+    mech_work_j: np.ndarray | None = None  # (N,) sum_j integral |tau_j qdot_j| dt after settling, J
+    torque_sq_integral: np.ndarray | None = None  # (N,) sum_j integral tau_j^2 dt after settling, N^2 m^2 s
 
 
 def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: float, settle_s: float = 2.0,
@@ -93,7 +96,7 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     settle = int(round(settle_s / ctrl.cfg.control_dt_s))
     log = RolloutLog(dt_s=ctrl.cfg.control_dt_s, fell=np.zeros(n, bool), fall_time_s=np.full(n, np.inf),
                      step_velocity=[[] for _ in range(n)], footstep_error_m=[[] for _ in range(n)],
-                     touchdowns=[[] for _ in range(n)])
+                     touchdowns=[[] for _ in range(n)], mech_work_j=np.zeros(n), torque_sq_integral=np.zeros(n))
     xy, v = [], []
     for k in range(steps):
         state = sim.state()
@@ -109,6 +112,11 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
         xy.append(state.base_pos[:, :2].numpy().copy())
         v.append(to_heading_frame(state.base_lin_vel[:, :2], ctrl.heading).numpy())
         if k + 1 > settle:
+            # Torques and speeds sampled once per control step: the PD set-point is constant over it.
+            live = ~log.fell
+            work, tau_sq = joint_energy(state.joint_torque.numpy()[None], state.joint_vel.numpy()[None], log.dt_s)
+            log.mech_work_j[live] += work[live]
+            log.torque_sq_integral[live] += tau_sq[live]
             step_v = to_heading_frame(ctrl.step_vel, ctrl.heading).numpy()
             for i in np.flatnonzero(events.touchdown.numpy() & ~log.fell):
                 foot = int(events.touchdown_foot[i])

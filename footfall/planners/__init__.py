@@ -21,6 +21,11 @@ def make_planner(name: str, cfg: LSConfig | LIPMConfig | None = None) -> StepPla
     return planner_cls(cfg)
 
 
+def planner_reading(name: str) -> str:
+    """The interpretation a planner's code implements; a policy trained on another is refused."""
+    return _REGISTRY[name][0].reading
+
+
 def planner_for(name: str, ls_regulator: bool = True) -> StepPlanner:
     """The planner a task or a trained policy names; LS with or without its Raibert regulator."""
     return make_planner(name, LSConfig(regulator=ls_regulator) if name == "ls" else None)
@@ -28,6 +33,7 @@ def planner_for(name: str, ls_regulator: bool = True) -> StepPlanner:
 
 __all__ = [
     "planner_for",
+    "planner_reading",
     "PLANNERS",
     "LIPMConfig",
     "LIPMPlanner",

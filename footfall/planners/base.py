@@ -32,6 +32,7 @@ class StepPlanner(abc.ABC):
     """Maps a PlannerInput to the swing foot's touchdown target."""
 
     name: str
+    reading: str  # one line naming the interpretation, stored with trained policies
 
     @abc.abstractmethod
     def plan(self, inp: PlannerInput) -> Tensor:

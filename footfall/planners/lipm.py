@@ -73,6 +73,7 @@ class LIPMPlanner(StepPlanner):
     """Capture-point footstep planner of the LIPM baseline, scaled to BRUCE."""
 
     name = "lipm"
+    reading = "end-of-step capture point + periodic-gait offsets (Lee et al. 2024)"
 
     def __init__(self, cfg: LIPMConfig | None = None):
         self.cfg = cfg or LIPMConfig()

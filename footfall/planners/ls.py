@@ -3,20 +3,25 @@
 Paper (heading frame): x_step = clip(v_x T_d, +-l_max); y_step = v_y T_d when the swing foot leads
 the lateral motion, else -sign(v_y) w_min; Delta = Kp (v^a_k - v^d) + Kd (v^a_k - v^a_{k-1}).
 
-Our reading (heading frame, s = +1 for a left swing, -1 for a right one):
+Our reading (heading frame, s = +1 for a left swing, -1 for a right one), both axes measured from
+the stance foot:
 
     target_x = stance_x + x_step + Delta_x
-    target_y = c_y + v^d_y T_d + s w_nominal / 2 + y_step + Delta_y      (c: CoM now)
+    target_y = stance_y + s w_nominal + y_step + Delta_y,   y_step = v_y T_d
 
-- x_step is measured from the stance foot: the step length the paper defines. A policy that lands
-  on its targets then walks at exactly v^d, wherever its CoM sits over its feet. (We first measured
-  x from the neutral point, the CoM predicted at touchdown; that puts the equilibrium speed at
-  v^d - b / (1.5 T_d - Kp) for a CoM lagging the feet by b, i.e. about -8 b at T_d = 0.25 s, and a
-  policy trained on it walked at half the commanded speed and drifted while stepping in place.)
-- Laterally the foothold is the neutral point beside the CoM's predicted path, w_nominal / 2 out:
-  with v_y = 0 the paper's y_step is 0 for both feet, so it must be an offset on a nominal
-  foothold, and measured from the stance foot the literal trailing rule (-sign(v_y) w_min) would
-  not advance the feet at v_y.
+- A policy that lands on its targets then walks at exactly v^d, wherever its CoM sits over its
+  feet, and drifts nowhere while stepping in place: commanded speed is the only attractor.
+- We first measured x from the neutral point (the CoM predicted at touchdown): the equilibrium
+  speed moves to v^d - b / (1.5 T_d - Kp) for a CoM lagging the feet by b, about -8 b at
+  T_d = 0.25 s, and a policy trained on it walked at half speed. Laterally we then measured from
+  the CoM's predicted path (c_y + v_y T_d + s w_nominal / 2 + the paper's y_step): it trained to
+  1 cm footstep errors, but any lateral speed is neutral there, and the policy drifted 1.6 cm/s
+  sideways while stepping in place, with no reward signal to remove it.
+- The paper's y rule (v_y T_d for the foot leading the motion, -sign(v_y) w_min for the other)
+  reads against a nominal foothold. Measured from the stance foot, a literal trailing case would
+  not advance the feet at v_y, so here both feet advance v_y T_d: the leading foot steps out to
+  w_nominal + v_y T_d, the trailing one closes in to w_nominal - v_y T_d, and the paper's trailing
+  case is the floor that keeps it at least w_min from the stance foot.
 - Kp cap. Stance-referenced, the regulator feeds a speed error back as
   e_(k+1) = ((Kp + Kd) / T_d) e_k - (Kd / T_d) e_(k-1): with the paper's Kp = 0.3 s that is
   unstable for T_d < Kp, the stalling trap of design.md. Kp is therefore capped at
@@ -54,16 +59,11 @@ class LSConfig:
     kp_max_steps: float = 0.75  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
 
 
-def ls_step_offsets(
-    cmd_vel: Tensor, step_duration_s: Tensor, swing_is_left: Tensor, cfg: LSConfig
-) -> tuple[Tensor, Tensor]:
-    """The paper's (x_step, y_step), each (N,), m, heading frame. cmd_vel (N, 2) m/s, T_d (N,) s."""
-    vx, vy = cmd_vel[:, 0], cmd_vel[:, 1]
-    x_step = torch.clamp(vx * step_duration_s, -cfg.l_max_m, cfg.l_max_m)
-    # the swing foot leads the lateral motion: it takes the lateral step; v_y = 0 leads for both
-    leads = ((vy >= 0) & swing_is_left) | ((vy <= 0) & ~swing_is_left)
-    y_step = torch.where(leads, vy * step_duration_s, -torch.sign(vy) * cfg.w_min_m)
-    return x_step, y_step
+def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:
+    """(x_step, y_step), each (N,), m, heading frame: x_step = clip(v_x T_d, +-l_max) (paper),
+    y_step = v_y T_d (see the module docstring). cmd_vel (N, 2) m/s, T_d (N,) s."""
+    x_step = torch.clamp(cmd_vel[:, 0] * step_duration_s, -cfg.l_max_m, cfg.l_max_m)
+    return x_step, cmd_vel[:, 1] * step_duration_s
 
 
 def raibert_offset(
@@ -104,6 +104,7 @@ class LinearStepPlanner(StepPlanner):
     """The paper's LS planner in the reading above."""
 
     name = "ls"
+    reading = "stance-referenced x and y, y_step = v_y T_d"  # recorded with trained policies
 
     def __init__(self, cfg: LSConfig | None = None):
         self.cfg = cfg or LSConfig()
@@ -111,7 +112,7 @@ class LinearStepPlanner(StepPlanner):
     def plan(self, inp: PlannerInput) -> Tensor:
         cfg, yaw, t_d = self.cfg, inp.heading, inp.step_duration_s
         side = swing_side(inp.swing_is_left, inp.com_pos)
-        x_step, y_step = ls_step_offsets(inp.cmd_vel, t_d, inp.swing_is_left, cfg)
+        x_step, y_step = ls_step_offsets(inp.cmd_vel, t_d, cfg)
         if cfg.regulator:
             v_h = to_heading_frame(inp.step_vel, yaw)
             v_prev_h = to_heading_frame(inp.prev_step_vel, yaw)
@@ -119,11 +120,7 @@ class LinearStepPlanner(StepPlanner):
         else:
             delta = torch.zeros_like(inp.cmd_vel)
         stance_h = to_heading_frame(inp.stance_foot_pos[:, :2], yaw)
-        com_h = to_heading_frame(inp.com_pos[:, :2], yaw)
-        target_h = torch.stack([
-            stance_h[:, 0] + x_step + delta[:, 0],
-            com_h[:, 1] + inp.cmd_vel[:, 1] * t_d + side * cfg.w_nominal_m / 2 + y_step + delta[:, 1],
-        ], -1)
+        target_h = stance_h + torch.stack([x_step, side * cfg.w_nominal_m + y_step], -1) + delta
         target = from_heading_frame(target_h, yaw)
         target = keep_feet_apart(target, inp.stance_foot_pos[:, :2], side, yaw, cfg.w_min_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)

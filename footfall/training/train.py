@@ -23,6 +23,7 @@ from torch.utils.tensorboard import SummaryWriter
 
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
 from footfall.controller.policy import FORMAT, PolicyError, read_checkpoint, save_atomic
+from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
@@ -44,6 +45,7 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     """What a checkpoint records so that evaluation can run it without the training code's config."""
     return {
         "planner": task.planner,
+        "planner_reading": planner_reading(task.planner),
         "ls_regulator": task.ls_regulator,
         "obs_layout": LAYOUT_ID,
         "obs_dim": OBS_DIM,
@@ -99,6 +101,9 @@ class Trainer:
             if loaded["meta"]["planner"] != task.planner:
                 raise PolicyError(f"{ckpt_path} was trained with planner {loaded['meta']['planner']!r}, "
                                   f"not {task.planner!r}")
+            if loaded["meta"].get("planner_reading") != planner_reading(task.planner):
+                raise PolicyError(f"{ckpt_path} was trained on another reading of the {task.planner} planner; "
+                                  f"start a new run (--init-from {ckpt_path} to fine-tune it)")
             changed = _config_changes(loaded["meta"], policy_meta(task, ppo))
             if changed:
                 raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")

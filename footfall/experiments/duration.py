@@ -1,0 +1,49 @@
+"""`duration`: velocity tracking and falls for each step duration in the trained range."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from footfall.experiments.metrics import velocity_tracking
+from footfall.experiments.trials import RunSpec, Trial
+
+NAME = "duration"
+PAPER = {"lipm": {"falls": 0}, "ls": {"falls": 0}}  # "walks without falls over [0.2, 0.4] s"
+PANELS = 1
+
+
+@dataclass
+class Config:
+    step_durations_s: tuple[float, ...] = (0.20, 0.25, 0.30, 0.35, 0.40)
+    vx_mps: float = 0.5
+    seconds: float = 20.0
+    settle_s: float = 2.0
+
+
+def validate(cfg: Config) -> None:
+    if not cfg.step_durations_s or cfg.seconds <= 0 or cfg.settle_s < 0:
+        raise ValueError("need step durations, --seconds > 0 and --settle-s >= 0")
+
+
+def trials(cfg: Config) -> dict:
+    return {"walk": ([Trial(cfg.vx_mps, 0.0, t) for t in cfg.step_durations_s], RunSpec(cfg.seconds, cfg.settle_s))}
+
+
+def summarize(cfg: Config, results: dict) -> dict:
+    rows = []
+    for t_d, run in zip(cfg.step_durations_s, results["walk"]):
+        if run is not None:
+            rows.append({"step_duration_s": t_d, "fell": run["fell"], **velocity_tracking(run["step_vx_mps"], cfg.vx_mps)})
+    return {"per_duration": rows, "falls": sum(r["fell"] for r in rows),
+            "worst_mae_mps": max((r["mae_mps"] for r in rows if r["mae_mps"] is not None), default=None)}
+
+
+def plot(data: dict, axes) -> None:
+    (ax,) = axes
+    rows = data["summary"]["per_duration"]
+    t = [r["step_duration_s"] for r in rows]
+    mae = [r["mae_mps"] or 0.0 for r in rows]
+    colors = ["tab:red" if r["fell"] else "tab:green" for r in rows]
+    ax.bar(t, mae, width=0.03, color=colors)
+    ax.set(xlabel="step duration T_d [s]", ylabel="per-step velocity MAE [m/s]",
+           title=f"{data['protocol']['vx_mps']} m/s (red: fell)")

@@ -1,0 +1,142 @@
+"""`footfall eval EXPERIMENT`: one of the paper's experiments for one policy in one simulator.
+
+Each experiment module (velocity, steps, duration, cot, push, tiles) holds its protocol as a
+`Config` dataclass with the paper's values as defaults, the trials it needs, the summary metrics
+and its figure. This module runs them and writes `OUT/EXPERIMENT.json` (protocol, seeds, per-trial
+raw data, summary, git commit) and `OUT/EXPERIMENT.png`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import torch
+
+from footfall.cli_config import add_fields, apply_fields, parse_bool
+from footfall.controller.policy import load_policy
+from footfall.io import save_json_atomic
+from footfall.experiments import cot, duration, push, steps, tiles, velocity
+from footfall.experiments.rollout import SIMULATORS, CommandError, check_commands
+from footfall.experiments.trials import run_trials, trial_dicts
+from footfall.policies import resolve
+from footfall.training.train import git_commit
+
+EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles)}
+
+
+def _check_trial_commands(policy, groups: dict) -> None:
+    for trials, _ in groups.values():
+        rows = [(t.vx_mps, t.vy_mps, t.step_duration_s) for t in trials]
+        rows += [(v, t.vy_mps, t.step_duration_s) for t in trials for _, v in t.vx_profile]
+        check_commands(policy, torch.tensor([r[:2] for r in rows]), torch.tensor([r[2] for r in rows]))
+
+
+def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
+                   workers: int | None = None, ls_regulator: bool | None = None, show_progress: bool = True) -> dict:
+    """Run one experiment and write its JSON and PNG into out_dir. Raises ValueError for an impossible
+    protocol, CommandError for commands outside the trained range, PolicyError for a bad policy."""
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENTS)}")
+    if sim_name not in SIMULATORS:
+        raise CommandError(f"unknown simulator {sim_name!r}; choose from {', '.join(SIMULATORS)}")
+    module = EXPERIMENTS[name]
+    cfg = cfg if cfg is not None else module.Config()
+    module.validate(cfg)
+    policy = load_policy(resolve(policy_ref))
+    if ls_regulator is not None and policy.planner != "ls":
+        raise ValueError("--ls-regulator applies to LS policies only")
+    groups = module.trials(cfg)
+    _check_trial_commands(policy, groups)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    data = {
+        "experiment": name, "policy": policy_ref, "planner": policy.planner, "sim": sim_name,
+        "ls_regulator": policy.meta.get("ls_regulator") if ls_regulator is None else ls_regulator,
+        "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.meta["control_dt_s"],
+        "policy_meta": {k: policy.meta.get(k) for k in ("iterations", "samples", "wall_clock_s", "git_commit")},
+        "interrupted": False,
+    }
+    if name == "tiles":
+        record, strip = module.run(cfg, policy_ref, sim_name, ls_regulator)
+        import imageio.v2 as imageio
+        imageio.imwrite(out_dir / "tiles.png", strip)
+        data.update(record, summary={"fell": record["fell"]}, wall_clock_s=round(time.perf_counter() - t0, 1))
+        save_json_atomic(data, out_dir / "tiles.json")
+        return data
+    data["trials"], data["results"] = {}, {}
+    for key, (trials, spec) in groups.items():
+        spec = dataclasses.replace(spec, ls_regulator=ls_regulator)
+        data["trials"][key] = trial_dicts(trials)
+        if data["interrupted"]:
+            data["results"][key] = [None] * len(trials)
+            continue
+        label = f"{name:8s} {policy_ref} {sim_name} {key}"
+        data["results"][key], data["interrupted"] = run_trials(policy_ref, sim_name, trials, spec, label, workers,
+                                                               show_progress=show_progress)
+    complete = not data["interrupted"] or getattr(module, "PARTIAL", False)
+    data["summary"] = module.summarize(cfg, data["results"]) if complete else None
+    data["wall_clock_s"] = round(time.perf_counter() - t0, 1)
+    save_json_atomic(data, out_dir / f"{name}.json")
+    if data["summary"] is not None:
+        plot_experiment(module, data, out_dir / f"{name}.png")
+    return data
+
+
+def plot_experiment(module, data: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cfg = module.Config(**{k: tuple(v) if isinstance(v, list) else v for k, v in data["protocol"].items()})
+    n = module.panels(cfg) if hasattr(module, "panels") else module.PANELS
+    fig, axes = plt.subplots(1, n, figsize=(5.5 * n, 4.2), constrained_layout=True, squeeze=False)
+    module.plot(data, list(axes[0]))
+    fig.suptitle(f"{data['experiment']}: {data['policy']} ({data['planner']}"
+                 f"{', regulator on' if data['planner'] == 'ls' and data['ls_regulator'] else ''}) in {data['sim']}")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.cli import UsageError
+
+    module = EXPERIMENTS[args.experiment]
+    cfg = apply_fields(args, module.Config(), "")
+    try:
+        data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, args.ls_regulator)
+    except ValueError as err:
+        if isinstance(err, CommandError):
+            raise
+        raise UsageError(str(err)) from None
+    path = Path(args.out) / f"{args.experiment}.json"
+    if data["interrupted"]:
+        print(f"interrupted: wrote the finished trials to {path}")
+        return 130
+    print(json.dumps(data["summary"], indent=1) if args.experiment != "push" else json.dumps(data["summary"]))
+    print(f"wrote {path}" + (f" and {path.with_suffix('.png')}" if path.with_suffix(".png").exists() else ""))
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("eval", help="run one of the paper's experiments (velocity, steps, duration, cot, push, tiles)",
+                       description="Run one experiment with the paper's protocol as defaults; every number is "
+                                   "an option (see footfall eval EXPERIMENT --help). Writes OUT/EXPERIMENT.json and .png.")
+    exp = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
+    for name, module in EXPERIMENTS.items():
+        e = exp.add_parser(name, help=(module.__doc__ or "").split(":", 1)[-1].strip().split("\n")[0],
+                           description=(module.__doc__ or "").strip())
+        e.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
+        e.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
+        e.add_argument("--out", default="eval", help="output directory (default: eval)")
+        e.add_argument("--workers", type=int, default=None, help="worker processes for PyBullet (default: all cores)")
+        e.add_argument("--ls-regulator", type=parse_bool, default=None, metavar="BOOL",
+                       help="evaluate an LS policy with its Raibert-type regulator forced on or off")
+        add_fields(e, module.Config(), "")
+        e.set_defaults(func=_main)

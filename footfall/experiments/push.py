@@ -1,0 +1,74 @@
+"""`push`: recovery from random horizontal pushes while stepping in place (table 5, fig. 5)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from footfall.experiments.metrics import impulses_in_disk, success_rate
+from footfall.experiments.trials import RunSpec, Trial
+
+NAME = "push"
+PAPER = {"lipm": {"7": 0.43, "5": 0.68}, "ls": {"7": 0.55, "5": 0.81}}  # success rate per max impulse, N s
+PARTIAL = True  # summarize() copes with trials missing after Ctrl-C
+
+
+@dataclass
+class Config:
+    max_impulses_ns: tuple[float, ...] = (7.0, 5.0)
+    pushes: int = 500  # per maximum impulse
+    pulse_s: float = 0.1  # force pulse duration; force = impulse / pulse
+    recover_s: float = 3.0  # success: no fall this long after the push starts
+    step_duration_s: float = 0.25
+    settle_s: float = 1.5
+    seed: int = 0
+
+
+def panels(cfg: Config) -> int:
+    return len(cfg.max_impulses_ns)
+
+
+def validate(cfg: Config) -> None:
+    if cfg.pushes < 1:
+        raise ValueError(f"--pushes must be at least 1, got {cfg.pushes}")
+    if not cfg.max_impulses_ns or min(cfg.max_impulses_ns) < 0:
+        raise ValueError("maximum impulses must be non-negative")
+    if cfg.pulse_s <= 0 or cfg.recover_s <= cfg.pulse_s:
+        raise ValueError("need --pulse-s > 0 and --recover-s > --pulse-s")
+
+
+def _key(impulse: float) -> str:
+    return f"{impulse:g}"
+
+
+def trials(cfg: Config) -> dict:
+    groups = {}
+    for i, max_impulse in enumerate(cfg.max_impulses_ns):
+        rng = np.random.default_rng([cfg.seed, i])
+        impulses = impulses_in_disk(rng, cfg.pushes, max_impulse)
+        phase_s = rng.uniform(0, 2 * cfg.step_duration_s, size=cfg.pushes)  # anywhere in the gait cycle
+        groups[_key(max_impulse)] = (
+            [Trial(0.0, 0.0, cfg.step_duration_s, float(t), (float(ix), float(iy))) for t, (ix, iy) in zip(phase_s, impulses)],
+            RunSpec(2 * cfg.step_duration_s + cfg.recover_s, cfg.settle_s, cfg.pulse_s, keep_steps=False))
+    return groups
+
+
+def summarize(cfg: Config, results: dict) -> dict:
+    rates = {}
+    for key, runs in results.items():
+        fell = [r["fell"] for r in runs if r is not None]
+        rates[key] = {"success_rate": success_rate(fell), "trials": len(fell), "fell": int(sum(fell))}
+    return {"per_impulse": rates}
+
+
+def plot(data: dict, axes) -> None:
+    for ax, (key, runs) in zip(axes, data["results"].items()):
+        trials = data["trials"][key]
+        pts = np.array([t["impulse_ns"] for t, r in zip(trials, runs) if r is not None]).reshape(-1, 2)
+        fell = np.array([r["fell"] for r in runs if r is not None], bool)
+        ax.scatter(*pts[~fell].T, s=6, color="tab:green", label=f"recovered ({int((~fell).sum())})")
+        ax.scatter(*pts[fell].T, s=6, color="tab:red", label=f"fell ({int(fell.sum())})")
+        ax.set(xlabel="I_x [N s]", ylabel="I_y [N s]", title=f"max impulse {key} N s")
+        ax.set_aspect("equal")
+        ax.legend(fontsize=7, loc="upper right")

@@ -1,0 +1,65 @@
+"""`tiles`: motion tiles of the robot walking with its footstep targets drawn (fig. 3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from footfall.controller.policy import load_policy
+from footfall.experiments.rollout import make_sim, rollout
+from footfall.experiments.trials import RunSpec, Trial
+from footfall.policies import resolve
+
+NAME = "tiles"
+PAPER: dict = {}
+PANELS = 0
+
+
+@dataclass
+class Config:
+    vx_mps: float = 0.6
+    step_duration_s: float = 0.25
+    start_s: float = 3.0  # first tile, s after the start
+    interval_s: float = 0.1
+    tiles: int = 8
+    width_px: int = 240
+    height_px: int = 320
+
+
+def validate(cfg: Config) -> None:
+    if cfg.tiles < 1 or cfg.interval_s <= 0 or cfg.start_s < 0 or cfg.width_px < 16 or cfg.height_px < 16:
+        raise ValueError("need --tiles >= 1, --interval-s > 0, --start-s >= 0 and images of at least 16 px")
+
+
+def trials(cfg: Config) -> dict:
+    """The one walk the tiles are taken from (for the command check; `run` renders it)."""
+    return {"walk": ([Trial(cfg.vx_mps, 0.0, cfg.step_duration_s)], RunSpec(cfg.start_s + cfg.tiles * cfg.interval_s, 0.0))}
+
+
+def run(cfg: Config, policy_ref: str, sim_name: str, ls_regulator: bool | None = None) -> tuple[dict, np.ndarray]:
+    """Returns (record, strip image (H, W * tiles, 3) uint8)."""
+    from footfall.experiments.render import Viewer
+
+    policy = load_policy(resolve(policy_ref))
+    if ls_regulator is not None:
+        policy.meta["ls_regulator"] = ls_regulator
+    dt = policy.meta["control_dt_s"]
+    at = {int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1: i for i in range(cfg.tiles)}
+    viewer = Viewer(cfg.width_px, cfg.height_px, distance_m=1.0, yaw_deg=0.0, pitch_deg=-10.0)
+    frames, times = [None] * cfg.tiles, []
+
+    def on_step(k, state, ctrl):
+        if k in at:
+            frames[at[k]] = viewer.frame(state, ctrl.targets[0].numpy())
+            times.append((k + 1) * dt)
+
+    try:
+        log = rollout(policy, make_sim(sim_name, 1, policy), torch.tensor([[cfg.vx_mps, 0.0]]),
+                      torch.tensor([cfg.step_duration_s]), cfg.start_s + cfg.tiles * cfg.interval_s, 0.0, on_step=on_step)
+    finally:
+        viewer.close()
+    blank = np.full((cfg.height_px, cfg.width_px, 3), 255, np.uint8)
+    strip = np.concatenate([f if f is not None else blank for f in frames], axis=1)
+    return {"tile_times_s": times, "fell": bool(log.fell[0])}, strip

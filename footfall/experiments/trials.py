@@ -1,0 +1,200 @@
+"""Trials: one robot each, under one command, maybe pushed once; run in batches on all cores.
+
+Trials run in chunks: MuJoCo steps each chunk as one batch in this process (mjbatch threads over
+the cores); PyBullet runs one world per robot in Python, so its chunks go to worker processes.
+A progress bar goes to stderr, and on Ctrl-C the finished chunks are returned with `interrupted`.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass
+from multiprocessing import get_context
+
+import numpy as np
+import torch
+
+from footfall.controller.policy import load_policy
+from footfall.experiments.rollout import check_commands, make_sim, rollout
+from footfall.policies import resolve
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One robot's run. Times count from the end of settling (standing, stepping in place)."""
+
+    vx_mps: float = 0.0
+    vy_mps: float = 0.0
+    step_duration_s: float = 0.25
+    push_time_s: float = -1.0  # < 0: no push
+    impulse_ns: tuple[float, float] = (0.0, 0.0)  # horizontal impulse on the base, N s
+    vx_profile: tuple[tuple[float, float], ...] = ()  # (time s, v_x m/s) breakpoints, piecewise constant
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """How long trials run and how pushes are applied."""
+
+    seconds: float  # after settling
+    settle_s: float = 2.0
+    pulse_s: float = 0.1  # duration of a push's force pulse; force = impulse / pulse_s
+    keep_traces: bool = False  # per-control-step base position and velocity in the results
+    keep_steps: bool = True  # per-step velocities, footstep errors and touchdowns in the results
+    ls_regulator: bool | None = None  # evaluate an LS policy with its regulator forced on/off
+
+
+class Progress:
+    """A one-line progress bar on stderr: label, bar, done/total, elapsed and ETA."""
+
+    def __init__(self, label: str, total: float, stream=sys.stderr):
+        self.label, self.total, self.stream, self.t0 = label, max(total, 1e-9), stream, time.perf_counter()
+        self._last, self._shown = -1.0, -1.0
+
+    def update(self, done: float) -> None:
+        now = time.perf_counter()
+        if (now - self._last < 0.5 and done < self.total) or done <= self._shown:
+            return
+        self._shown = done
+        self._last = now
+        frac = min(done / self.total, 1.0)
+        elapsed = now - self.t0
+        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac) + "." * (30 - int(30 * frac))
+        eta_s = "?" if eta != eta else f"{eta:4.0f}s"
+        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:3.0f}%  {elapsed:4.0f}s elapsed, ETA {eta_s} ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.update(self.total)
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def _command_at(trial: Trial, t_s: float) -> float:
+    vx = trial.vx_mps
+    for start, value in trial.vx_profile:
+        if t_s >= start:
+            vx = value
+    return vx
+
+
+def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, progress=None) -> list[dict]:
+    """Run trials side by side in one backend; one result dict per trial (see `_result`)."""
+    policy = load_policy(resolve(policy_ref))
+    if spec.ls_regulator is not None:
+        policy.meta["ls_regulator"] = spec.ls_regulator
+    n = len(trials)
+    vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
+    t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
+    profile = [([v, t.vy_mps], t.step_duration_s) for t in trials for _, v in t.vx_profile]
+    if profile:
+        check_commands(policy, torch.tensor([p[0] for p in profile]), torch.tensor([p[1] for p in profile]))
+    sim = make_sim(sim_name, n, policy)
+    dt = policy.meta["control_dt_s"]
+    settle = int(round(spec.settle_s / dt))
+    total = settle + int(round(spec.seconds / dt))
+    push_start = np.array([settle + int(round(t.push_time_s / dt)) if t.push_time_s >= 0 else -1 for t in trials])
+    pulse = max(1, int(round(spec.pulse_s / dt)))
+    force = np.zeros((n, 3), dtype=np.float32)
+    force[:, :2] = np.array([t.impulse_ns for t in trials]) / (pulse * dt)
+    profiled = [i for i, t in enumerate(trials) if t.vx_profile]
+    push_time = np.full(n, np.nan)
+
+    def on_step(k, state, ctrl):
+        # k has just finished; set what acts during step k + 1
+        pushing = (push_start >= 0) & (k + 1 >= push_start) & (k + 1 < push_start + pulse)
+        if pushing.any() or ((k + 1 == push_start + pulse).any()):
+            sim.set_base_force(torch.from_numpy(np.where(pushing[:, None], force, 0.0).astype(np.float32)))
+        if profiled and k + 1 >= settle:
+            t = (k + 1 - settle) * dt
+            ids = torch.tensor(profiled)
+            vx = torch.tensor([_command_at(trials[i], t) for i in profiled])
+            ctrl.set_command(ids, torch.stack([vx, vel[ids, 1]], -1), t_d[ids])
+        if progress is not None:
+            progress(k + 1, total)
+
+    push_time[push_start >= 0] = (push_start[push_start >= 0] - settle) * dt
+    try:
+        log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step)
+    finally:
+        if hasattr(sim, "close"):
+            sim.close()
+    return [_result(log, i, settle, spec) for i in range(n)]
+
+
+def _result(log, i: int, settle: int, spec: RunSpec) -> dict:
+    out = {
+        "fell": bool(log.fell[i]),
+        "fall_time_s": None if not log.fell[i] else round(float(log.fall_time_s[i] - settle * log.dt_s), 4),
+        "distance_m": round(float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])), 5),
+        "displacement_m": (log.final_xy[i] - log.start_xy[i]).round(5).tolist(),
+        "mech_work_j": float(log.mech_work_j[i]), "torque_sq_integral": float(log.torque_sq_integral[i]),
+    }
+    if spec.keep_steps:
+        v = np.array(log.step_velocity[i]).reshape(-1, 2)
+        out.update(step_vx_mps=v[:, 0].round(5).tolist(), step_vy_mps=v[:, 1].round(5).tolist(),
+                   footstep_error_m=np.round(log.footstep_error_m[i], 5).tolist(),
+                   touchdowns=[[int(f), *np.round(r, 5).tolist()] for f, *r in log.touchdowns[i]])
+    if spec.keep_traces:
+        out["base_xy"] = log.base_xy[settle:, i].round(4).tolist()
+        out["base_vel"] = log.base_vel[settle:, i].round(4).tolist()
+    return out
+
+
+def _worker(args):
+    torch.set_num_threads(1)
+    return run_chunk(*args)
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def run_trials(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",
+               workers: int | None = None, chunk_size: int | None = None,
+               show_progress: bool = True) -> tuple[list, bool]:
+    """Run trials in chunks. Returns (results in trial order, None for trials not run; interrupted).
+    Ctrl-C stops early and keeps the chunks that finished."""
+    workers = workers or default_workers()
+    # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core.
+    chunk_size = chunk_size or (100 if sim_name == "mujoco" else 25)
+    chunks = [list(range(s, min(s + chunk_size, len(trials)))) for s in range(0, len(trials), chunk_size)]
+    bar = Progress(label or f"{sim_name} {policy_ref}", len(chunks)) if show_progress else None
+    results: list = [None] * len(trials)
+    interrupted = False
+    if sim_name == "mujoco" or workers == 1 or len(chunks) == 1:
+        try:
+            for c, ids in enumerate(chunks):
+                progress = (lambda k, total, c=c: bar.update(c + k / total)) if bar else None
+                for i, r in zip(ids, run_chunk(policy_ref, sim_name, [trials[i] for i in ids], spec, progress)):
+                    results[i] = r
+        except KeyboardInterrupt:
+            interrupted = True
+    else:
+        pool = ProcessPoolExecutor(min(workers, len(chunks)), mp_context=get_context("spawn"))
+        futures = {pool.submit(_worker, (policy_ref, sim_name, [trials[i] for i in ids], spec)): ids for ids in chunks}
+        done_count = 0
+        try:
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    for i, r in zip(futures[f], f.result()):
+                        results[i] = r
+                    done_count += 1
+                if bar:
+                    bar.update(done_count)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            pool.shutdown(wait=not interrupted, cancel_futures=True)
+    if bar:
+        bar.close()
+    return results, interrupted
+
+
+def trial_dicts(trials: list[Trial]) -> list[dict]:
+    return [asdict(t) for t in trials]

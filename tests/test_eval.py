@@ -1,0 +1,152 @@
+"""Evaluation suite: each metric on hand-made data, then tiny versions of each experiment end to end."""
+
+import json
+
+import numpy as np
+import pytest
+
+from footfall.cli import main
+from footfall.experiments import cot, duration, push, steps, tiles, velocity
+from footfall.experiments import trials as trials_module
+from footfall.experiments.eval import EXPERIMENTS, run_experiment
+from footfall.experiments.metrics import (cost_of_transport, footstep_errors, impulses_in_disk, joint_energy,
+                                          success_rate, velocity_tracking)
+
+
+# --- metrics on hand-made trajectories ----------------------------------------------------------
+
+def test_velocity_tracking_of_a_known_series():
+    s = velocity_tracking(np.array([0.45, 0.55, 0.50, 0.40]), 0.5)
+    assert s["mae_mps"] == pytest.approx((0.05 + 0.05 + 0.0 + 0.1) / 4)
+    assert s["mean_mps"] == pytest.approx(0.475)
+    assert s["std_mps"] == pytest.approx(np.std([0.45, 0.55, 0.50, 0.40]))
+    assert velocity_tracking(np.array([]), 0.5)["mae_mps"] is None
+
+
+def test_footstep_error_is_the_horizontal_distance():
+    touchdowns = np.array([[0.03, 0.04], [1.0, 1.0]])
+    targets = np.array([[0.0, 0.0], [1.0, 1.0]])
+    np.testing.assert_allclose(footstep_errors(touchdowns, targets), [0.05, 0.0])
+
+
+def test_cost_of_transport_of_a_known_torque_velocity_trace():
+    # one joint: 2 N m at +3 rad/s for 0.5 s, then 2 N m at -3 rad/s (braking) for 0.5 s; another idle
+    dt, t = 0.01, 100
+    tau = np.zeros((t, 1, 2))
+    tau[:, 0, 0] = 2.0
+    w = np.zeros((t, 1, 2))
+    w[:50, 0, 0], w[50:, 0, 0] = 3.0, -3.0
+    work, tau_sq = joint_energy(tau, w, dt)
+    assert work[0] == pytest.approx(6.0)  # |6 W| for 1 s: braking is paid for, not recovered
+    assert tau_sq[0] == pytest.approx(4.0)  # 4 N^2 m^2 for 1 s
+    c = cost_of_transport(work[0], tau_sq[0], mass_kg=2.0, distance_m=1.5, winding_resistance_ohm=0.1225,
+                          torque_constant_nm_per_a=0.35)
+    assert c["mechanical_j_per_kg_m"] == pytest.approx(6.0 / 3.0)
+    assert c["copper_loss_j"] == pytest.approx(0.1225 * 4.0 / 0.35 ** 2)  # R I^2 t with I = 2 / 0.35 A
+    assert c["electrical_j_per_kg_m"] == pytest.approx((6.0 + 4.0) / 3.0)
+    assert cost_of_transport(1.0, 1.0, 2.0, 0.0, 0.2)["mechanical_j_per_kg_m"] is None
+
+
+def test_impulses_are_uniform_over_the_disk():
+    pts = impulses_in_disk(np.random.default_rng(0), 40000, 7.0)
+    r = np.linalg.norm(pts, axis=1)
+    assert r.max() <= 7.0
+    assert (r < 3.5).mean() == pytest.approx(0.25, abs=0.01)  # area fraction of the inner half radius
+    np.testing.assert_allclose(pts.mean(0), 0.0, atol=0.05)
+    assert success_rate(np.array([True, False, False, False])) == 0.75
+
+
+def test_push_trials_are_seeded_and_cover_the_gait_cycle():
+    cfg = push.Config(pushes=200, max_impulses_ns=(7.0, 5.0), seed=3)
+    a, b = push.trials(cfg), push.trials(cfg)
+    assert a == b and set(a) == {"7", "5"}
+    times = np.array([t.push_time_s for t in a["7"][0]])
+    assert times.min() >= 0 and times.max() < 2 * cfg.step_duration_s and times.std() > 0.1
+    assert push.trials(push.Config(pushes=200, seed=4))["7"] != a["7"]
+
+
+# --- tiny experiments end to end ------------------------------------------------------------------
+
+TINY = {
+    "velocity": velocity.Config(steps=6, settle_s=1.0, profile_times_s=(0.0, 1.0), profile_vx_mps=(0.2, 0.4),
+                                profile_seconds=2.0),
+    "steps": steps.Config(steps=6, settle_s=1.0),
+    "duration": duration.Config(step_durations_s=(0.2, 0.4), seconds=2.0, settle_s=1.0),
+    "cot": cot.Config(steps=8, settle_s=1.0),
+    "push": push.Config(pushes=3, max_impulses_ns=(0.0, 40.0), recover_s=1.5, settle_s=1.0),
+    "tiles": tiles.Config(start_s=1.0, tiles=2, width_px=32, height_px=32),
+}
+
+
+@pytest.mark.parametrize("name", list(EXPERIMENTS))
+def test_each_experiment_writes_its_json_and_figure(name, tmp_path):
+    data = run_experiment(name, "ls", "mujoco", TINY[name], tmp_path, show_progress=False)
+    written = json.loads((tmp_path / f"{name}.json").read_text())
+    assert written["summary"] == json.loads(json.dumps(data["summary"])) and written["protocol"]
+    if name == "tiles":
+        import imageio.v2 as imageio
+        assert imageio.imread(tmp_path / "tiles.png").shape == (32, 2 * 32, 3)  # two tiles side by side
+    else:
+        assert (tmp_path / f"{name}.png").stat().st_size > 1000
+    assert written["git_commit"] and not written["interrupted"]
+
+
+def test_physics_of_the_tiny_experiments(tmp_path):
+    s = run_experiment("velocity", "ls", "mujoco", TINY["velocity"], tmp_path, show_progress=False)["summary"]
+    assert s["mae_mps"] < 0.1 and not s["fell"]
+    s = run_experiment("cot", "ls", "mujoco", TINY["cot"], tmp_path, show_progress=False)["summary"]
+    assert s["mean_speed_mps"] > 0.4 and 0 < s["mechanical_j_per_kg_m"] < s["electrical_j_per_kg_m"]
+    data = run_experiment("push", "ls", "mujoco", TINY["push"], tmp_path, show_progress=False)
+    rates = data["summary"]["per_impulse"]
+    assert rates["0"]["success_rate"] == 1.0  # no push: stays up
+    assert rates["40"]["success_rate"] < 1.0  # 40 N s is 8.6 m/s on a 4.6 kg robot: it goes over
+
+
+def test_push_in_pybullet_runs_in_worker_processes(tmp_path):
+    cfg = push.Config(pushes=2, max_impulses_ns=(0.0,), recover_s=1.0, settle_s=0.5)
+    results, interrupted = trials_module.run_trials("ls", "pybullet", push.trials(cfg)["0"][0],
+                                                    push.trials(cfg)["0"][1], workers=2, chunk_size=1,
+                                                    show_progress=False)
+    assert not interrupted and all(r is not None and not r["fell"] for r in results)
+
+
+def test_ctrl_c_keeps_the_finished_trials(tmp_path, monkeypatch):
+    real, calls = trials_module.run_chunk, []
+
+    def stop_on_second(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(trials_module, "run_chunk", stop_on_second)
+    cfg = push.Config(pushes=4, max_impulses_ns=(1.0,), recover_s=1.0, settle_s=0.5)
+    monkeypatch.setattr(trials_module, "default_workers", lambda: 1)
+    real_run_trials = trials_module.run_trials
+    monkeypatch.setattr("footfall.experiments.eval.run_trials",
+                        lambda *a, **k: real_run_trials(*a, **{**k, "chunk_size": 2}))
+    data = run_experiment("push", "ls", "mujoco", cfg, tmp_path, show_progress=False)
+    written = json.loads((tmp_path / "push.json").read_text())
+    assert data["interrupted"] and written["interrupted"]
+    runs = written["results"]["1"]
+    assert [r is not None for r in runs] == [True, True, False, False]
+    assert written["summary"]["per_impulse"]["1"]["trials"] == 2
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["eval", "jump"], "invalid choice"),
+    (["eval", "velocity", "--sim", "gazebo"], "invalid choice"),
+    (["eval", "velocity", "--policy", "/no/such.pt"], "not found"),
+    (["eval", "push", "--max-impulses-ns", "-1"], "non-negative"),
+    (["eval", "push", "--pushes", "0"], "at least 1"),
+    (["eval", "velocity", "--step-duration-s", "0.6"], "outside the trained range"),
+    (["eval", "velocity", "--policy", "lipm", "--ls-regulator", "true"], "LS policies only"),
+])
+def test_eval_bad_input_is_one_line_and_exit_2(capsys, tmp_path, argv, expected):
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as exit_info:
+        raise SystemExit(main(argv + (["--out", str(out)] if argv[1] != "jump" else [])))
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert expected in err and len(err.splitlines()) == 1
+    assert not out.exists()  # nothing written

@@ -1,0 +1,31 @@
+"""The policies shipped inside the package walk, in the training simulator and sim-to-sim."""
+
+import numpy as np
+import pytest
+import torch
+
+from footfall.controller.observations import LAYOUT_ID
+from footfall.controller.policy import load_policy
+from footfall.experiments.rollout import make_sim, rollout
+from footfall.policies import SHIPPED, resolve
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_metadata_records_how_it_was_made(name):
+    meta = load_policy(resolve(name)).meta
+    assert meta["planner"] == name and meta["obs_layout"] == LAYOUT_ID
+    assert meta["command"].startswith("footfall train") and meta["git_commit"]
+    assert meta["samples"] > 1e6 and meta["wall_clock_s"] > 60 and meta["iterations"] > 50
+    assert list(meta["command_ranges"]["step_duration_s"]) == [0.2, 0.4]
+
+
+@pytest.mark.parametrize("sim", ["mujoco", "pybullet"])
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_walks_forward_without_falling(name, sim):
+    policy = load_policy(resolve(name))
+    seconds, settle, vx = 4.0, 1.0, 0.5
+    log = rollout(policy, make_sim(sim, 1, policy), torch.tensor([[vx, 0.0]]), torch.tensor([0.25]), seconds, settle)
+    assert not log.fell[0]
+    advance = float(log.final_xy[0, 0] - log.start_xy[0, 0])
+    assert advance > 0.6 * vx * (seconds - settle)  # at least 60 % of the commanded distance
+    assert np.mean(log.footstep_error_m[0]) < 0.05  # it walks on its footsteps
