@@ -13,7 +13,7 @@ import typing
 
 
 def _flag(prefix: str, name: str) -> str:
-    return "--" + prefix + name.replace("_", "-")
+    return "--" + (prefix + name).replace("_", "-")
 
 
 def _dest(prefix: str, name: str) -> str:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from footfall.cli import main
-from footfall.experiments import cot, duration, push, steps, tiles, velocity
+from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments import trials as trials_module
 from footfall.experiments.eval import EXPERIMENTS, run_experiment
 from footfall.experiments.metrics import (cost_of_transport, footstep_errors, impulses_in_disk, joint_energy,
@@ -75,6 +75,8 @@ TINY = {
     "cot": cot.Config(steps=8, settle_s=1.0),
     "push": push.Config(pushes=3, max_impulses_ns=(0.0, 40.0), recover_s=1.5, settle_s=1.0),
     "tiles": tiles.Config(start_s=1.0, tiles=2, width_px=32, height_px=32),
+    "rough": rough.Config(amplitudes_m=(0.0, 0.03), trials=2, seconds=1.5, settle_s=0.5),
+    "gaps": gaps.Config(widths_m=(0.1,), trials=2, seconds=3.0, settle_s=0.5),
 }
 
 

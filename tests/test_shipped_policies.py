@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from footfall.controller.observations import LAYOUT_ID
-from footfall.controller.policy import load_policy
+from footfall.controller.policy import load_policy, training_cost
 from footfall.experiments.rollout import make_sim, rollout
 from footfall.policies import SHIPPED, resolve
 
@@ -15,7 +15,9 @@ def test_shipped_policy_metadata_records_how_it_was_made(name):
     meta = load_policy(resolve(name)).meta
     assert meta["planner"] == name and meta["obs_layout"] == LAYOUT_ID
     assert meta["command"].startswith("footfall train") and meta["git_commit"]
-    assert meta["samples"] > 1e6 and meta["wall_clock_s"] > 60 and meta["iterations"] > 50
+    cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
+    assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] > 500
+    assert cost["samples"] >= meta["samples"] + (meta.get("init_from") or {}).get("samples", 0)
     assert list(meta["command_ranges"]["step_duration_s"]) == [0.2, 0.4]
 
 

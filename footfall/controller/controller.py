@@ -58,8 +58,11 @@ class FootstepController:
     """Batched gait clock and footstep targets for N robots."""
 
     def __init__(self, num_envs: int, planner: StepPlanner, cfg: ControllerConfig = ControllerConfig(),
-                 device: str | torch.device = "cpu"):
+                 device: str | torch.device = "cpu", height_sensor=None):
+        """height_sensor(ids, state, heading) -> HeightMap, or None for a blind robot: called when
+        robots ids plan a step, its map goes to the planner (see planners.gap_aware)."""
         self.num_envs, self.planner, self.cfg, self.device = num_envs, planner, cfg, device
+        self.height_sensor = height_sensor
         n, dev = num_envs, device
         self.nominal_pose = torch.tensor(C.NOMINAL_POSE_RAD, device=dev)
         self.phase = torch.zeros(n, device=dev)
@@ -133,6 +136,7 @@ class FootstepController:
             stance_foot_pos=state.foot_pos[ids, stance], swing_is_left=swing_left,
             cmd_vel=self.cmd_vel[ids], heading=self.heading[ids], step_duration_s=self.step_duration_s[ids],
             step_vel=self.step_vel[ids], prev_step_vel=self.prev_step_vel[ids],
+            height_map=None if self.height_sensor is None else self.height_sensor(ids, state, self.heading[ids]),
         )
         swing = torch.where(swing_left, LEFT, RIGHT)
         self.targets[ids, swing] = self.planner.plan(inp)

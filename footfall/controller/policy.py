@@ -86,6 +86,17 @@ class Policy:
         return self.net(obs)
 
 
+def training_cost(meta: dict) -> dict:
+    """Iterations, samples and wall-clock seconds of a policy's whole training: its own run plus
+    the runs it was fine-tuned from (`init_from`, recursively)."""
+    total = {k: meta.get(k, 0) for k in ("iterations", "samples", "wall_clock_s")}
+    parent = meta.get("init_from")
+    if parent:
+        for k, v in training_cost(parent).items():
+            total[k] += v
+    return total
+
+
 def load_policy(path: str | Path) -> Policy:
     ckpt = read_checkpoint(path)
     meta = ckpt["meta"]

@@ -19,13 +19,13 @@ import torch
 from footfall.cli_config import add_fields, apply_fields, parse_bool
 from footfall.controller.policy import load_policy
 from footfall.io import save_json_atomic
-from footfall.experiments import cot, duration, push, steps, tiles, velocity
+from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments.rollout import SIMULATORS, CommandError, check_commands
 from footfall.experiments.trials import run_trials, trial_dicts
 from footfall.policies import resolve
 from footfall.training.train import git_commit
 
-EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles)}
+EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles, rough, gaps)}
 
 
 def _check_trial_commands(policy, groups: dict) -> None:
@@ -93,8 +93,7 @@ def plot_experiment(module, data: dict, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cfg = module.Config(**{k: tuple(v) if isinstance(v, list) else v for k, v in data["protocol"].items()})
-    n = module.panels(cfg) if hasattr(module, "panels") else module.PANELS
+    n = module.panels(data["protocol"]) if hasattr(module, "panels") else module.PANELS
     fig, axes = plt.subplots(1, n, figsize=(5.5 * n, 4.2), constrained_layout=True, squeeze=False)
     module.plot(data, list(axes[0]))
     fig.suptitle(f"{data['experiment']}: {data['policy']} ({data['planner']}"
@@ -108,10 +107,10 @@ def _main(args: argparse.Namespace) -> int:
     from footfall.cli import UsageError
 
     module = EXPERIMENTS[args.experiment]
-    cfg = apply_fields(args, module.Config(), "")
     try:
+        cfg = apply_fields(args, module.Config(), "")
         data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, args.ls_regulator)
-    except ValueError as err:
+    except ValueError as err:  # impossible protocol or terrain values
         if isinstance(err, CommandError):
             raise
         raise UsageError(str(err)) from None

@@ -25,8 +25,8 @@ class Config:
     seed: int = 0
 
 
-def panels(cfg: Config) -> int:
-    return len(cfg.max_impulses_ns)
+def panels(protocol: dict) -> int:
+    return len(protocol["max_impulses_ns"])
 
 
 def validate(cfg: Config) -> None:

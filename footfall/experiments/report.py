@@ -14,7 +14,7 @@ import json
 import time
 from pathlib import Path
 
-from footfall.experiments import cot, duration, push, steps, tiles, velocity
+from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments.eval import EXPERIMENTS, run_experiment
 
 # (column label, policy, ls_regulator override, experiments)
@@ -33,6 +33,8 @@ QUICK = {
     "cot": {"steps": 40},
     "push": {"pushes": 40},
     "tiles": {},
+    "rough": {"trials": 6},
+    "gaps": {"trials": 3, "widths_m": (0.05, 0.15, 0.25)},
 }
 
 
@@ -57,7 +59,8 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
                 if data["interrupted"]:
                     raise KeyboardInterrupt
                 runs[(label, sim, name)] = data
-    (out / "README.md").write_text(render_markdown(runs, quick, time.perf_counter() - t0))
+    plot_rough_comparison(runs, out / "rough_comparison.png")
+    (out / "README.md").write_text(render_markdown(runs, quick, time.perf_counter() - t0, out))
     log(f"wrote {out / 'README.md'} in {time.perf_counter() - t0:.0f} s")
     return out / "README.md"
 
@@ -133,6 +136,18 @@ def _reading(runs) -> list[str]:
         verdict = "agrees with" if ours == paper_winner else "differs from"
         out.append(f"- **{what}**: {ours} is better here ({_f(lipm, '.3f')} LIPM vs {_f(ls, '.3f')} LS in PyBullet); "
                    f"this {verdict} the paper, where {paper_winner} is better.")
+    lipm, ls = (_get(runs, label, sim, "rough", "mean_success_rate") for label in ("LIPM", "LS"))
+    if lipm is not None and ls is not None:
+        ratio = f"{ls / lipm:.2f}x" if lipm > 0 else "infinitely many times"
+        out.append(f"- **rough terrain, blind**: mean success {lipm:.2f} LIPM vs {ls:.2f} LS in PyBullet, LS {ratio} "
+                   f"LIPM's (the paper: about 1.6x).")
+    for label in ("LIPM", "LS"):
+        rows = _get(runs, label, sim, "gaps", "per_width")
+        if rows:
+            crossed = [r["width_m"] for r in rows if (r.get("success_map") or 0) >= 0.5]
+            reach = f"up to {100 * max(crossed):g} cm" if crossed else "no gap width"
+            out.append(f"- **gaps, {label}**: with the height map it crosses {reach} at least half the time "
+                       "(PyBullet; the paper: LS up to 30 cm).")
     for label in ("LIPM", "LS"):
         falls = [_get(runs, label, s, "duration", "falls") for s in SIMS]
         if None not in falls:
@@ -146,7 +161,7 @@ def _reading(runs) -> list[str]:
     return out
 
 
-def render_markdown(runs: dict, quick: bool, seconds: float) -> str:
+def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".") -> str:
     any_run = next(iter(runs.values()))
     push_keys = [f"{i:g}" for i in push.Config().max_impulses_ns]
     parts = [
@@ -189,8 +204,8 @@ def render_markdown(runs: dict, quick: bool, seconds: float) -> str:
         _table(runs, "duration", [
             ("falls", lambda s: str(s["falls"]), lambda p: str(p.get("falls", "-"))),
             ("worst velocity MAE [m/s]", lambda s: _f(s["worst_mae_mps"]), None),
-        ] + [(f"MAE at T_d = {t:.2f} s", (lambda t: lambda s: _f(_row(s, t)))(t), None)
-             for t in duration.Config().step_durations_s], labels=("LIPM", "LS", "LS + regulator")),
+        ] + [(f"MAE at T_d = {t:.2f} s", _duration_mae(t), None) for t in duration.Config().step_durations_s],
+            labels=("LIPM", "LS", "LS + regulator")),
         "",
         _images(runs, "duration"),
         "",
@@ -209,12 +224,30 @@ def render_markdown(runs: dict, quick: bool, seconds: float) -> str:
         "## Push recovery (table 5, figure 5)",
         f"Protocol: {_protocol(push.Config(**(QUICK['push'] if quick else {})))}.",
         "",
-        _table(runs, "push", [
-            (f"success at {k} N s", (lambda k: lambda s: _f(s["per_impulse"][k]["success_rate"], ".2f"))(k),
-             (lambda k: lambda p: _f(p.get(k), ".2f"))(k)) for k in push_keys
-        ]),
+        _table(runs, "push", [(f"success at {k} N s", *_push_rate(k)) for k in push_keys]),
         "",
         _images(runs, "push"),
+        "",
+        "## Rough terrain, blind (figure 7)",
+        f"Protocol: {_protocol(rough.Config(**(QUICK['rough'] if quick else {})))}.",
+        "The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
+        "",
+        _table(runs, "rough", [(f"success at +-{100 * a:g} cm", _level_rate(a), None)
+                               for a in rough.Config().amplitudes_m]
+               + [("mean success", lambda s: _f(s["mean_success_rate"], ".2f"), None)]),
+        "",
+        "![rough terrain](rough_comparison.png)" if (Path(out_dir) / "rough_comparison.png").exists() else "",
+        "",
+        "## Gaps, with the height map (figure 8)",
+        f"Protocol: {_protocol(gaps.Config(**(QUICK['gaps'] if quick else {})))}. Success: no fall and the "
+        "base past the gap. `map`: height map and gap-aware footsteps; `blind`: neither.",
+        "The paper: LS crosses gaps up to the maximum step length, 30 cm.",
+        "",
+        _table(runs, "gaps", [(f"{100 * w:g} cm, {mode}", _gap_rate(w, mode), None)
+                              for w in gaps.Config(**(QUICK['gaps'] if quick else {})).widths_m
+                              for mode in ("map", "blind")]),
+        "",
+        _images(runs, "gaps"),
         "",
         "## Motion tiles (figure 3)",
         f"Protocol: {_protocol(tiles.Config())}. Right targets red, left blue.",
@@ -225,11 +258,57 @@ def render_markdown(runs: dict, quick: bool, seconds: float) -> str:
     return "\n".join(parts) + "\n"
 
 
-def _row(summary, t_d):
-    for r in summary["per_duration"]:
-        if abs(r["step_duration_s"] - t_d) < 1e-9:
-            return r["mae_mps"]
-    return None
+def _duration_mae(t_d: float):
+    def cell(summary):
+        rows = [r for r in summary["per_duration"] if abs(r["step_duration_s"] - t_d) < 1e-9]
+        return _f(rows[0]["mae_mps"]) if rows else "-"
+    return cell
+
+
+def _level_rate(amplitude: float):
+    def cell(summary):
+        rows = [r for r in summary["per_level"] if abs(r["amplitude_m"] - amplitude) < 1e-9]
+        return _f(rows[0]["success_rate"], ".2f") if rows else "-"
+    return cell
+
+
+def _gap_rate(width: float, mode: str):
+    def cell(summary):
+        rows = [r for r in summary["per_width"] if abs(r["width_m"] - width) < 1e-9]
+        return _f(rows[0].get(f"success_{mode}"), ".2f") if rows else "-"
+    return cell
+
+
+def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
+    """Figure 7: success per roughness level, LIPM beside LS, in both simulators."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    series = [(label, sim) for label in ("LIPM", "LS") for sim in SIMS if (label, sim, "rough") in runs]
+    if not series:
+        return None
+    levels = [r["amplitude_m"] for r in runs[(series[0][0], series[0][1], "rough")]["summary"]["per_level"]]
+    fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
+    width = 0.8 / len(series)
+    for k, (label, sim) in enumerate(series):
+        rates = [r["success_rate"] for r in runs[(label, sim, "rough")]["summary"]["per_level"]]
+        ax.bar(np.arange(len(levels)) + (k - (len(series) - 1) / 2) * width, rates, width,
+               color="tab:orange" if label == "LIPM" else "tab:blue", hatch="" if sim == "pybullet" else "//",
+               edgecolor="white", label=f"{label} ({sim})")
+    ax.set_xticks(range(len(levels)), [f"+-{100 * a:g}" for a in levels])
+    ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate", ylim=(0, 1.05), title="blind walking on rough ground")
+    ax.legend(fontsize=8, ncol=2)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _push_rate(key: str):
+    """(ours, paper) cell functions for the success rate at one maximum impulse."""
+    return (lambda s: _f(s["per_impulse"][key]["success_rate"], ".2f"), lambda p: _f(p.get(key), ".2f"))
 
 
 def _protocol(cfg) -> str:

@@ -17,9 +17,12 @@ from footfall.controller.observations import observe
 from footfall.controller.policy import Policy
 from footfall.experiments.metrics import joint_energy
 from footfall.planners import planner_for
+from footfall.planners.gap_aware import GapAwarePlanner
 from footfall.planners.base import to_heading_frame
 from footfall.robot import constants as C
 from footfall.task.config import Terminations, fallen
+from footfall.terrain import Terrain
+from footfall.terrain.heightmap import HeightMapConfig, sense
 
 
 class CommandError(ValueError):
@@ -29,23 +32,34 @@ class CommandError(ValueError):
 SIMULATORS = ("mujoco", "pybullet")
 
 
-def make_sim(name: str, num_envs: int, policy: Policy):
-    """A backend for `num_envs` robots at the policy's control rate and PD gains."""
+def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None = None):
+    """A backend for `num_envs` robots at the policy's control rate and PD gains, on flat ground
+    or on `terrain`."""
     physics = policy.physics_config()
     if name == "mujoco":
         from footfall.sim.mujoco_batch import MujocoBatch
-        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics)
+        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics, terrain=terrain)
     if name == "pybullet":
         from footfall.sim.pybullet_backend import PyBulletSim
         return PyBulletSim(num_envs, policy.meta["control_dt_s"], kp_nm_per_rad=physics.kp_nm_per_rad,
                            kd_nms_per_rad=physics.kd_nms_per_rad, armature_kgm2=physics.armature_kgm2,
-                           ground_friction=physics.ground_friction)
+                           ground_friction=physics.ground_friction, terrain=terrain)
     raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
 
 
-def make_controller(policy: Policy, num_envs: int) -> FootstepController:
+def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightMapConfig | None = None,
+                    seed: int = 0) -> FootstepController:
+    """The policy's planner and controller; with a height map (and the sim to cast its rays in)
+    the planner is wrapped to keep footsteps off gaps."""
     planner = planner_for(policy.meta["planner"], policy.meta["ls_regulator"])
-    return FootstepController(num_envs, planner, policy.controller_config())
+    sensor = None
+    if height_map is not None:
+        planner = GapAwarePlanner(planner)
+        gen = torch.Generator().manual_seed(seed)
+
+        def sensor(ids, state, heading):
+            return sense(sim.ground_heights, ids, state.base_pos[ids, :2], heading, height_map, gen)
+    return FootstepController(num_envs, planner, policy.controller_config(), height_sensor=sensor)
 
 
 def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None:
@@ -78,18 +92,23 @@ class RolloutLog:
 
 
 def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: float, settle_s: float = 2.0,
-            terminations: Terminations = Terminations(), on_step=None) -> RolloutLog:
+            terminations: Terminations = Terminations(), on_step=None, start_xy: Tensor | None = None,
+            height_map: HeightMapConfig | None = None) -> RolloutLog:
     """Walk N robots (one per command row): vel (N, 2) m/s heading frame, step_duration_s (N,) s.
 
     `sim` is a backend with N robots at the policy's control period. `on_step(k, state, ctrl)`
     is called after every control step (pushes, video frames). A fallen robot stops recording.
+    start_xy (N, 2) m places the robots (default: the origin); height_map gives them a height-map
+    sensor and gap-aware footsteps.
     """
     n = vel.shape[0]
     check_commands(policy, vel, step_duration_s)
-    ctrl = make_controller(policy, n)
+    ctrl = make_controller(policy, n, sim, height_map)
     ids = torch.arange(n)
     ctrl.set_command(ids, vel, step_duration_s)
     home = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(n, 1)
+    if start_xy is not None:  # on level ground (terrain generators keep the start flat)
+        home[:, :2] = start_xy
     sim.set_state(ids, home, torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), ctrl.nominal_pose.repeat(n, 1))
     ctrl.reset(ids, sim.state())
     steps = int(round(seconds / ctrl.cfg.control_dt_s))

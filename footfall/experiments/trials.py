@@ -20,6 +20,8 @@ import torch
 from footfall.controller.policy import load_policy
 from footfall.experiments.rollout import check_commands, make_sim, rollout
 from footfall.policies import resolve
+from footfall.terrain import Terrain
+from footfall.terrain.heightmap import HeightMapConfig
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,7 @@ class Trial:
     push_time_s: float = -1.0  # < 0: no push
     impulse_ns: tuple[float, float] = (0.0, 0.0)  # horizontal impulse on the base, N s
     vx_profile: tuple[tuple[float, float], ...] = ()  # (time s, v_x m/s) breakpoints, piecewise constant
+    start_xy: tuple[float, float] = (0.0, 0.0)  # where the robot starts, m
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,8 @@ class RunSpec:
     keep_traces: bool = False  # per-control-step base position and velocity in the results
     keep_steps: bool = True  # per-step velocities, footstep errors and touchdowns in the results
     ls_regulator: bool | None = None  # evaluate an LS policy with its regulator forced on/off
+    terrain: Terrain | None = None  # flat ground if None
+    height_map: HeightMapConfig | None = None  # a height-map sensor and gap-aware footsteps
 
 
 class Progress:
@@ -92,7 +97,7 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
     profile = [([v, t.vy_mps], t.step_duration_s) for t in trials for _, v in t.vx_profile]
     if profile:
         check_commands(policy, torch.tensor([p[0] for p in profile]), torch.tensor([p[1] for p in profile]))
-    sim = make_sim(sim_name, n, policy)
+    sim = make_sim(sim_name, n, policy, spec.terrain)
     dt = policy.meta["control_dt_s"]
     settle = int(round(spec.settle_s / dt))
     total = settle + int(round(spec.seconds / dt))
@@ -118,7 +123,9 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
 
     push_time[push_start >= 0] = (push_start[push_start >= 0] - settle) * dt
     try:
-        log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step)
+        log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step,
+                      start_xy=torch.tensor([t.start_xy for t in trials], dtype=torch.float32),
+                      height_map=spec.height_map)
     finally:
         if hasattr(sim, "close"):
             sim.close()
@@ -130,6 +137,7 @@ def _result(log, i: int, settle: int, spec: RunSpec) -> dict:
         "fell": bool(log.fell[i]),
         "fall_time_s": None if not log.fell[i] else round(float(log.fall_time_s[i] - settle * log.dt_s), 4),
         "distance_m": round(float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])), 5),
+        "final_xy": log.final_xy[i].round(4).tolist(),
         "displacement_m": (log.final_xy[i] - log.start_xy[i]).round(5).tolist(),
         "mech_work_j": float(log.mech_work_j[i]), "torque_sq_integral": float(log.torque_sq_integral[i]),
     }

@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import torch
 from torch import Tensor
+
+if TYPE_CHECKING:
+    from footfall.terrain.heightmap import HeightMap
 
 
 @dataclass
@@ -26,6 +30,7 @@ class PlannerInput:
     step_duration_s: Tensor  # (N,) commanded step duration T_d
     step_vel: Tensor  # (N, 2) v^a_k: mean base velocity (world xy) over the step that just ended
     prev_step_vel: Tensor  # (N, 2) v^a_{k-1}: same for the step before
+    height_map: HeightMap | None = None  # ground around the robot, when it has a height-map sensor
 
 
 class StepPlanner(abc.ABC):

@@ -15,13 +15,18 @@ import torch
 from torch import Tensor
 
 from footfall.robot import constants as C
-from footfall.sim.mujoco_model import PhysicsConfig, build_model, site_name
+from footfall.sim.mujoco_model import GROUND_GROUP, PhysicsConfig, build_model, site_name
 from footfall.sim.state import RobotState
+from footfall.terrain import Terrain
 
 _F32 = np.float32
 # MuJoCo resets a simulation whose qpos, qvel or qacc went bad and only counts a warning
 _UNSTABLE = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                               mujoco.mjtWarning.mjWARN_BADQACC)]
+
+
+_RAY_TOP_M = 5.0  # height-map rays start this high
+_GROUND_ONLY = np.array([1 if g == GROUND_GROUP else 0 for g in range(6)], dtype=np.uint8)
 
 
 class MujocoBatch:
@@ -32,14 +37,14 @@ class MujocoBatch:
     """
 
     def __init__(self, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
-                 num_threads: int = 0):
+                 num_threads: int = 0, terrain: Terrain | None = None):
         if num_envs < 1:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
         self.physics = physics
         self.num_envs = num_envs
         self.substeps = max(1, round(control_dt_s / physics.timestep_s))
         self.control_dt_s = self.substeps * physics.timestep_s
-        self.model = build_model(physics)
+        self.model = build_model(physics, terrain)
         # forward=True: sites, CoM and sensors are current with qpos when the controller reads them.
         self.batch = mjbatch.Batch(self.model, num_envs, num_threads, forward=True)
         self.num_threads = self.batch.num_threads
@@ -82,6 +87,21 @@ class MujocoBatch:
             foot_pos=soles, foot_yaw=foot_yaw, foot_force_z=self._touch,
             com_pos=self._subtree_com[:, self._base_id], knee_height=self._xpos[:, self._knee_ids, 2],
         )
+
+    def ground_heights(self, points_xy: Tensor, ids: Tensor | None = None) -> Tensor:
+        """Ground height (M, K) under world points (M, K, 2) for robots ids (default all), by rays
+        cast down onto the ground geom only (the robot does not occlude); NaN where none is hit."""
+        rows = np.arange(self.num_envs) if ids is None else ids.numpy().astype(np.int64)
+        k = points_xy.shape[1]
+        pnt = np.zeros((self.num_envs, k, 3), dtype=np.float64)
+        pnt[rows, :, :2] = points_xy.detach().numpy()
+        pnt[..., 2] = _RAY_TOP_M
+        vec = np.zeros_like(pnt)
+        vec[..., 2] = -1.0
+        dist = np.empty((self.num_envs, k), dtype=np.float64)
+        self.batch.rays(pnt, vec, dist, geomgroup=_GROUND_ONLY, ids=rows)
+        dist = dist[rows]
+        return torch.from_numpy(np.where(dist >= 0, _RAY_TOP_M - dist, np.nan)).float()
 
     # --- control -------------------------------------------------------------------------
     def step(self, joint_targets: Tensor) -> Tensor:

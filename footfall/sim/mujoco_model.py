@@ -1,6 +1,7 @@
 """Builds the MuJoCo model of BRUCE from the shared URDF.
 
-`mujoco.MjSpec` adds what a URDF cannot say: the free joint, the floor, rotor inertia, PD
+`mujoco.MjSpec` adds what a URDF cannot say: the free joint, the ground (a plane or a terrain
+height field), rotor inertia, PD
 position actuators (torque clipped to the BEAR limit), sole sites and foot touch sensors.
 """
 
@@ -12,6 +13,7 @@ import mujoco
 import numpy as np
 
 from footfall.robot import constants as C
+from footfall.terrain import Terrain
 
 # Collision filter: robot geoms touch the ground only (no self-collision, as in PyBullet's default).
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
@@ -36,7 +38,34 @@ def site_name(foot_link: str) -> str:
     return foot_link.replace("ankle_pitch_link", "sole")
 
 
-def build_spec(cfg: PhysicsConfig = PhysicsConfig()) -> mujoco.MjSpec:
+GROUND_GROUP = 3  # geom group of the ground: height-map rays see only it
+
+
+def _add_ground(spec: mujoco.MjSpec, cfg: PhysicsConfig, terrain: Terrain | None) -> None:
+    """A plane, or the terrain's height field (MuJoCo: rows along y, heights = pos_z + data size_z)."""
+    floor = spec.worldbody.add_geom()
+    floor.name = "floor"
+    floor.friction = [cfg.ground_friction, 0.005, 0.0001]
+    floor.contype, floor.conaffinity = _GROUND_CONTYPE, _GROUND_CONAFFINITY
+    floor.group = GROUND_GROUP
+    if terrain is None:
+        floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+        floor.size = [0, 0, 0.05]
+        return
+    h = terrain.heights_m
+    low, span = float(h.min()), max(float(h.max() - h.min()), 1e-6)
+    field = spec.add_hfield()
+    field.name = "terrain"
+    field.nrow, field.ncol = h.shape
+    sx, sy = terrain.size_xy_m
+    field.size = [sx / 2, sy / 2, span, 0.1]
+    field.userdata = ((h - low) / span).ravel().tolist()
+    floor.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    floor.hfieldname = "terrain"
+    floor.pos = [*terrain.center_xy, low]
+
+
+def build_spec(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjSpec:
     spec = mujoco.MjSpec.from_file(str(C.URDF_PATH))
     spec.option.timestep = cfg.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -48,12 +77,7 @@ def build_spec(cfg: PhysicsConfig = PhysicsConfig()) -> mujoco.MjSpec:
     for geom in spec.geoms:
         geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
 
-    floor = spec.worldbody.add_geom()
-    floor.name = "floor"
-    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
-    floor.size = [0, 0, 0.05]
-    floor.friction = [cfg.ground_friction, 0.005, 0.0001]
-    floor.contype, floor.conaffinity = _GROUND_CONTYPE, _GROUND_CONAFFINITY
+    _add_ground(spec, cfg, terrain)
 
     for name, kp, kd in zip(C.LEG_JOINTS, cfg.kp_nm_per_rad, cfg.kd_nms_per_rad):
         spec.joint(name).armature = cfg.armature_kgm2
@@ -102,5 +126,5 @@ def home_qpos(model: mujoco.MjModel) -> np.ndarray:
     return qpos
 
 
-def build_model(cfg: PhysicsConfig = PhysicsConfig()) -> mujoco.MjModel:
-    return build_spec(cfg).compile()
+def build_model(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjModel:
+    return build_spec(cfg, terrain).compile()

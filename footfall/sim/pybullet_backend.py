@@ -23,6 +23,7 @@ from torch import Tensor
 from footfall.robot import constants as C
 from footfall.robot.urdf import urdf_text
 from footfall.sim.state import RobotState
+from footfall.terrain import Terrain
 
 
 def _to_wxyz(q_xyzw) -> list[float]:
@@ -43,13 +44,34 @@ def reset_base_pose(client: int, body: int, offset, pos, quat_wxyz) -> None:
     pb.resetBasePositionAndOrientation(body, com, com_quat, physicsClientId=client)
 
 
+_GROUND_FILTER_GROUP = 2  # collision group of the ground; height-map rays test only it
+_RAY_TOP_M = 5.0
+
+
+def _add_ground(client: int, terrain: Terrain | None) -> int:
+    """A plane, or the terrain as a height field (PyBullet centres it at the body's origin, halfway
+    between its lowest and highest point; data index = x + y * rows)."""
+    if terrain is None:
+        shape = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=client)
+        position = [0.0, 0.0, 0.0]
+    else:
+        h = terrain.heights_m
+        shape = pb.createCollisionShape(pb.GEOM_HEIGHTFIELD, meshScale=[terrain.cell_m, terrain.cell_m, 1.0],
+                                        heightfieldData=h.ravel().tolist(), numHeightfieldRows=h.shape[1],
+                                        numHeightfieldColumns=h.shape[0], physicsClientId=client)
+        position = [*terrain.center_xy, (float(h.min()) + float(h.max())) / 2]
+    body = pb.createMultiBody(0, shape, basePosition=position, physicsClientId=client)
+    pb.setCollisionFilterGroupMask(body, -1, _GROUND_FILTER_GROUP, -1, physicsClientId=client)
+    return body
+
+
 class PyBulletSim:
     """`num_envs` independent PyBullet worlds stepped in turn; API as `MujocoBatch`."""
 
     def __init__(self, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
                  kp_nm_per_rad=C.KP_NM_PER_RAD * 2, kd_nms_per_rad=C.KD_NMS_PER_RAD * 2,
                  armature_kgm2: float = C.ARMATURE_KGM2, ground_friction: float = 1.0,
-                 solver_iterations: int = 50):
+                 solver_iterations: int = 50, terrain: Terrain | None = None):
         if num_envs < 1:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
         self.num_envs = num_envs
@@ -68,9 +90,8 @@ class PyBulletSim:
             pb.setGravity(0, 0, -9.81, physicsClientId=c)
             pb.setPhysicsEngineParameter(fixedTimeStep=timestep_s, numSolverIterations=solver_iterations,
                                          physicsClientId=c)
-            plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c),
-                                       physicsClientId=c)
-            pb.changeDynamics(plane, -1, lateralFriction=ground_friction, physicsClientId=c)
+            ground = _add_ground(c, terrain)
+            pb.changeDynamics(ground, -1, lateralFriction=ground_friction, physicsClientId=c)
             robot = pb.loadURDF(str(urdf), [0, 0, C.NOMINAL_BASE_HEIGHT_M],
                                 flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
             self._clients.append(c)
@@ -114,7 +135,7 @@ class PyBulletSim:
         v_base = v_com + np.cross(omega, base - np.array(com))
         joints = pb.getJointStates(r, self._joints, physicsClientId=c)
         links = pb.getLinkStates(r, list(range(self._num_links)), computeForwardKinematics=True, physicsClientId=c)
-        link_com = np.array([com] + [l[0] for l in links])
+        link_com = np.array([com] + [link[0] for link in links])
         feet, yaws = [], []
         for f in self._feet:
             frame_rot = np.array(pb.getMatrixFromQuaternion(links[f][5])).reshape(3, 3)
@@ -159,6 +180,20 @@ class PyBulletSim:
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
         self._force[:] = force_n.numpy()
+
+    def ground_heights(self, points_xy: Tensor, ids: Tensor | None = None) -> Tensor:
+        """Ground height (M, K) under world points (M, K, 2) for robots ids (default all), by rays
+        cast down that test only the ground (the robot does not occlude); NaN where none is hit."""
+        rows = range(self.num_envs) if ids is None else ids.tolist()
+        pts = points_xy.detach().numpy().astype(np.float64)
+        out = np.full(pts.shape[:2], np.nan)
+        for m, i in enumerate(rows):
+            top = [[x, y, _RAY_TOP_M] for x, y in pts[m]]
+            bottom = [[x, y, -_RAY_TOP_M] for x, y in pts[m]]
+            hits = pb.rayTestBatch(top, bottom, collisionFilterMask=_GROUND_FILTER_GROUP,
+                                   physicsClientId=self._clients[i])
+            out[m] = [h[3][2] if h[0] >= 0 else np.nan for h in hits]
+        return torch.from_numpy(out).float()
 
     def add_base_velocity(self, ids: Tensor, delta_xy: Tensor) -> None:
         for i, dv in zip(ids.tolist(), delta_xy.numpy()):

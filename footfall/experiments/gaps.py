@@ -1,0 +1,97 @@
+"""`gaps`: crossing trenches with the height map and gap-aware footsteps, per gap width (fig. 8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from footfall.experiments.metrics import success_rate
+from footfall.experiments.trials import RunSpec, Trial
+from footfall.terrain import TerrainError, gaps
+from footfall.terrain.heightmap import HeightMapConfig
+
+NAME = "gaps"
+PAPER = {"lipm": {}, "ls": {"max_width_m": 0.30}}  # "crosses gaps up to 30 cm" (LS)
+PANELS = 2
+
+
+@dataclass
+class Config:
+    widths_m: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
+    trials: int = 10  # per width, starting at different distances (gait phases) from the gap
+    vx_mps: float = 0.6
+    step_duration_s: float = 0.25
+    gap_x_m: float = 1.0  # where the gap starts
+    depth_m: float = 0.3
+    seconds: float = 5.0
+    settle_s: float = 0.5
+    clear_m: float = 0.3  # success: no fall, and the base this far past the gap at the end
+    blind_too: bool = True  # also run each course without the height map
+    height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
+
+
+def validate(cfg: Config) -> None:
+    if cfg.trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
+    if not cfg.widths_m or min(cfg.widths_m) <= 0:
+        raise TerrainError("gap widths must be positive")
+    if cfg.seconds <= 0 or cfg.depth_m <= 0:
+        raise ValueError("need --seconds > 0 and --depth-m > 0")
+
+
+def _course(cfg: Config, width: float):
+    return gaps((width,), first_x_m=cfg.gap_x_m, spacing_m=width + 1.0, depth_m=cfg.depth_m, width_m=1.0,
+                length_m=cfg.gap_x_m + 1.0 + cfg.vx_mps * (cfg.seconds + cfg.settle_s) + 1.0)
+
+
+def trials(cfg: Config) -> dict:
+    # start positions spread over one stride (2 steps), so the gap meets every gait phase
+    stride = 2 * cfg.vx_mps * cfg.step_duration_s
+    starts = [-0.5 + stride * i / cfg.trials for i in range(cfg.trials)]
+    groups = {}
+    for width in cfg.widths_m:
+        terrain = _course(cfg, width)
+        for sensed in (True, False) if cfg.blind_too else (True,):
+            groups[f"{width:g} {'map' if sensed else 'blind'}"] = (
+                [Trial(cfg.vx_mps, 0.0, cfg.step_duration_s, start_xy=(x, 0.0)) for x in starts],
+                RunSpec(cfg.seconds, cfg.settle_s, terrain=terrain, height_map=cfg.height_map if sensed else None))
+    return groups
+
+
+def summarize(cfg: Config, results: dict) -> dict:
+    rows = {}
+    for key, runs in results.items():
+        width, mode = key.split()
+        done = [r for r in runs if r is not None]
+        crossed = [not r["fell"] and r["final_xy"][0] > cfg.gap_x_m + float(width) + cfg.clear_m for r in done]
+        rows.setdefault(width, {"width_m": float(width)})[f"success_{mode}"] = success_rate(~np.array(crossed, bool))
+        rows[width][f"fell_{mode}"] = int(sum(r["fell"] for r in done))
+    return {"per_width": list(rows.values())}
+
+
+def plot(data: dict, axes) -> None:
+    ax, ax2 = axes
+    rows = data["summary"]["per_width"]
+    w = [100 * r["width_m"] for r in rows]
+    ax.plot(w, [r.get("success_map") for r in rows], "o-", label="height map + gap-aware steps")
+    if any("success_blind" in r for r in rows):
+        ax.plot(w, [r.get("success_blind") for r in rows], "s--", label="blind")
+    ax.set(xlabel="gap width [cm]", ylabel="success rate (crossed, no fall)", ylim=(-0.05, 1.05),
+           title=f"{data['protocol']['vx_mps']} m/s")
+    ax.legend(fontsize=8)
+    # commanded footsteps of a trial on the widest gap crossed with the map, over the ground
+    cfg = data["protocol"]
+    crossed = [r for r in rows if (r.get("success_map") or 0) > 0]
+    width = (crossed[-1] if crossed else rows[0])["width_m"]
+    runs = [r for r in data["results"][f"{width:g} map"] if r is not None]
+    run = next((r for r in runs if not r["fell"]), runs[0] if runs else None)
+    x0, x1 = cfg["gap_x_m"] - 1.0, cfg["gap_x_m"] + width + 1.0
+    ax2.axvspan(cfg["gap_x_m"], cfg["gap_x_m"] + width, color="0.25", alpha=0.6, label=f"gap {100 * width:g} cm")
+    td = np.array(run["touchdowns"]).reshape(-1, 5) if run else np.zeros((0, 5))
+    for foot, color, name in ((0, "tab:red", "right"), (1, "tab:blue", "left")):
+        rows_f = td[(td[:, 0] == foot) & (td[:, 3] > x0) & (td[:, 3] < x1)]
+        ax2.scatter(rows_f[:, 3], rows_f[:, 4], s=90, marker="s", facecolor="none", edgecolor=color, label=f"{name} target")
+        ax2.scatter(rows_f[:, 1], rows_f[:, 2], s=25, marker="x", color=color, label=f"{name} touchdown")
+    ax2.set(xlim=(x0, x1), ylim=(-0.3, 0.3), xlabel="x [m]", ylabel="y [m]", title="commanded footsteps")
+    ax2.legend(fontsize=7, ncol=2, loc="lower right")

@@ -1,0 +1,64 @@
+"""`rough`: blind walking on random rough ground, success rate per roughness level (fig. 7)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from footfall.experiments.metrics import success_rate
+from footfall.experiments.trials import RunSpec, Trial
+from footfall.terrain import TerrainError, rough
+
+NAME = "rough"
+PAPER = {"lipm": {}, "ls": {}}  # "LS about 60 % more successes than LIPM" (no per-level numbers)
+PANELS = 1
+
+
+@dataclass
+class Config:
+    amplitudes_m: tuple[float, ...] = (0.0, 0.01, 0.02, 0.03, 0.04)  # heights uniform in +-amplitude
+    block_m: float = 0.1  # size of the square blocks of one height
+    trials: int = 20  # per level, side by side across the course
+    vx_mps: float = 0.4
+    step_duration_s: float = 0.25
+    seconds: float = 5.0  # success: this long without a fall
+    settle_s: float = 1.0
+    seed: int = 0
+
+
+def validate(cfg: Config) -> None:
+    if cfg.trials < 1:
+        raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
+    if not cfg.amplitudes_m or min(cfg.amplitudes_m) < 0:
+        raise TerrainError("roughness amplitudes must be non-negative")
+    if cfg.block_m <= 0 or cfg.seconds <= 0:
+        raise ValueError("need --block-m > 0 and --seconds > 0")
+
+
+def trials(cfg: Config) -> dict:
+    length = cfg.vx_mps * (cfg.settle_s + cfg.seconds) + 2.0
+    groups = {}
+    for level, amplitude in enumerate(cfg.amplitudes_m):
+        terrain = rough(amplitude, cfg.block_m, seed=cfg.seed * 1000 + level, length_m=length, width_m=4.0,
+                        start_x_m=-1.0, flat_until_x_m=0.2)
+        ys = np.linspace(-1.5, 1.5, cfg.trials) if cfg.trials > 1 else np.zeros(1)
+        groups[f"{amplitude:g}"] = ([Trial(cfg.vx_mps, 0.0, cfg.step_duration_s, start_xy=(0.0, float(y))) for y in ys],
+                                    RunSpec(cfg.seconds, cfg.settle_s, keep_steps=False, terrain=terrain))
+    return groups
+
+
+def summarize(cfg: Config, results: dict) -> dict:
+    rows = []
+    for key, runs in results.items():
+        fell = [r["fell"] for r in runs if r is not None]
+        rows.append({"amplitude_m": float(key), "trials": len(fell), "success_rate": success_rate(fell)})
+    return {"per_level": rows, "mean_success_rate": float(np.mean([r["success_rate"] for r in rows]))}
+
+
+def plot(data: dict, axes) -> None:
+    (ax,) = axes
+    rows = data["summary"]["per_level"]
+    ax.bar([f"{100 * r['amplitude_m']:g}" for r in rows], [r["success_rate"] for r in rows], color="tab:green")
+    ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate (5 s, no fall)", ylim=(0, 1.05),
+           title=f"blind, {data['protocol']['vx_mps']} m/s")

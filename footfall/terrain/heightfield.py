@@ -1,0 +1,106 @@
+"""Height-field terrain: a grid of ground heights, world frame, shared by MuJoCo and PyBullet.
+
+Heights are stored per grid vertex: `heights_m[i, j]` is the ground at x = origin_x + j * cell_m,
+y = origin_y + i * cell_m (rows along y, columns along x, as MuJoCo's and PyBullet's height fields).
+Both simulators triangulate between vertices; the generators build features (rough cells, gap
+edges) several vertices wide, so that the two triangulations agree everywhere but on the short
+ramps between features.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class TerrainError(ValueError):
+    """A terrain setting that makes no sense."""
+
+
+@dataclass(frozen=True)
+class Terrain:
+    heights_m: np.ndarray  # (rows along y, columns along x), m
+    cell_m: float  # vertex spacing, m
+    origin_xy: tuple[float, float]  # world position of vertex [0, 0], m
+    name: str = "flat"
+
+    def __post_init__(self):
+        if self.cell_m <= 0:
+            raise TerrainError(f"terrain resolution must be positive, got {self.cell_m} m")
+        if self.heights_m.ndim != 2 or min(self.heights_m.shape) < 2:
+            raise TerrainError("terrain heights must be a 2-D grid of at least 2 x 2 vertices")
+
+    @property
+    def size_xy_m(self) -> tuple[float, float]:
+        rows, cols = self.heights_m.shape
+        return (cols - 1) * self.cell_m, (rows - 1) * self.cell_m
+
+    @property
+    def center_xy(self) -> tuple[float, float]:
+        sx, sy = self.size_xy_m
+        return self.origin_xy[0] + sx / 2, self.origin_xy[1] + sy / 2
+
+    def height_at(self, xy: np.ndarray) -> np.ndarray:
+        """Ground height (...,) at world points xy (..., 2): the nearest vertex's (exact on the
+        flat parts of generated terrain). Outside the grid: the nearest edge vertex."""
+        xy = np.asarray(xy, dtype=float)
+        rows, cols = self.heights_m.shape
+        j = np.clip(np.rint((xy[..., 0] - self.origin_xy[0]) / self.cell_m), 0, cols - 1).astype(int)
+        i = np.clip(np.rint((xy[..., 1] - self.origin_xy[1]) / self.cell_m), 0, rows - 1).astype(int)
+        return self.heights_m[i, j]
+
+
+def _grid(length_m: float, width_m: float, cell_m: float, start_x_m: float) -> tuple[np.ndarray, np.ndarray]:
+    if length_m <= 0 or width_m <= 0:
+        raise TerrainError(f"terrain length and width must be positive, got {length_m} and {width_m} m")
+    if cell_m <= 0:
+        raise TerrainError(f"terrain resolution must be positive, got {cell_m} m")
+    xs = start_x_m + np.arange(int(round(length_m / cell_m)) + 1) * cell_m
+    ys = -width_m / 2 + np.arange(int(round(width_m / cell_m)) + 1) * cell_m
+    return xs, ys
+
+
+def flat(length_m: float = 8.0, width_m: float = 4.0, cell_m: float = 0.02, start_x_m: float = -1.0) -> Terrain:
+    xs, ys = _grid(length_m, width_m, cell_m, start_x_m)
+    return Terrain(np.zeros((len(ys), len(xs))), cell_m, (xs[0], ys[0]), "flat")
+
+
+def rough(amplitude_m: float, block_m: float = 0.1, seed: int = 0, length_m: float = 8.0, width_m: float = 4.0,
+          cell_m: float = 0.02, start_x_m: float = -1.0, flat_until_x_m: float = 0.5) -> Terrain:
+    """Blocks of block_m x block_m at heights uniform in [-amplitude, amplitude], seeded; flat
+    before flat_until_x_m so that the robot starts on level ground."""
+    if amplitude_m < 0:
+        raise TerrainError(f"roughness amplitude must be non-negative, got {amplitude_m} m")
+    if block_m < cell_m:
+        raise TerrainError(f"roughness block ({block_m} m) must be at least the resolution ({cell_m} m)")
+    xs, ys = _grid(length_m, width_m, cell_m, start_x_m)
+    rng = np.random.default_rng(seed)
+    bx = np.floor((xs - xs[0]) / block_m).astype(int)
+    by = np.floor((ys - ys[0]) / block_m).astype(int)
+    blocks = rng.uniform(-amplitude_m, amplitude_m, size=(by.max() + 1, bx.max() + 1))
+    heights = blocks[by][:, bx]
+    heights[:, xs < flat_until_x_m] = 0.0
+    return Terrain(heights, cell_m, (xs[0], ys[0]), f"rough {amplitude_m:g} m")
+
+
+def gaps(widths_m: tuple[float, ...], first_x_m: float = 1.0, spacing_m: float = 1.0, depth_m: float = 0.3,
+         length_m: float | None = None, width_m: float = 4.0, cell_m: float = 0.01, start_x_m: float = -1.0) -> Terrain:
+    """Trenches across the path (along y): the k-th starts at first_x + k * spacing, widths_m[k]
+    wide and depth_m deep. The course is long enough for the last gap plus 2 m unless given."""
+    if not widths_m or min(widths_m) <= 0:
+        raise TerrainError("gap widths must be positive")
+    if depth_m <= 0:
+        raise TerrainError(f"gap depth must be positive, got {depth_m} m")
+    if max(widths_m) >= spacing_m:
+        raise TerrainError(f"a gap ({max(widths_m)} m) must be narrower than the spacing between gaps ({spacing_m} m)")
+    end = first_x_m + (len(widths_m) - 1) * spacing_m + max(widths_m)
+    length_m = length_m if length_m is not None else end - start_x_m + 2.0
+    if end >= start_x_m + length_m:
+        raise TerrainError(f"the gaps end at x = {end:.2f} m, beyond the course ({start_x_m + length_m:.2f} m)")
+    xs, ys = _grid(length_m, width_m, cell_m, start_x_m)
+    heights = np.zeros((len(ys), len(xs)))
+    for k, w in enumerate(widths_m):
+        x0 = first_x_m + k * spacing_m
+        heights[:, (xs >= x0 - 1e-9) & (xs <= x0 + w + 1e-9)] = -depth_m
+    return Terrain(heights, cell_m, (xs[0], ys[0]), "gaps " + " ".join(f"{w:g}" for w in widths_m))
