@@ -27,7 +27,7 @@ def _rate(fn, repeats: int) -> float:
     return repeats / (time.perf_counter() - t0)
 
 
-def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_threads: int = 0) -> dict:
+def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_threads: int = 0, ppo=None) -> dict:
     from footfall.sim.mujoco_batch import MujocoBatch
     from footfall.task.config import TaskConfig
     from footfall.task.env import WalkingEnv
@@ -46,7 +46,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     task_sps = task_rate * num_envs * env.sim.substeps
 
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(task, PPOConfig(), Path(tmp) / "run")
+        trainer = Trainer(task, ppo or PPOConfig(), Path(tmp) / "run")
         trainer.learn(1, log=lambda _: None)  # warm-up
         t0 = time.perf_counter()
         last = trainer.learn(iterations, log=lambda _: None)
@@ -70,7 +70,10 @@ def _main(args: argparse.Namespace) -> int:
     if args.num_envs < 1 or args.steps < 1 or args.iterations < 1:
         raise UsageError("--num-envs, --steps and --iterations must be positive")
     print(f"benchmarking {args.num_envs} environments ...", flush=True)
-    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads)
+    from footfall.cli_config import apply_fields
+    from footfall.training.ppo_config import PPOConfig
+
+    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, apply_fields(args, PPOConfig(), "ppo."))
     print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
     print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
           f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")
@@ -89,4 +92,8 @@ def add_parser(sub) -> None:
     p.add_argument("--steps", type=int, default=50, help="control steps timed per rate (default: 50)")
     p.add_argument("--iterations", type=int, default=3, help="PPO iterations timed (default: 3)")
     p.add_argument("--threads", type=int, default=0, help="physics threads, 0 = all cores")
+    from footfall.cli_config import add_fields
+    from footfall.training.ppo_config import PPOConfig
+
+    add_fields(p, PPOConfig(), "ppo.")  # time the training rate under other PPO settings
     p.set_defaults(func=_main)

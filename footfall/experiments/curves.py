@@ -15,10 +15,25 @@ PANELS = (
 
 
 def read_progress(run_dir: str | Path) -> list[dict]:
+    """A run's progress rows. A run fine-tuned from another (`--init-from`) is shifted by its
+    parents' samples and wall-clock time, so that curves show each policy's whole training cost."""
     path = Path(run_dir) / "progress.jsonl"
     if not path.is_file():
         raise FileNotFoundError(f"no progress.jsonl in {run_dir}")
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    ckpt = Path(run_dir) / "checkpoint.pt"
+    if ckpt.is_file():
+        import torch
+
+        from footfall.controller.policy import training_cost
+
+        parent = torch.load(ckpt, map_location="cpu", weights_only=False).get("meta", {}).get("init_from")
+        if parent:
+            cost = training_cost(parent)
+            for r in rows:
+                r["samples"] += cost["samples"]
+                r["wall_clock_s"] += cost["wall_clock_s"]
+    return rows
 
 
 def plot_curves(runs: dict[str, list[dict]], out: str | Path) -> Path:

@@ -22,6 +22,7 @@ ENTRIES = (
     ("LIPM", "lipm", None, tuple(EXPERIMENTS)),
     ("LS", "ls", None, tuple(EXPERIMENTS)),
     ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
+    ("LS trained with regulator", "ls_regulator", None, ("velocity", "steps", "duration")),
 )
 SIMS = ("pybullet", "mujoco")
 
@@ -39,14 +40,14 @@ QUICK = {
 
 
 def _dir_name(policy: str, regulator: bool | None, sim: str) -> str:
-    return f"{policy}{'_regulator' if regulator else ''}_{sim}"
+    return f"{policy}{'_test_regulator' if regulator else ''}_{sim}"
 
 
 def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
                policies: dict[str, str] | None = None) -> Path:
     """policies maps 'lipm'/'ls' to a policy reference (default: the shipped ones)."""
     out = Path(out)
-    policies = policies or {"lipm": "lipm", "ls": "ls"}
+    policies = {"lipm": "lipm", "ls": "ls", "ls_regulator": "ls_regulator", **(policies or {})}
     t0 = time.perf_counter()
     runs: dict[tuple[str, str, str], dict] = {}
     for label, key, regulator, experiments in ENTRIES:
@@ -153,11 +154,14 @@ def _reading(runs) -> list[str]:
         if None not in falls:
             out.append(f"- **step duration, {label}**: {falls[0]} falls in PyBullet and {falls[1]} in MuJoCo over "
                        f"T_d = 0.20-0.40 s (the paper: none).")
-    reg, plain = _get(runs, "LS + regulator", sim, "velocity", "mae_mps"), _get(runs, "LS", sim, "velocity", "mae_mps")
-    if reg is not None and plain is not None:
-        effect = "improves" if reg < plain else "worsens"
-        out.append(f"- **the Raibert-type regulator**: switching it on at test time {effect} LS's velocity MAE "
-                   f"({_f(plain)} without, {_f(reg)} with, PyBullet). The paper credits LS's tracking to it.")
+    plain = _get(runs, "LS", sim, "velocity", "mae_mps")
+    for label, how in (("LS + regulator", "switching it on at test time"),
+                       ("LS trained with regulator", "fine-tuning with it on")):
+        reg = _get(runs, label, sim, "velocity", "mae_mps")
+        if reg is not None and plain is not None:
+            effect = "improves" if reg < plain else "worsens"
+            out.append(f"- **the Raibert-type regulator**: {how} {effect} LS's velocity MAE ({_f(plain)} without, "
+                       f"{_f(reg)} with, PyBullet). The paper credits LS's tracking to it.")
     return out
 
 
@@ -176,6 +180,21 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "",
         *_reading(runs),
         "",
+        "Read these with what differs from the paper's setup (see the project README):",
+        "",
+        "- the LS policy is trained with its Raibert-type regulator off, which is what made it walk at",
+        "  the commanded speed; `LS + regulator` is that policy with the regulator switched on at test time;",
+        "- the LIPM policy is fine-tuned from the LS policy (from scratch it walked at 0.15 m/s whatever",
+        "  the command), so both share an initialisation; it drifts about 1.3 m in 20 s stepping in place;",
+        "- pushes: BRUCE weighs 4.6 kg, so 7 N s is a 1.5 m/s change of the whole robot's velocity; our",
+        "  training pushes are +-0.3 m/s;",
+        "- cost of transport: `J/(kg m)` is energy / (mass x distance); the paper's 0.2-0.4, from",
+        "  Torricelli et al., match our dimensionless energy / (m g d) better, and the electrical figure",
+        "  rests on an assumed winding resistance;",
+        "- gaps: a foot is 8.5 cm long and we keep 2 cm from each edge, so with l_max = 0.3 m a gap wider",
+        "  than about 0.17 m cannot be crossed in one step, and the nearest-solid-ground rule (the",
+        "  paper's) then stops the robot at the edge.",
+        "",
         "## Velocity tracking (table 2, figure 4)",
         f"Protocol: {_protocol(velocity.Config(**(QUICK['velocity'] if quick else {})))}.",
         "",
@@ -184,7 +203,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
             ("std [m/s]", lambda s: _f(s["std_mps"]), lambda p: _f(p.get("std_mps"))),
             ("mean v_x [m/s]", lambda s: _f(s["mean_mps"], ".3f"), None),
             ("fell", lambda s: "yes" if s["fell"] else "no", None),
-        ], labels=("LIPM", "LS", "LS + regulator")),
+        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
         "",
         _images(runs, "velocity"),
         "",
@@ -194,7 +213,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         _table(runs, "steps", [
             ("footstep MAE [m]", lambda s: _f(s["mae_m"]), lambda p: _f(p.get("mae_m"), ".3f")),
             ("largest error [m]", lambda s: _f(s["max_m"]), None),
-        ], labels=("LIPM", "LS", "LS + regulator")),
+        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
         "",
         _images(runs, "steps"),
         "",
@@ -205,7 +224,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
             ("falls", lambda s: str(s["falls"]), lambda p: str(p.get("falls", "-"))),
             ("worst velocity MAE [m/s]", lambda s: _f(s["worst_mae_mps"]), None),
         ] + [(f"MAE at T_d = {t:.2f} s", _duration_mae(t), None) for t in duration.Config().step_durations_s],
-            labels=("LIPM", "LS", "LS + regulator")),
+            labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
         "",
         _images(runs, "duration"),
         "",
@@ -218,6 +237,8 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
              lambda p: _f(p.get("electrical_j_per_kg_m"), ".2f")),
             ("mechanical [J/(kg m)]", lambda s: _f(s["mechanical_j_per_kg_m"], ".3f"),
              lambda p: _f(p.get("mechanical_j_per_kg_m"), ".2f")),
+            ("electrical, dimensionless E / (m g d)", lambda s: _f(s["electrical_dimensionless"], ".3f"), None),
+            ("mechanical, dimensionless E / (m g d)", lambda s: _f(s["mechanical_dimensionless"], ".3f"), None),
             ("mean speed [m/s]", lambda s: _f(s["mean_speed_mps"], ".3f"), None),
         ]),
         "",
@@ -323,7 +344,7 @@ def _images(runs, name: str) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
-    policies = {"lipm": args.lipm, "ls": args.ls}
+    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator}
     try:
         path = run_report(args.out, args.quick, args.workers, policies=policies)
     except KeyboardInterrupt:
@@ -342,4 +363,6 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int, default=None, help="worker processes for PyBullet (default: all cores)")
     p.add_argument("--ls", default="ls", help="LS policy (default: the shipped one)")
     p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
+    p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",
+                   help="LS policy trained with its regulator on (default: the shipped one)")
     p.set_defaults(func=_main)

@@ -167,8 +167,9 @@ def run_trials(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpe
     """Run trials in chunks. Returns (results in trial order, None for trials not run; interrupted).
     Ctrl-C stops early and keeps the chunks that finished."""
     workers = workers or default_workers()
-    # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core.
-    chunk_size = chunk_size or (100 if sim_name == "mujoco" else 25)
+    # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core, and
+    # chunks small enough that every core gets work and Ctrl-C loses little.
+    chunk_size = chunk_size or (100 if sim_name == "mujoco" else max(1, min(25, -(-len(trials) // workers))))
     chunks = [list(range(s, min(s + chunk_size, len(trials)))) for s in range(0, len(trials), chunk_size)]
     bar = Progress(label or f"{sim_name} {policy_ref}", len(chunks)) if show_progress else None
     results: list = [None] * len(trials)

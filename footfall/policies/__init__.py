@@ -7,7 +7,9 @@ from pathlib import Path
 
 from footfall.controller.policy import PolicyError
 
-SHIPPED = ("ls", "lipm")
+SHIPPED = ("ls", "lipm", "ls_regulator")
+"""The paper's pair, and LS fine-tuned with its Raibert-type regulator switched on (for the report's
+with/without comparison)."""
 _DIR = Path(__file__).parent
 
 
