@@ -27,8 +27,9 @@ def write_atomic(path: str | Path, write: Callable[[str], None]) -> Path:
 
 
 def save_json_atomic(obj, path: str | Path) -> Path:
+    """Compact JSON (experiment records hold thousands of trials)."""
     def write(tmp):
         with open(tmp, "w") as f:
-            json.dump(obj, f, indent=1)
+            json.dump(obj, f, separators=(",", ":"))
             f.write("\n")
     return write_atomic(path, write)

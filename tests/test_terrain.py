@@ -12,7 +12,7 @@ from footfall.planners.base import from_heading_frame
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.pybullet_backend import PyBulletSim
-from footfall.terrain import Terrain, TerrainError, flat, gaps, rough
+from footfall.terrain import Terrain, TerrainError, flat, gaps, lanes, rough
 from footfall.terrain.heightmap import HeightMap, HeightMapConfig, HeightMapError, grid_points, sense
 
 ROUGH = rough(0.04, block_m=0.1, seed=3, length_m=3.0, width_m=2.0)
@@ -153,3 +153,30 @@ def test_terrain_bad_input_on_the_command_line_is_one_line(capsys):
 def test_terrain_dataclass_rejects_a_bad_grid():
     with pytest.raises(TerrainError):
         Terrain(np.zeros((1, 5)), 0.02, (0.0, 0.0))
+
+
+# --- rough-ground training curriculum ------------------------------------------------------------
+
+def test_training_lanes_get_rougher_and_start_on_a_flat_pad():
+    t = lanes((0.01, 0.03), lane_width_m=2.0, x_range_m=(-2.0, 4.0))
+    for k, amplitude in enumerate((0.01, 0.03)):
+        inside = t.height_at(np.array([[x, 2.0 * k + y] for x in np.linspace(1, 3.5, 30) for y in (-0.5, 0.0, 0.5)]))
+        assert np.abs(inside).max() <= amplitude + 1e-9 and np.abs(inside).max() > 0.6 * amplitude
+        assert t.height_at(np.array([[0.1, 2.0 * k], [-0.2, 2.0 * k + 0.2]])).tolist() == [0.0, 0.0]
+
+
+def test_curriculum_promotes_after_a_long_walk_and_demotes_after_a_fall():
+    from types import SimpleNamespace
+
+    from footfall.task.config import TaskConfig, TerrainCurriculum
+    from footfall.task.env import WalkingEnv
+
+    env = WalkingEnv(TaskConfig(num_envs=4, num_threads=1, terrain=TerrainCurriculum(levels=3)))
+    env.terrain_level[:] = torch.tensor([0, 1, 1, 2])
+    env._episode_start_xy[:] = 0.0
+    walked = torch.tensor([[3.0, 0.0, 0.4], [0.5, 0.0, 0.4], [3.0, 0.0, 0.4], [3.0, 0.0, 0.4]])
+    fell = torch.tensor([False, False, True, False])
+    env._update_levels(torch.arange(4), fell, SimpleNamespace(base_pos=walked))
+    assert env.terrain_level.tolist() == [1, 1, 0, 2]  # up; stays (too short); down (fell); top stays top
+    env._reset(torch.arange(4))
+    assert env.sim.state().base_pos[:, 1].tolist() == pytest.approx([2.0, 2.0, 0.0, 4.0], abs=1e-3)

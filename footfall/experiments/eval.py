@@ -124,7 +124,7 @@ def _main(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("eval", help="run one of the paper's experiments (velocity, steps, duration, cot, push, tiles)",
+    p = sub.add_parser("eval", help="run one of the paper's experiments: " + ", ".join(EXPERIMENTS),
                        description="Run one experiment with the paper's protocol as defaults; every number is "
                                    "an option (see footfall eval EXPERIMENT --help). Writes OUT/EXPERIMENT.json and .png.")
     exp = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")

@@ -87,11 +87,16 @@ def plot(data: dict, axes) -> None:
     runs = [r for r in data["results"][f"{width:g} map"] if r is not None]
     run = next((r for r in runs if not r["fell"]), runs[0] if runs else None)
     x0, x1 = cfg["gap_x_m"] - 1.0, cfg["gap_x_m"] + width + 1.0
-    ax2.axvspan(cfg["gap_x_m"], cfg["gap_x_m"] + width, color="0.25", alpha=0.6, label=f"gap {100 * width:g} cm")
+    course = _course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
+    (ox, oy), (sx, sy) = course.origin_xy, course.size_xy_m
+    image = ax2.imshow(course.heights_m, origin="lower", extent=(ox, ox + sx, oy, oy + sy), cmap="Greys_r",
+                       vmin=-cfg["depth_m"], vmax=0.0, aspect="auto")
+    ax2.figure.colorbar(image, ax=ax2, label="ground height [m]", shrink=0.8)
     td = np.array(run["touchdowns"]).reshape(-1, 5) if run else np.zeros((0, 5))
     for foot, color, name in ((0, "tab:red", "right"), (1, "tab:blue", "left")):
         rows_f = td[(td[:, 0] == foot) & (td[:, 3] > x0) & (td[:, 3] < x1)]
         ax2.scatter(rows_f[:, 3], rows_f[:, 4], s=90, marker="s", facecolor="none", edgecolor=color, label=f"{name} target")
         ax2.scatter(rows_f[:, 1], rows_f[:, 2], s=25, marker="x", color=color, label=f"{name} touchdown")
-    ax2.set(xlim=(x0, x1), ylim=(-0.3, 0.3), xlabel="x [m]", ylabel="y [m]", title="commanded footsteps")
+    ax2.set(xlim=(x0, x1), ylim=(-0.3, 0.3), xlabel="x [m]", ylabel="y [m]",
+            title=f"commanded footsteps, {100 * width:g} cm gap")
     ax2.legend(fontsize=7, ncol=2, loc="lower right")

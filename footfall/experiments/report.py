@@ -23,6 +23,7 @@ ENTRIES = (
     ("LS", "ls", None, tuple(EXPERIMENTS)),
     ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
     ("LS trained with regulator", "ls_regulator", None, ("velocity", "steps", "duration")),
+    ("LS trained on rough ground", "ls_rough", None, ("velocity", "rough")),
 )
 SIMS = ("pybullet", "mujoco")
 
@@ -47,7 +48,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
                policies: dict[str, str] | None = None) -> Path:
     """policies maps 'lipm'/'ls' to a policy reference (default: the shipped ones)."""
     out = Path(out)
-    policies = {"lipm": "lipm", "ls": "ls", "ls_regulator": "ls_regulator", **(policies or {})}
+    policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
     t0 = time.perf_counter()
     runs: dict[tuple[str, str, str], dict] = {}
     for label, key, regulator, experiments in ENTRIES:
@@ -203,7 +204,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
             ("std [m/s]", lambda s: _f(s["std_mps"]), lambda p: _f(p.get("std_mps"))),
             ("mean v_x [m/s]", lambda s: _f(s["mean_mps"], ".3f"), None),
             ("fell", lambda s: "yes" if s["fell"] else "no", None),
-        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
+        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator", "LS trained on rough ground")),
         "",
         _images(runs, "velocity"),
         "",
@@ -255,7 +256,11 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "",
         _table(runs, "rough", [(f"success at +-{100 * a:g} cm", _level_rate(a), None)
                                for a in rough.Config().amplitudes_m]
-               + [("mean success", lambda s: _f(s["mean_success_rate"], ".2f"), None)]),
+               + [("mean success", lambda s: _f(s["mean_success_rate"], ".2f"), None)],
+               labels=("LIPM", "LS", "LS trained on rough ground")),
+        "",
+        "`LS trained on rough ground` is the LS policy fine-tuned with `--terrain.levels` (lanes of rough "
+        "blocks up to +-4 cm, a curriculum): beyond the paper, whose policies only saw flat ground.",
         "",
         "![rough terrain](rough_comparison.png)" if (Path(out_dir) / "rough_comparison.png").exists() else "",
         "",
@@ -308,7 +313,8 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    series = [(label, sim) for label in ("LIPM", "LS") for sim in SIMS if (label, sim, "rough") in runs]
+    colors = {"LIPM": "tab:orange", "LS": "tab:blue", "LS trained on rough ground": "tab:green"}
+    series = [(label, sim) for label in colors for sim in SIMS if (label, sim, "rough") in runs]
     if not series:
         return None
     levels = [r["amplitude_m"] for r in runs[(series[0][0], series[0][1], "rough")]["summary"]["per_level"]]
@@ -317,7 +323,7 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     for k, (label, sim) in enumerate(series):
         rates = [r["success_rate"] for r in runs[(label, sim, "rough")]["summary"]["per_level"]]
         ax.bar(np.arange(len(levels)) + (k - (len(series) - 1) / 2) * width, rates, width,
-               color="tab:orange" if label == "LIPM" else "tab:blue", hatch="" if sim == "pybullet" else "//",
+               color=colors[label], hatch="" if sim == "pybullet" else "//",
                edgecolor="white", label=f"{label} ({sim})")
     ax.set_xticks(range(len(levels)), [f"+-{100 * a:g}" for a in levels])
     ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate", ylim=(0, 1.05), title="blind walking on rough ground")
@@ -338,13 +344,13 @@ def _protocol(cfg) -> str:
 
 def _images(runs, name: str) -> str:
     cells = [f"![{label} {sim}]({_dir_name(key, reg, sim)}/{name}.png)"
-             for label, key, reg, exps in ENTRIES if name in exps and reg is None for sim in ("pybullet",)
-             if (label, sim, name) in runs]
+             for label, key, reg, exps in ENTRIES if label in ("LIPM", "LS") and name in exps
+             for sim in ("pybullet",) if (label, sim, name) in runs]
     return " ".join(cells)
 
 
 def _main(args: argparse.Namespace) -> int:
-    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator}
+    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator, "ls_rough": args.ls_rough}
     try:
         path = run_report(args.out, args.quick, args.workers, policies=policies)
     except KeyboardInterrupt:
@@ -365,4 +371,6 @@ def add_parser(sub) -> None:
     p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
     p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",
                    help="LS policy trained with its regulator on (default: the shipped one)")
+    p.add_argument("--ls-rough", dest="ls_rough", default="ls_rough",
+                   help="LS policy trained on rough ground (default: the shipped one)")
     p.set_defaults(func=_main)

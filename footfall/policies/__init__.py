@@ -7,9 +7,9 @@ from pathlib import Path
 
 from footfall.controller.policy import PolicyError
 
-SHIPPED = ("ls", "lipm", "ls_regulator")
-"""The paper's pair, and LS fine-tuned with its Raibert-type regulator switched on (for the report's
-with/without comparison)."""
+SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough")
+"""The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, and LS fine-tuned
+on rough ground (beyond the paper), for the report's comparisons."""
 _DIR = Path(__file__).parent
 
 

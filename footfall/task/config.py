@@ -71,6 +71,29 @@ def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
 
 
 @dataclass
+class TerrainCurriculum:
+    """Rough-ground training, beyond the paper (whose policies train on flat ground). With levels > 0
+    the robots train on lanes of rough blocks, lane k at +-max_amplitude_m (k + 1) / levels; a robot
+    starts at level 0, moves up a lane after an episode in which it walked promote_distance_m
+    without falling, and down one after a fall (legged_gym's terrain curriculum)."""
+
+    levels: int = 0  # 0: flat ground
+    max_amplitude_m: float = 0.04
+    block_m: float = 0.1
+    lane_width_m: float = 2.0
+    promote_distance_m: float = 2.0
+    seed: int = 0
+
+    def terrain(self):
+        from footfall.terrain import lanes
+
+        if self.levels <= 0:
+            return None
+        amplitudes = tuple(self.max_amplitude_m * (k + 1) / self.levels for k in range(self.levels))
+        return lanes(amplitudes, self.lane_width_m, self.block_m, self.seed)
+
+
+@dataclass
 class TaskConfig:
     planner: str = "ls"
     num_envs: int = 1024
@@ -91,6 +114,7 @@ class TaskConfig:
     rewards: RewardWeights = field(default_factory=RewardWeights)
     randomization: Randomization = field(default_factory=Randomization)
     terminations: Terminations = field(default_factory=Terminations)
+    terrain: TerrainCurriculum = field(default_factory=TerrainCurriculum)
     num_threads: int = 0
     """Physics threads; 0 = every core."""
     seed: int = 1

@@ -39,7 +39,9 @@ class WalkingEnv:
         self.num_envs = n = cfg.num_envs
         self.num_actions = C.NUM_JOINTS
         self.generator = torch.Generator().manual_seed(cfg.seed)
-        self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads)
+        self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads, cfg.terrain.terrain())
+        self.terrain_level = torch.zeros(n, dtype=torch.long)  # curriculum lane (rough-ground training)
+        self._episode_start_xy = torch.zeros(n, 2)
         self.dt_s = self.sim.control_dt_s
         self.ctrl = FootstepController(n, planner_for(cfg.planner, cfg.ls_regulator), cfg.controller)
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
@@ -96,6 +98,9 @@ class WalkingEnv:
         log["metrics/falls"] = fell.sum().float()
 
         done_ids = torch.nonzero(done).squeeze(-1)
+        if cfg.terrain.levels > 0:
+            self._update_levels(done_ids, fell, state)
+            log["metrics/terrain_level"] = self.terrain_level.float().mean()
         self._reset(done_ids)
         resample = (self.episode_length_buf % self._resample_every == 0) & ~done
         self._sample_commands(torch.nonzero(resample).squeeze(-1))
@@ -131,6 +136,8 @@ class WalkingEnv:
         rnd = self.cfg.randomization
         joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, C.NUM_JOINTS, generator=self.generator) - 1)
         base = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(m, 1)
+        base[:, 1] = self.terrain_level[ids].float() * self.cfg.terrain.lane_width_m  # the lane's start pad
+        self._episode_start_xy[ids] = base[:, :2]
         quat = torch.tensor([1.0, 0.0, 0.0, 0.0]).repeat(m, 1)
         self.sim.set_state(ids, base, quat, joints)
         self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, C.NUM_JOINTS),
@@ -140,6 +147,15 @@ class WalkingEnv:
         self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0
         self._sample_commands(ids)
         self.ctrl.reset(ids, self.sim.state())
+
+    def _update_levels(self, ids: Tensor, fell: Tensor, state) -> None:
+        """Curriculum: up a lane after walking far enough without a fall, down one after a fall."""
+        if len(ids) == 0:
+            return
+        walked = torch.linalg.norm(state.base_pos[ids, :2] - self._episode_start_xy[ids], dim=-1)
+        up = ~fell[ids] & (walked > self.cfg.terrain.promote_distance_m)
+        step = torch.where(fell[ids], -1, torch.where(up, 1, 0))
+        self.terrain_level[ids] = (self.terrain_level[ids] + step).clamp(0, self.cfg.terrain.levels - 1)
 
     def _push(self) -> None:
         v = self.cfg.randomization.push_velocity_mps

@@ -104,3 +104,26 @@ def gaps(widths_m: tuple[float, ...], first_x_m: float = 1.0, spacing_m: float =
         x0 = first_x_m + k * spacing_m
         heights[:, (xs >= x0 - 1e-9) & (xs <= x0 + w + 1e-9)] = -depth_m
     return Terrain(heights, cell_m, (xs[0], ys[0]), "gaps " + " ".join(f"{w:g}" for w in widths_m))
+
+
+def lanes(amplitudes_m: tuple[float, ...], lane_width_m: float = 2.0, block_m: float = 0.1, seed: int = 0,
+          x_range_m: tuple[float, float] = (-5.0, 10.0), pad_radius_m: float = 0.4, cell_m: float = 0.02) -> Terrain:
+    """Training lanes side by side along y, lane k centred at y = k * lane_width_m with blocks of
+    +-amplitudes_m[k], and a flat start pad around (0, y_k). A lane of margin each side."""
+    if not amplitudes_m or min(amplitudes_m) < 0:
+        raise TerrainError("lane amplitudes must be non-negative")
+    if lane_width_m <= 0 or x_range_m[1] <= x_range_m[0]:
+        raise TerrainError("lanes need a positive width and an x range")
+    width = (len(amplitudes_m) + 1) * lane_width_m
+    xs, ys = _grid(x_range_m[1] - x_range_m[0], width, cell_m, x_range_m[0])
+    ys = ys + (len(amplitudes_m) - 1) * lane_width_m / 2  # lane 0 at y = 0
+    rng = np.random.default_rng(seed)
+    bx = np.floor((xs - xs[0]) / block_m).astype(int)
+    by = np.floor((ys - ys[0]) / block_m).astype(int)
+    unit = rng.uniform(-1.0, 1.0, size=(by.max() + 1, bx.max() + 1))[by][:, bx]
+    lane = np.clip(np.rint(ys / lane_width_m).astype(int), 0, len(amplitudes_m) - 1)
+    heights = unit * np.asarray(amplitudes_m)[lane][:, None]
+    centres = lane * lane_width_m
+    pad = (xs[None, :] ** 2 + (ys - centres)[:, None] ** 2) < pad_radius_m ** 2
+    heights[pad] = 0.0
+    return Terrain(heights, cell_m, (xs[0], ys[0]), "lanes " + " ".join(f"{a:g}" for a in amplitudes_m))
