@@ -152,3 +152,10 @@ def test_eval_bad_input_is_one_line_and_exit_2(capsys, tmp_path, argv, expected)
     err = capsys.readouterr().err.strip()
     assert expected in err and len(err.splitlines()) == 1
     assert not out.exists()  # nothing written
+
+
+def test_rerunning_an_experiment_gives_the_same_numbers(tmp_path):
+    cfg = push.Config(pushes=4, max_impulses_ns=(6.0,), recover_s=1.0, settle_s=0.5)
+    first = run_experiment("push", "ls", "pybullet", cfg, tmp_path / "a", workers=2, show_progress=False)
+    again = run_experiment("push", "ls", "pybullet", cfg, tmp_path / "b", workers=2, show_progress=False)
+    assert first["results"] == again["results"] and first["trials"] == again["trials"]

@@ -7,6 +7,7 @@ A progress bar goes to stderr, and on Ctrl-C the finished chunks are returned wi
 
 from __future__ import annotations
 
+import atexit
 import os
 import sys
 import time
@@ -152,6 +153,29 @@ def _result(log, i: int, settle: int, spec: RunSpec) -> dict:
     return out
 
 
+_POOL: tuple[int, ProcessPoolExecutor] | None = None
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """Worker processes kept for the whole run: a report makes dozens of PyBullet batches, and a
+    fresh process spends seconds importing torch and PyBullet."""
+    global _POOL
+    if _POOL is None or _POOL[0] != workers:
+        _close_pool()
+        _POOL = (workers, ProcessPoolExecutor(workers, mp_context=get_context("spawn")))
+    return _POOL[1]
+
+
+def _close_pool(cancel: bool = False) -> None:
+    global _POOL
+    if _POOL is not None:
+        _POOL[1].shutdown(wait=not cancel, cancel_futures=True)
+        _POOL = None
+
+
+atexit.register(_close_pool)
+
+
 def _worker(args):
     torch.set_num_threads(1)
     return run_chunk(*args)
@@ -183,7 +207,7 @@ def run_trials(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpe
         except KeyboardInterrupt:
             interrupted = True
     else:
-        pool = ProcessPoolExecutor(min(workers, len(chunks)), mp_context=get_context("spawn"))
+        pool = _pool(workers)
         futures = {pool.submit(_worker, (policy_ref, sim_name, [trials[i] for i in ids], spec)): ids for ids in chunks}
         done_count = 0
         try:
@@ -198,8 +222,7 @@ def run_trials(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpe
                     bar.update(done_count)
         except KeyboardInterrupt:
             interrupted = True
-        finally:
-            pool.shutdown(wait=not interrupted, cancel_futures=True)
+            _close_pool(cancel=True)
     if bar:
         bar.close()
     return results, interrupted
