@@ -119,7 +119,8 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     xy, v = [], []
     for k in range(steps):
         state = sim.state()
-        sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))))
+        # a robot that fell is not recorded any more: stop simulating it (PyBullet steps each world in turn)
+        sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))), active=torch.from_numpy(~log.fell))
         state = sim.state()
         events = ctrl.advance(state)
         down = fallen(state, terminations).numpy()

@@ -104,14 +104,15 @@ class MujocoBatch:
         return torch.from_numpy(np.where(dist >= 0, _RAY_TOP_M - dist, np.nan)).float()
 
     # --- control -------------------------------------------------------------------------
-    def step(self, joint_targets: Tensor) -> Tensor:
-        """Hold `joint_targets` (N, 10) rad for one control period. Returns (N,) bool: simulations
-        whose state went non-finite or that MuJoCo flagged unstable; they are reset to home."""
+    def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
+        """Hold `joint_targets` (N, 10) rad for one control period, for the robots where `active`
+        (N,) bool (default all; evaluation stops stepping robots that fell). Returns (N,) bool:
+        simulations whose state went non-finite or that MuJoCo flagged unstable; they are reset."""
         self._ctrl[:] = joint_targets.detach().numpy()
         before = self._warning[:, _UNSTABLE, 0].copy()
         failed = np.zeros(self.num_envs, dtype=bool)
         try:
-            self.batch.step(nstep=self.substeps)
+            self.batch.step(ids=None if active is None else active.numpy().astype(bool), nstep=self.substeps)
         except RuntimeError as err:  # a MuJoCo error names the first failing simulation
             match = re.search(r"(\d+)", str(err))
             if match is None:

@@ -158,9 +158,14 @@ class PyBulletSim:
         return self._state
 
     # --- control -------------------------------------------------------------------------
-    def step(self, joint_targets: Tensor) -> Tensor:
+    def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
+        """Hold `joint_targets` (N, 10) rad for one control period, in the worlds where `active`
+        (N,) bool (default all). Returns (N,) bool: worlds whose state went non-finite."""
         q_des = joint_targets.detach().numpy().astype(np.float64)
+        stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
         for i, (c, r) in enumerate(zip(self._clients, self._robots)):
+            if not stepped[i]:
+                continue
             for _ in range(self.substeps):
                 js = pb.getJointStates(r, self._joints, physicsClientId=c)
                 q = np.array([j[0] for j in js])
