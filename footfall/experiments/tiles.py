@@ -7,10 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from footfall.controller.policy import load_policy
 from footfall.experiments.rollout import make_sim, rollout
-from footfall.experiments.trials import RunSpec, Trial
-from footfall.policies import resolve
+from footfall.experiments.trials import RunSpec, Trial, load_eval_policy
 
 NAME = "tiles"
 PAPER: dict = {}
@@ -42,9 +40,7 @@ def run(cfg: Config, policy_ref: str, sim_name: str, ls_regulator: bool | None =
     """Returns (record, strip image (H, W * tiles, 3) uint8)."""
     from footfall.experiments.render import Viewer
 
-    policy = load_policy(resolve(policy_ref))
-    if ls_regulator is not None:
-        policy.meta["ls_regulator"] = ls_regulator
+    policy = load_eval_policy(policy_ref, ls_regulator)
     dt = policy.meta["control_dt_s"]
     at = {int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1: i for i in range(cfg.tiles)}
     viewer = Viewer(cfg.width_px, cfg.height_px, distance_m=1.0, yaw_deg=0.0, pitch_deg=-10.0)

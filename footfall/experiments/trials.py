@@ -87,11 +87,17 @@ def _command_at(trial: Trial, t_s: float) -> float:
     return vx
 
 
+def load_eval_policy(policy_ref: str, ls_regulator: bool | None = None):
+    """A shipped policy or checkpoint; ls_regulator forces an LS policy's regulator on or off."""
+    policy = load_policy(resolve(policy_ref))
+    if ls_regulator is not None:
+        policy.meta["ls_regulator"] = ls_regulator
+    return policy
+
+
 def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, progress=None) -> list[dict]:
     """Run trials side by side in one backend; one result dict per trial (see `_result`)."""
-    policy = load_policy(resolve(policy_ref))
-    if spec.ls_regulator is not None:
-        policy.meta["ls_regulator"] = spec.ls_regulator
+    policy = load_eval_policy(policy_ref, spec.ls_regulator)
     n = len(trials)
     vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
