@@ -89,15 +89,18 @@ def test_play_writes_a_gif_in_pybullet(capsys, run_dir, tmp_path):
 
 
 @pytest.mark.parametrize("argv, expected", [
-    (["play", "--policy", "lipm"], "no shipped 'lipm' policy"),
     (["play", "--sim", "gazebo"], "invalid choice"),
     (["play", "--policy", "/no/such.pt"], "checkpoint not found"),
 ])
 def test_play_bad_input(capsys, argv, expected):
-    import footfall.policies
-    if argv[1:3] == ["--policy", "lipm"] and (footfall.policies._DIR / "lipm" / "policy.pt").exists():
-        pytest.skip("a lipm policy is shipped")
     _fails_with_one_line(capsys, argv, expected)
+
+
+def test_a_shipped_policy_missing_from_the_checkout_is_one_line(capsys, tmp_path, monkeypatch):
+    import footfall.policies
+    monkeypatch.setattr(footfall.policies, "_DIR", tmp_path)  # a checkout without policy files
+    _fails_with_one_line(capsys, ["play", "--policy", "lipm"], "no shipped 'lipm' policy")
+    _fails_with_one_line(capsys, ["check", "ls"], "no shipped 'ls' policy")
 
 
 def test_play_refuses_a_command_outside_the_trained_range(capsys, run_dir):
