@@ -4,7 +4,9 @@ Heights are stored per grid vertex: `heights_m[i, j]` is the ground at x = origi
 y = origin_y + i * cell_m (rows along y, columns along x, as MuJoCo's and PyBullet's height fields).
 Both simulators triangulate between vertices; the generators build features (rough cells, gap
 edges) several vertices wide, so that the two triangulations agree everywhere but on the short
-ramps between features.
+ramps between features. Keep vertices at least 2 cm apart: MuJoCo caps the contacts of one geom
+pair, and on a 1 cm field BRUCE's foot spheres exceed the cap and get pushed sideways (the
+shipped LS policy fell within 1.3 s on a flat 1 cm field and walked on a 2 cm one).
 """
 
 from __future__ import annotations
@@ -85,9 +87,10 @@ def rough(amplitude_m: float, block_m: float = 0.1, seed: int = 0, length_m: flo
 
 
 def gaps(widths_m: tuple[float, ...], first_x_m: float = 1.0, spacing_m: float = 1.0, depth_m: float = 0.3,
-         length_m: float | None = None, width_m: float = 4.0, cell_m: float = 0.01, start_x_m: float = -1.0) -> Terrain:
-    """Trenches across the path (along y): the k-th starts at first_x + k * spacing, widths_m[k]
-    wide and depth_m deep. The course is long enough for the last gap plus 2 m unless given."""
+         length_m: float | None = None, width_m: float = 4.0, cell_m: float = 0.025, start_x_m: float = -1.0) -> Terrain:
+    """Trenches across the path (along y): the k-th opens at first_x + k * spacing, widths_m[k]
+    wide at ground level (its edge vertices stay at 0, those between drop to -depth_m). The course
+    is long enough for the last gap plus 2 m unless given. Widths should be multiples of cell_m."""
     if not widths_m or min(widths_m) <= 0:
         raise TerrainError("gap widths must be positive")
     if depth_m <= 0:
@@ -102,7 +105,7 @@ def gaps(widths_m: tuple[float, ...], first_x_m: float = 1.0, spacing_m: float =
     heights = np.zeros((len(ys), len(xs)))
     for k, w in enumerate(widths_m):
         x0 = first_x_m + k * spacing_m
-        heights[:, (xs >= x0 - 1e-9) & (xs <= x0 + w + 1e-9)] = -depth_m
+        heights[:, (xs > x0 + 1e-9) & (xs < x0 + w - 1e-9)] = -depth_m
     return Terrain(heights, cell_m, (xs[0], ys[0]), "gaps " + " ".join(f"{w:g}" for w in widths_m))
 
 
