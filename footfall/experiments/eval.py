@@ -14,25 +14,16 @@ import json
 import time
 from pathlib import Path
 
-import torch
-
 from footfall.cli_config import add_fields, apply_fields, parse_bool
 from footfall.controller.policy import load_policy
 from footfall.io import save_json_atomic
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
-from footfall.experiments.rollout import SIMULATORS, CommandError, check_commands
-from footfall.experiments.trials import run_trials, trial_dicts
+from footfall.experiments.rollout import SIMULATORS, CommandError
+from footfall.experiments.trials import check_trial_commands, run_trials, trial_dicts
 from footfall.policies import resolve
 from footfall.training.train import git_commit
 
 EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles, rough, gaps)}
-
-
-def _check_trial_commands(policy, groups: dict) -> None:
-    for trials, _ in groups.values():
-        rows = [(t.vx_mps, t.vy_mps, t.step_duration_s) for t in trials]
-        rows += [(v, t.vy_mps, t.step_duration_s) for t in trials for _, v in t.vx_profile]
-        check_commands(policy, torch.tensor([r[:2] for r in rows]), torch.tensor([r[2] for r in rows]))
 
 
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
@@ -50,7 +41,8 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     if ls_regulator is not None and policy.planner != "ls":
         raise ValueError("--ls-regulator applies to LS policies only")
     groups = module.trials(cfg)
-    _check_trial_commands(policy, groups)
+    for trials, _ in groups.values():  # before anything is written
+        check_trial_commands(policy, trials)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -118,7 +110,7 @@ def _main(args: argparse.Namespace) -> int:
     if data["interrupted"]:
         print(f"interrupted: wrote the finished trials to {path}")
         return 130
-    print(json.dumps(data["summary"], indent=1) if args.experiment != "push" else json.dumps(data["summary"]))
+    print(json.dumps(data["summary"], indent=1))
     print(f"wrote {path}" + (f" and {path.with_suffix('.png')}" if path.with_suffix(".png").exists() else ""))
     return 0
 

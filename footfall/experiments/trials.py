@@ -95,15 +95,21 @@ def load_eval_policy(policy_ref: str, ls_regulator: bool | None = None):
     return policy
 
 
+def check_trial_commands(policy, trials: list[Trial]) -> None:
+    """CommandError unless every command of the trials, velocity profiles included, is one the
+    policy was trained for."""
+    rows = [(t.vx_mps, t.vy_mps, t.step_duration_s) for t in trials]
+    rows += [(v, t.vy_mps, t.step_duration_s) for t in trials for _, v in t.vx_profile]
+    check_commands(policy, torch.tensor([r[:2] for r in rows]), torch.tensor([r[2] for r in rows]))
+
+
 def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, progress=None) -> list[dict]:
     """Run trials side by side in one backend; one result dict per trial (see `_result`)."""
     policy = load_eval_policy(policy_ref, spec.ls_regulator)
     n = len(trials)
     vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
-    profile = [([v, t.vy_mps], t.step_duration_s) for t in trials for _, v in t.vx_profile]
-    if profile:
-        check_commands(policy, torch.tensor([p[0] for p in profile]), torch.tensor([p[1] for p in profile]))
+    check_trial_commands(policy, trials)
     sim = make_sim(sim_name, n, policy, spec.terrain)
     dt = policy.meta["control_dt_s"]
     settle = int(round(spec.settle_s / dt))
@@ -113,7 +119,6 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
     force = np.zeros((n, 3), dtype=np.float32)
     force[:, :2] = np.array([t.impulse_ns for t in trials]) / (pulse * dt)
     profiled = [i for i, t in enumerate(trials) if t.vx_profile]
-    push_time = np.full(n, np.nan)
 
     def on_step(k, state, ctrl):
         # k has just finished; set what acts during step k + 1
@@ -128,7 +133,6 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
         if progress is not None:
             progress(k + 1, total)
 
-    push_time[push_start >= 0] = (push_start[push_start >= 0] - settle) * dt
     try:
         log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step,
                       start_xy=torch.tensor([t.start_xy for t in trials], dtype=torch.float32),
