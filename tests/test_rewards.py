@@ -50,6 +50,20 @@ def test_velocity_tracking_is_two_when_exact_and_falls_with_error(standing):
     assert float(r[1]) == pytest.approx(math.exp(-(0.5 / 1.5) ** 2 / 0.25) + 1.0, rel=1e-5)
 
 
+def test_velocity_error_scale_sharpens_the_penalty_on_a_slow_drift(standing):
+    s = standing
+    ctrl = FootstepController(2, make_planner("ls"))
+    s.base_lin_vel[:] = 0.0
+    s.base_lin_vel[:, 0] = 0.07  # the drift of a robot told to step in place
+    ctrl.cmd_vel[:] = 0.0
+    baseline = float(R.velocity_tracking(_inputs(s, ctrl))[0]) - 1.0  # the exact y axis gives 1
+    inp = _inputs(s, ctrl)
+    inp.velocity_error_scale_mps = 0.3
+    sharp = float(R.velocity_tracking(inp)[0]) - 1.0
+    assert baseline == pytest.approx(math.exp(-0.07 ** 2 / 0.25), rel=1e-5)  # 0.98: barely felt
+    assert sharp == pytest.approx(math.exp(-(0.07 / 0.3) ** 2 / 0.25), rel=1e-5)  # 0.80
+
+
 def test_base_height_and_tilt_and_heading_are_one_at_their_optimum(standing):
     s = standing
     s.base_pos[:, 2] = 0.40

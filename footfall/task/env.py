@@ -74,7 +74,8 @@ class WalkingEnv:
         self._push()
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
-                                self.dt_s, cfg.base_height_target_m, cfg.controller.action_scale_rad)
+                                self.dt_s, cfg.base_height_target_m, cfg.controller.action_scale_rad,
+                                cfg.velocity_error_scale_mps)
         reward = torch.zeros(self.num_envs)
         log = {}
         for name, term in R.TERMS.items():

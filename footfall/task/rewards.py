@@ -33,6 +33,7 @@ class RewardInputs:
     dt_s: float  # policy period
     base_height_target_m: float
     action_scale_rad: float  # rad per action unit
+    velocity_error_scale_mps: float = 1.0
 
 
 def _negsqrd_exp(x: Tensor, a: float = 1.0) -> Tensor:
@@ -99,7 +100,7 @@ def base_heading(r: RewardInputs) -> Tensor:
 def velocity_tracking(r: RewardInputs) -> Tensor:
     cmd = from_heading_frame(r.ctrl.cmd_vel, r.ctrl.heading)
     err = cmd - r.state.base_lin_vel[:, :2]
-    return _negsqrd_exp(err / (1.0 + cmd.abs())).sum(-1)
+    return _negsqrd_exp(err / (r.velocity_error_scale_mps + cmd.abs())).sum(-1)
 
 
 def hip_joint_regularization(r: RewardInputs) -> Tensor:
