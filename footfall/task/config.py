@@ -106,8 +106,9 @@ class TaskConfig:
     base_height_target_m: float = 0.40
     velocity_error_scale_mps: float = 1.0
     """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma); the baseline's 1.0 suits
-    the MIT Humanoid's 2 m/s, and leaves BRUCE's slow drifts nearly unpenalised. 0.1 halves the
-    LIPM policy's drift when stepping in place (README, "Why LIPM drifts")."""
+    the MIT Humanoid's 2 m/s, and leaves BRUCE's slow drifts nearly unpenalised. The shipped LIPM
+    policy's last fine-tunes used 0.1 to stop its drift when stepping in place (README, "The
+    walking bar")."""
     only_positive_rewards: bool = True
     """Clip each step's summed reward at zero before the termination penalty (legged_gym's default,
     which the baseline inherits). Without it the early smoothness penalty makes living cost more
