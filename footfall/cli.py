@@ -29,8 +29,8 @@ def _interrupt(signum, frame):
 
 def _train(args: argparse.Namespace) -> int:
     from footfall.task.config import TaskConfig
+    from footfall.training.distributed import from_torchrun, spawn
     from footfall.training.ppo_config import PPOConfig
-    from footfall.training.train import Trainer
 
     task = apply_fields(args, TaskConfig(planner=args.planner, seed=args.seed), "")
     ppo = apply_fields(args, PPOConfig(), "ppo.")
@@ -38,19 +38,47 @@ def _train(args: argparse.Namespace) -> int:
     iterations = args.iterations if args.iterations is not None else ppo.max_iterations
     if iterations < 1:
         raise UsageError(f"--iterations must be positive, got {iterations}")
+    if args.check_every < 0 or args.procs < 1:
+        raise UsageError("--check-every must be >= 0 and --procs >= 1")
+    if args.until_bar and not args.check_every:
+        raise UsageError("--until-bar needs --check-every N > 0")
     run_dir = Path(args.run_dir or f"runs/{task.planner}")
     command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    trainer = Trainer(task, ppo, run_dir, resume=args.resume, command=command, keep_every=args.keep_every,
-                      init_from=args.init_from)
-    print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps, "
-          f"{trainer.env.sim.num_threads} physics threads, run dir {run_dir}", flush=True)
+    kwargs = dict(resume=args.resume, command=command, keep_every=args.keep_every, init_from=args.init_from,
+                  check_every=args.check_every, until_bar=args.until_bar)
+    rank = from_torchrun()
+    if rank is not None and args.procs > 1:
+        raise UsageError("under torchrun the processes come from torchrun: leave --procs at 1")
+    if task.num_envs % (args.procs if rank is None else rank.world_size):
+        raise UsageError(f"--num-envs {task.num_envs} does not split evenly over the processes")
     signal.signal(signal.SIGTERM, _interrupt)  # a kill (or a batch scheduler) saves like Ctrl-C
     try:
-        trainer.learn(iterations, log=lambda line: print(line, flush=True))
+        if args.procs > 1:
+            spawn(_train_process, args.procs, task, ppo, run_dir, iterations, kwargs)
+        else:
+            _train_process(rank, task, ppo, run_dir, iterations, kwargs)
     except KeyboardInterrupt:
         return 130
     print(f"saved {run_dir / 'checkpoint.pt'}")
     return 0
+
+
+def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
+    """One training process (the only one, a spawned one, or one of torchrun's)."""
+    from footfall.training.distributed import SINGLE
+    from footfall.training.train import Trainer
+
+    rank = rank or SINGLE
+    if rank.world_size > 1:
+        # a spawned process starts with the launcher's dispositions (SIGINT ignored in a background job)
+        signal.signal(signal.SIGINT, _interrupt)
+        signal.signal(signal.SIGTERM, _interrupt)
+    trainer = Trainer(task, ppo, run_dir, rank=rank, **kwargs)
+    if rank.is_main:
+        print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps over "
+              f"{rank.world_size} process(es), {trainer.env.sim.num_threads} physics thread(s) each, run dir {run_dir}",
+              flush=True)
+    trainer.learn(iterations, log=lambda line: print(line, flush=True))
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -91,6 +119,13 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, default=1)
     train.add_argument("--keep-every", type=int, default=0,
                        help="also keep checkpoint_NNNNN.pt every N iterations (default: 0, latest only)")
+    train.add_argument("--check-every", type=int, default=25, metavar="N",
+                       help="walk the walking bar (footfall check) every N iterations, its figures in the progress "
+                            "log; the first pass is kept as checkpoint_bar.pt (default: 25, 0 = never)")
+    train.add_argument("--until-bar", action="store_true", help="stop the run when the walking bar is first passed")
+    train.add_argument("--procs", type=int, default=1,
+                       help="data-parallel training processes on this machine, sharing --num-envs and the cores "
+                            "(default: 1; across machines use torchrun, see README)")
     add_fields(train, TaskConfig(), "", skip=("planner", "seed"))
     add_fields(train, PPOConfig(), "ppo.")
     train.set_defaults(func=_train)

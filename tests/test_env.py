@@ -54,3 +54,33 @@ def test_commands_are_sampled_inside_the_trained_ranges():
     assert (v[:, 1] >= r.vy_mps[0]).all() and (v[:, 1] <= r.vy_mps[1]).all()
     assert (t >= 0.2).all() and (t <= 0.4).all() and t.std() > 0.03
     assert 0.02 < float((v.abs().sum(-1) == 0).float().mean()) < 0.25  # some step-in-place commands
+
+
+def test_command_curriculum_starts_small_and_widens_only_after_good_tracking():
+    from footfall.task.config import CommandCurriculum
+
+    cfg = TaskConfig(num_envs=64, num_threads=1, zero_command_prob=0.0,
+                     command_curriculum=CommandCurriculum(enabled=True, start_scale=0.3, step=0.1, promote_at=0.7))
+    env = WalkingEnv(cfg)
+    lo, hi = cfg.controller.ranges.vx_mps
+    assert float(env.ctrl.cmd_vel[:, 0].min()) >= 0.3 * lo - 1e-6 and float(env.ctrl.cmd_vel[:, 0].max()) <= 0.3 * hi + 1e-6
+    assert float(env.ctrl.cmd_vel[:, 0].max()) > 0.15 * hi  # the shrunk range is sampled, not a constant
+    finished = torch.zeros(64, dtype=torch.bool)
+    finished[:4] = True
+    env.episode_length_buf[:] = 100
+    env._episode_velocity_reward[:] = 2.0 * 100 * 0.6  # 60 % of the maximum: not yet
+    env._update_command_scale(finished)
+    assert env.command_scale == pytest.approx(0.3)
+    env._episode_velocity_reward[:] = 2.0 * 100 * 0.8
+    env._update_command_scale(finished)
+    assert env.command_scale == pytest.approx(0.4)
+    for _ in range(10):
+        env._update_command_scale(finished)
+    assert env.command_scale == 1.0
+
+
+def test_random_episode_starts_spread_the_first_resets():
+    env = WalkingEnv(TaskConfig(num_envs=64, num_threads=1, random_episode_start=True))
+    starts = env.episode_length_buf
+    assert starts.min() >= 0 and starts.max() < env.max_episode_length
+    assert len(starts.unique()) > 32

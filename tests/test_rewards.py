@@ -96,11 +96,13 @@ def test_torque_limit_penalty_starts_at_80_percent(standing):
     assert r.tolist() == pytest.approx([-1.0, 0.0], abs=1e-5)
 
 
-def test_action_smoothness_uses_set_point_differences_over_dt(standing):
+def test_action_smoothness_divides_set_point_differences_by_the_baselines_period(standing):
     a = torch.zeros(2, 10)
-    a[0, 0] = 1.0  # one action unit = 0.25 rad jump in one 0.02 s period
+    a[0, 0] = 1.0  # one action unit = 0.25 rad jump between two policy steps
     r1 = R.action_smoothness_1(_inputs(standing, actions=a))
-    assert float(r1[0]) == pytest.approx(-(0.25 ** 2) / 0.02 ** 2)
+    # the baseline's code: / (dt * decimation)^2 with dt already its policy period, (0.1 s)^2,
+    # whatever our own policy period (0.02 s here)
+    assert float(r1[0]) == pytest.approx(-(0.25 ** 2) / 0.1 ** 2)
     r2 = R.action_smoothness_2(_inputs(standing, actions=a, prev=a, prev2=a))  # constant: no second difference
     assert float(r2[0]) == 0.0
 
@@ -116,6 +118,21 @@ def test_contact_schedule_rewards_the_scheduled_stance_foot(standing):
     ctrl.targets[0, 0, 0] += 0.25  # right stance foot 0.25 m from its target: exp(-1)
     r_far = R.contact_schedule(_inputs(s, ctrl))
     assert float(r_far[0]) == pytest.approx(float(r[0]) * math.exp(-1.0), rel=0.02)
+
+
+def test_footstep_error_scale_sizes_the_contact_schedule_kernel(standing):
+    s = standing
+    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl.targets[:, :, :2] = s.foot_pos[:, :, :2]
+    ctrl.phase[:] = 0.25  # right stance
+    s.foot_force_z[:] = torch.tensor([[30.0, 0.0], [30.0, 0.0]])
+    ctrl.targets[1, 0, 0] += 0.10  # a 10 cm miss
+    inp = _inputs(s, ctrl)
+    r = R.contact_schedule(inp)
+    assert float(r[1] / r[0]) == pytest.approx(math.exp(-0.1 / 0.25), rel=0.02)  # baseline: 0.67 of the reward
+    inp.footstep_error_scale_m = 0.25  # BRUCE-sized: the same miss keeps exp(-1.6) = 0.20
+    r = R.contact_schedule(inp)
+    assert float(r[1] / r[0]) == pytest.approx(math.exp(-0.1 / 0.25 / 0.25), rel=0.03)
 
 
 def test_hip_regularization_is_one_at_zero_hip_yaw_and_roll(standing):

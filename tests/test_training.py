@@ -174,3 +174,41 @@ def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(train
         Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True, init_from=run / CHECKPOINT)
     with pytest.raises(PolicyError, match="another network"):
         Trainer(_task("lipm"), PPOConfig(hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)
+
+
+def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path, monkeypatch):
+    """The walking bar's verdict is stubbed (a tiny run never walks): it fails the first check and
+    passes the second. The run stops there, keeps that checkpoint, and keeps the checks' cost
+    out of the training time."""
+    import json
+
+    import footfall.experiments.check as check
+    from footfall.experiments.curves import first_bar_pass, read_progress, time_to_walk_table
+    from footfall.training.train import BAR_CHECKPOINT
+
+    verdicts = iter([False, True, True])
+    real_bar, real_run = check.walking_bar, check.run_check
+
+    def stubbed_bar(report):
+        passed = next(verdicts)
+        return [dict(c, passed=passed) for c in real_bar(report)]
+
+    monkeypatch.setattr(check, "walking_bar", stubbed_bar)
+    monkeypatch.setattr(check, "run_check", lambda policy: real_run(policy, seconds=1.0, settle_s=0.5))
+    lines = []
+    trainer = Trainer(_task(), TINY, tmp_path, check_every=2, until_bar=True)
+    last = trainer.learn(10, log=lines.append)
+    assert last["iteration"] == 4  # checks at 2 (fails) and 4 (passes), then it stops
+    rows = [json.loads(line) for line in (tmp_path / "progress.jsonl").read_text().splitlines()]
+    assert [("bar/passed" in r) for r in rows] == [False, True, False, True]
+    assert rows[1]["bar/passed"] == 0.0 and rows[3]["bar/passed"] == 1.0
+    assert {"bar/velocity_mae_mps", "bar/footstep_error_m", "bar/stand_drift_m", "bar/falls"} <= set(rows[3])
+    meta = read_checkpoint(tmp_path / BAR_CHECKPOINT)["meta"]
+    assert meta["walking_bar"]["iterations"] == 4 and meta["walking_bar"]["samples"] == 4 * 8 * 8
+    assert meta["check_wall_clock_s"] == pytest.approx(rows[1]["check_s"] + rows[3]["check_s"])
+    assert meta["wall_clock_s"] == pytest.approx(rows[3]["wall_clock_s"], abs=0.01)  # checks not included
+    assert sum(line.startswith("walking bar passed at iteration 4") for line in lines) == 1
+    runs = {"run": read_progress(tmp_path)}
+    assert first_bar_pass(runs["run"])["iteration"] == 4
+    assert "passed" in time_to_walk_table(runs).splitlines()[1]
+

@@ -98,22 +98,27 @@ def training_cost(meta: dict) -> dict:
 
 
 def load_policy(path: str | Path) -> Policy:
-    ckpt = read_checkpoint(path)
+    return policy_from_checkpoint(read_checkpoint(path), path)
+
+
+def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
+    """The deterministic policy of a checkpoint dict (read from disk, or a training run's current
+    state); `source` names it in errors."""
     meta = ckpt["meta"]
     actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
     try:
         actor.load_state_dict(ckpt["actor_state_dict"])
     except (RuntimeError, KeyError) as err:
-        raise PolicyError(f"{path}: weights do not match the recorded network ({type(err).__name__})") from None
+        raise PolicyError(f"{source}: weights do not match the recorded network ({type(err).__name__})") from None
     if meta.get("planner_reading") != planner_reading(meta["planner"]):
-        raise PolicyError(f"{path} was trained on another reading of the {meta['planner']} planner "
+        raise PolicyError(f"{source} was trained on another reading of the {meta['planner']} planner "
                           f"({meta.get('planner_reading', 'an earlier one')}); this footfall implements "
                           f"{planner_reading(meta['planner'])!r}")
     policy = Policy(net=actor.as_jit().eval(), meta=meta)  # normaliser + MLP, no distribution
     try:
         policy.controller_config(), policy.physics_config()
     except (KeyError, TypeError) as err:
-        raise PolicyError(f"{path}: metadata does not match this version of footfall ({err})") from None
+        raise PolicyError(f"{source}: metadata does not match this version of footfall ({err})") from None
     return policy
 
 

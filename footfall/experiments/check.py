@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from footfall.controller.policy import load_policy
+from footfall.controller.policy import Policy, load_policy
 from footfall.policies import resolve
 from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
 
@@ -30,8 +30,9 @@ COMMANDS = (
 )
 
 
-def run_check(checkpoint: str, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco") -> dict:
-    policy = load_policy(resolve(checkpoint))
+def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco") -> dict:
+    """The walking bar's rollouts of a checkpoint (path or shipped name) or of a loaded policy."""
+    policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
     vel = torch.tensor([[c[1], c[2]] for c in COMMANDS])
     step_duration = torch.tensor([c[3] for c in COMMANDS])
     log = rollout(policy, make_sim(sim, len(COMMANDS), policy), vel, step_duration, seconds, settle_s)
@@ -50,7 +51,8 @@ def run_check(checkpoint: str, seconds: float = 20.0, settle_s: float = 2.0, sim
             "footstep_error_mean_m": float(err.mean()) if len(err) else None,
             "drift_m": float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])),
         })
-    return {"checkpoint": str(checkpoint), "planner": policy.planner, "sim": sim, "seconds": seconds,
+    name = "current policy" if isinstance(checkpoint, Policy) else str(checkpoint)
+    return {"checkpoint": name, "planner": policy.planner, "sim": sim, "seconds": seconds,
             "settle_s": settle_s, "iterations": policy.meta.get("iterations"), "results": rows}
 
 
@@ -63,18 +65,29 @@ BAR_STAND_DRIFT_M = 0.2
 def walking_bar(report: dict) -> list[dict]:
     """Each criterion of the walking bar with its measured value and verdict."""
     rows = {r["command"]: r for r in report["results"]}
-    checks = [{"criterion": f"no fall: {name}", "value": r["fall_time_s"], "limit": None, "passed": not r["fell"]}
-              for name, r in rows.items()]
+    checks = [{"key": f"fell/{name}", "criterion": f"no fall: {name}", "value": r["fall_time_s"], "limit": None,
+               "passed": not r["fell"]} for name, r in rows.items()]
 
-    def at_most(criterion, value, limit):
-        checks.append({"criterion": criterion, "value": value, "limit": limit,
+    def at_most(key, criterion, value, limit):
+        checks.append({"key": key, "criterion": criterion, "value": value, "limit": limit,
                        "passed": value is not None and value <= limit})
 
-    at_most("step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
+    at_most("velocity_mae_mps", "step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
             BAR_VELOCITY_MAE_MPS[report["planner"]])
-    at_most("footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"], BAR_FOOTSTEP_ERROR_M)
-    at_most("drift when stepping in place [m]", rows["stand"]["drift_m"], BAR_STAND_DRIFT_M)
+    at_most("footstep_error_m", "footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"],
+            BAR_FOOTSTEP_ERROR_M)
+    at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"], BAR_STAND_DRIFT_M)
     return checks
+
+
+def bar_figures(checks: list[dict]) -> dict[str, float]:
+    """The walking bar as flat figures for progress logs: `bar/<criterion>` (nan when there was
+    nothing to measure), `bar/falls` (count) and `bar/passed` (0 or 1)."""
+    figures = {f"bar/{c['key']}": float("nan") if c["value"] is None else float(c["value"])
+               for c in checks if not c["key"].startswith("fell/")}
+    figures["bar/falls"] = float(sum(not c["passed"] for c in checks if c["key"].startswith("fell/")))
+    figures["bar/passed"] = float(all(c["passed"] for c in checks))
+    return figures
 
 
 def _fmt(x, spec: str) -> str:

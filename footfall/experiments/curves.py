@@ -1,9 +1,13 @@
-"""`footfall curves RUN_DIR ...`: training curves from `progress.jsonl`, against samples and wall-clock."""
+"""`footfall curves RUN_DIR ...`: training curves from `progress.jsonl`, against samples and wall-clock.
+
+A dotted vertical line in a run's colour marks the first walking-bar check it passed
+(`footfall train --check-every`)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 from pathlib import Path
 
 PANELS = (
@@ -36,6 +40,11 @@ def read_progress(run_dir: str | Path) -> list[dict]:
     return rows
 
 
+def first_bar_pass(rows: list[dict]) -> dict | None:
+    """The progress row of the first walking-bar check passed, or None."""
+    return next((r for r in rows if r.get("bar/passed") == 1.0), None)
+
+
 def plot_curves(runs: dict[str, list[dict]], out: str | Path) -> Path:
     import matplotlib
 
@@ -46,21 +55,47 @@ def plot_curves(runs: dict[str, list[dict]], out: str | Path) -> Path:
     for label, rows in runs.items():
         samples = [r["samples"] / 1e6 for r in rows]
         minutes = [r["wall_clock_s"] / 60 for r in rows]
+        bar = first_bar_pass(rows)
         for col, (key, title) in enumerate(PANELS):
             values = [r.get(key, float("nan")) for r in rows]
-            axes[0, col].plot(samples, values, label=label, lw=1)
+            line, = axes[0, col].plot(samples, values, label=label, lw=1)
             axes[1, col].plot(minutes, values, label=label, lw=1)
+            if bar is not None:
+                bar_label = f"{label}: walking bar at {bar['wall_clock_s'] / 60:.1f} min" if col == 0 else None
+                axes[0, col].axvline(bar["samples"] / 1e6, color=line.get_color(), ls=":", label=bar_label)
+                axes[1, col].axvline(bar["wall_clock_s"] / 60, color=line.get_color(), ls=":")
             axes[0, col].set_title(title)
             axes[0, col].set_xlabel("samples [M]")
             axes[1, col].set_xlabel("wall-clock [min]")
     for ax in axes.flat:
         ax.grid(alpha=0.3)
-    axes[0, 0].legend()
+    axes[0, 0].legend(fontsize=8)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def time_to_walk_table(runs: dict[str, list[dict]]) -> str:
+    """Per run: the first walking-bar pass (iteration, samples, training minutes) or how far it got
+    without one; then the median over the runs that passed."""
+    lines = [f"{'run':<28} {'walking bar':>12} {'iteration':>9} {'samples [M]':>11} {'training [min]':>14}"]
+    passed = []
+    for label, rows in runs.items():
+        bar = first_bar_pass(rows)
+        r = bar or rows[-1]
+        checked = any("bar/passed" in row for row in rows)
+        verdict = "passed" if bar else ("not yet" if checked else "not checked")
+        lines.append(f"{label:<28} {verdict:>12} {r['iteration']:>9d} {r['samples'] / 1e6:>11.2f} "
+                     f"{r['wall_clock_s'] / 60:>14.1f}")
+        if bar:
+            passed.append(bar)
+    if passed:
+        med = lambda key: statistics.median(b[key] for b in passed)  # noqa: E731
+        lines.append(f"median of the {len(passed)} run(s) that passed: {med('samples') / 1e6:.2f} M samples, "
+                     f"{med('wall_clock_s') / 60:.1f} training minutes")
+    return "\n".join(lines)
 
 
 def _main(args: argparse.Namespace) -> int:
@@ -70,6 +105,7 @@ def _main(args: argparse.Namespace) -> int:
         runs = {Path(d).name: read_progress(d) for d in args.run_dirs}
     except FileNotFoundError as err:
         raise UsageError(str(err)) from None
+    print(time_to_walk_table(runs))
     print(f"wrote {plot_curves(runs, args.out)}")
     return 0
 
@@ -77,7 +113,8 @@ def _main(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("curves", help="plot training curves of one or more runs",
                        description="Mean reward, episode length, velocity and footstep errors against samples "
-                                   "and wall-clock time, from each run's progress.jsonl.")
+                                   "and wall-clock time, from each run's progress.jsonl; prints each run's time to "
+                                   "the walking bar (footfall train --check-every) and the median.")
     p.add_argument("run_dirs", nargs="+", help="run directories written by `footfall train`")
     p.add_argument("--out", default="training_curves.png", help="PNG to write (default: training_curves.png)")
     p.set_defaults(func=_main)

@@ -34,7 +34,9 @@ SIMULATORS = ("mujoco", "pybullet")
 
 def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None = None):
     """A backend for `num_envs` robots at the policy's control rate and PD gains, on flat ground
-    or on `terrain`."""
+    or on `terrain`. MuJoCo is the policy's training model; PyBullet, the sim-to-sim check, models
+    the robot as its data sheet says: its rotor inertia is BRUCE's, whatever a policy trained with
+    (the gains are the controller's, so they go with the policy)."""
     physics = policy.physics_config()
     if name == "mujoco":
         from footfall.sim.mujoco_batch import MujocoBatch
@@ -42,7 +44,7 @@ def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None =
     if name == "pybullet":
         from footfall.sim.pybullet_backend import PyBulletSim
         return PyBulletSim(num_envs, policy.meta["control_dt_s"], kp_nm_per_rad=physics.kp_nm_per_rad,
-                           kd_nms_per_rad=physics.kd_nms_per_rad, armature_kgm2=physics.armature_kgm2,
+                           kd_nms_per_rad=physics.kd_nms_per_rad, armature_kgm2=C.ARMATURE_KGM2,
                            ground_friction=physics.ground_friction, terrain=terrain)
     raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
 

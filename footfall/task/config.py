@@ -94,10 +94,26 @@ class TerrainCurriculum:
 
 
 @dataclass
+class CommandCurriculum:
+    """Commanded velocities start at `start_scale` of their ranges and grow by `step` whenever the
+    episodes that just ended without a fall earned at least `promote_at` of the velocity-tracking
+    reward's maximum on average (legged_gym's command curriculum, as one scale for all robots).
+    Small steps first: a policy learns to land on footsteps a few centimetres ahead before 15 cm."""
+
+    enabled: bool = False
+    start_scale: float = 0.3
+    step: float = 0.1
+    promote_at: float = 0.7
+
+
+@dataclass
 class TaskConfig:
     planner: str = "ls"
     num_envs: int = 1024
     episode_length_s: float = 10.0
+    random_episode_start: bool = False
+    """Start the first episodes at random times in [0, episode_length_s) (legged_gym, the baseline),
+    so that resets spread out instead of arriving in lock-step."""
     command_resample_s: float = 5.0
     zero_command_prob: float = 0.1
     """Share of commands that ask to step in place."""
@@ -109,10 +125,17 @@ class TaskConfig:
     the MIT Humanoid's 2 m/s, and leaves BRUCE's slow drifts nearly unpenalised. The shipped LIPM
     policy's last fine-tunes used 0.1 to stop its drift when stepping in place (README, "The
     walking bar")."""
+    footstep_error_scale_m: float = 1.0
+    """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
+    distance d to its target; the baseline's 1 m leaves 0.67 of the reward for a 10 cm miss."""
+    smoothness_period_s: float = 0.1
+    """Both action-smoothness terms divide the squared set-point differences by this period squared:
+    the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
     only_positive_rewards: bool = True
-    """Clip each step's summed reward at zero before the termination penalty (legged_gym's default,
-    which the baseline inherits). Without it the early smoothness penalty makes living cost more
-    than falling, and the policy learns to fall."""
+    """Clip each step's summed reward at zero before the termination penalty (legged_gym's default).
+    The baseline does not: its humanoid config sets only_positive_rewards = False, and its
+    compute_reward never reads the flag. With the smoothness divisor at our policy period (0.02 s,
+    25x heavier) the unclipped penalty made living cost more than falling; README, "Time to walk"."""
     ls_regulator: bool = True
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
@@ -120,6 +143,7 @@ class TaskConfig:
     randomization: Randomization = field(default_factory=Randomization)
     terminations: Terminations = field(default_factory=Terminations)
     terrain: TerrainCurriculum = field(default_factory=TerrainCurriculum)
+    command_curriculum: CommandCurriculum = field(default_factory=CommandCurriculum)
     num_threads: int = 0
     """Physics threads; 0 = every core."""
     seed: int = 1

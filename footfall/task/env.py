@@ -42,6 +42,9 @@ class WalkingEnv:
         self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads, cfg.terrain.terrain())
         self.terrain_level = torch.zeros(n, dtype=torch.long)  # curriculum lane (rough-ground training)
         self._episode_start_xy = torch.zeros(n, 2)
+        cur = cfg.command_curriculum
+        self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
+        self._episode_velocity_reward = torch.zeros(n)  # unweighted sum over the episode, max 2 per step
         self.dt_s = self.sim.control_dt_s
         self.ctrl = FootstepController(n, planner_for(cfg.planner, cfg.ls_regulator), cfg.controller)
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
@@ -57,6 +60,8 @@ class WalkingEnv:
         rnd = cfg.randomization
         self.sim.set_friction_and_mass(self._uniform(rnd.friction, n), self._uniform(rnd.added_base_mass_kg, n))
         self._reset(torch.arange(n))
+        if cfg.random_episode_start:
+            self.episode_length_buf = torch.randint(0, self.max_episode_length, (n,), generator=self.generator)
         self._obs = self._observations()
 
     # --- rsl_rl VecEnv -------------------------------------------------------------------
@@ -75,13 +80,16 @@ class WalkingEnv:
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
                                 self.dt_s, cfg.base_height_target_m, cfg.controller.action_scale_rad,
-                                cfg.velocity_error_scale_mps)
+                                cfg.velocity_error_scale_mps, cfg.footstep_error_scale_m, cfg.smoothness_period_s)
         reward = torch.zeros(self.num_envs)
         log = {}
         for name, term in R.TERMS.items():
-            value = term(inputs) * (self._weights[name] * self.dt_s)
+            raw = term(inputs)
+            value = raw * (self._weights[name] * self.dt_s)
             reward += value
             log[f"rew/{name}"] = value.mean()
+            if name == "velocity_tracking":
+                self._episode_velocity_reward += raw
 
         if cfg.only_positive_rewards:
             reward = torch.clamp(reward, min=0.0)
@@ -99,6 +107,9 @@ class WalkingEnv:
         log["metrics/falls"] = fell.sum().float()
 
         done_ids = torch.nonzero(done).squeeze(-1)
+        if cfg.command_curriculum.enabled:
+            self._update_command_scale(time_out & ~fell & ~nonfinite)
+            log["metrics/command_scale"] = torch.tensor(self.command_scale)
         if cfg.terrain.levels > 0:
             self._update_levels(done_ids, fell, state)
             log["metrics/terrain_level"] = self.terrain_level.float().mean()
@@ -124,7 +135,7 @@ class WalkingEnv:
         if m == 0:
             return
         r = self.cfg.controller.ranges
-        vel = torch.stack([self._uniform(r.vx_mps, m), self._uniform(r.vy_mps, m)], -1)
+        vel = self.command_scale * torch.stack([self._uniform(r.vx_mps, m), self._uniform(r.vy_mps, m)], -1)
         u = torch.rand(m, generator=self.generator)
         vel[u < self.cfg.zero_command_prob] = 0.0
         vel[(u >= self.cfg.zero_command_prob) & (u < self.cfg.zero_command_prob + self.cfg.forward_only_prob), 1] = 0.0
@@ -145,9 +156,19 @@ class WalkingEnv:
                                      self._uniform(rnd.kd_scale, m, C.NUM_JOINTS),
                                      self._uniform(rnd.motor_strength, m, 1).expand(m, C.NUM_JOINTS))
         self.episode_length_buf[ids] = 0
+        self._episode_velocity_reward[ids] = 0.0
         self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0
         self._sample_commands(ids)
         self.ctrl.reset(ids, self.sim.state())
+
+    def _update_command_scale(self, finished: Tensor) -> None:
+        """Widen the command ranges once the episodes finished this step tracked them well."""
+        if not finished.any():
+            return
+        cur = self.cfg.command_curriculum
+        share = self._episode_velocity_reward[finished] / (2.0 * self.episode_length_buf[finished].clamp(min=1))
+        if float(share.mean()) >= cur.promote_at:
+            self.command_scale = min(1.0, self.command_scale + cur.step)
 
     def _update_levels(self, ids: Tensor, fell: Tensor, state) -> None:
         """Curriculum: up a lane after walking far enough without a fall, down one after a fall."""

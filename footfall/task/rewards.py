@@ -34,6 +34,8 @@ class RewardInputs:
     base_height_target_m: float
     action_scale_rad: float  # rad per action unit
     velocity_error_scale_mps: float = 1.0
+    footstep_error_scale_m: float = 1.0
+    smoothness_period_s: float = 0.1
 
 
 def _negsqrd_exp(x: Tensor, a: float = 1.0) -> Tensor:
@@ -67,15 +69,17 @@ def joint_limits(r: RewardInputs) -> Tensor:
 
 
 # Smoothness is measured on the joint set-point offsets in rad (action x action scale), the action
-# as the robot sees it, so that the paper's weights do not depend on our action scale.
+# as the robot sees it, so that the paper's weights do not depend on our action scale. It divides by
+# `smoothness_period_s` squared, not by our policy period: the baseline's code divides by
+# (dt * decimation)^2 with its dt already the policy period, (0.1 s)^2.
 def action_smoothness_1(r: RewardInputs) -> Tensor:
     d = r.action_scale_rad * (r.actions - r.prev_actions)
-    return -(d ** 2).sum(-1) / r.dt_s ** 2
+    return -(d ** 2).sum(-1) / r.smoothness_period_s ** 2
 
 
 def action_smoothness_2(r: RewardInputs) -> Tensor:
     d = r.action_scale_rad * (r.actions - 2 * r.prev_actions + r.prev_prev_actions)
-    return -(d ** 2).sum(-1) / r.dt_s ** 2
+    return -(d ** 2).sum(-1) / r.smoothness_period_s ** 2
 
 
 def base_roll_pitch_velocity(r: RewardInputs) -> Tensor:
@@ -112,7 +116,7 @@ def contact_schedule(r: RewardInputs) -> Tensor:
     contact = r.state.foot_contact.float()
     s = torch.sin(2 * math.pi * r.ctrl.phase)
     smooth_square = s / torch.sqrt(s ** 2 + 0.2 ** 2)  # > 0 in right stance
-    near = 3.0 * _neg_exp(r.ctrl.stance_target_distance(r.state))
+    near = 3.0 * _neg_exp(r.ctrl.stance_target_distance(r.state), r.footstep_error_scale_m)
     return (contact[:, RIGHT] - contact[:, LEFT]) * smooth_square * near
 
 

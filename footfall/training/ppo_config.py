@@ -28,6 +28,14 @@ class PPOConfig:
     lam: float = 0.95
     value_loss_coef: float = 1.0
     max_grad_norm: float = 1.0
+    mixed_precision: bool = False
+    """bf16 autocast in the PPO update (rsl_rl's `use_mixed_precision`; this CPU has AVX512-BF16)."""
+    compile_mode: str = ""
+    """torch.compile mode for actor and critic ("default", ...); empty: not compiled."""
+    symmetry_augmentation: bool = False
+    """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it."""
+    symmetry_loss_coef: float = 0.0
+    """Weight of rsl_rl's mirror loss (the policy disagreeing with its mirror image); 0: off."""
 
     def rsl_rl_dict(self) -> dict:
         """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads."""
@@ -43,9 +51,19 @@ class PPOConfig:
                 "num_mini_batches": self.num_mini_batches, "clip_param": self.clip_param,
                 "entropy_coef": self.entropy_coef, "gamma": self.gamma, "lam": self.lam,
                 "value_loss_coef": self.value_loss_coef, "max_grad_norm": self.max_grad_norm,
-                "use_clipped_value_loss": True,
+                "use_clipped_value_loss": True, "use_mixed_precision": self.mixed_precision,
+                "symmetry_cfg": self._symmetry_cfg(),
             },
             "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution",
                                                   "init_std": self.init_noise_std, "std_type": "scalar"}},
             "critic": dict(mlp),
+            "torch_compile_mode": self.compile_mode or None,
         }
+
+    def _symmetry_cfg(self) -> dict | None:
+        if not (self.symmetry_augmentation or self.symmetry_loss_coef > 0):
+            return None
+        from footfall.controller.symmetry import augment_with_mirror
+
+        return {"data_augmentation_func": augment_with_mirror, "use_data_augmentation": self.symmetry_augmentation,
+                "use_mirror_loss": self.symmetry_loss_coef > 0, "mirror_loss_coeff": self.symmetry_loss_coef}

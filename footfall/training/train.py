@@ -6,11 +6,22 @@ Ctrl-C), `progress.jsonl` (one line of figures per iteration, for plots) and `tb
 `init_from` starts a new run from another run's networks and optimiser (fine-tuning, e.g. a LIPM
 policy from a walking LS policy). Its counters start at zero and the parent's are kept in
 `meta["init_from"]`, so a policy's full training cost stays on record.
+
+Time-to-walk is measured by the trainer itself: every `check_every` iterations the current policy
+walks the walking bar (`footfall check`'s commands and criteria) and its figures go to the progress
+row (`bar/...`). The check's cost is kept apart from the training time (`check_wall_clock_s`). The
+first pass is recorded in `meta["walking_bar"]` (iteration, samples, training seconds) and its
+checkpoint kept as `checkpoint_bar.pt`; `until_bar` ends the run there.
+
+With a `Rank` of several processes (training.distributed) each steps num_envs / world_size
+environments; rank 0 writes the files and runs the checks.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import io
 import json
 import subprocess
 import time
@@ -22,14 +33,18 @@ from rsl_rl.algorithms import PPO
 from torch.utils.tensorboard import SummaryWriter
 
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
-from footfall.controller.policy import FORMAT, PolicyError, read_checkpoint, save_atomic
+from footfall.controller.policy import FORMAT, PolicyError, policy_from_checkpoint, read_checkpoint, save_atomic
 from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
+from footfall.training.distributed import SINGLE, Rank, broadcast_flag, threads_per_process
 from footfall.training.ppo_config import PPOConfig
 
 CHECKPOINT = "checkpoint.pt"
+BAR_CHECKPOINT = "checkpoint_bar.pt"
+# Decorrelates the processes of a data-parallel run; rank 0 keeps the run's own seed.
+_RANK_SEED_STRIDE = 7919
 
 
 def git_commit() -> str:
@@ -85,8 +100,12 @@ def _fmt_duration(seconds: float) -> str:
 
 class Trainer:
     def __init__(self, task: TaskConfig, ppo: PPOConfig, run_dir: Path, resume: bool = False,
-                 command: str = "", keep_every: int = 0, init_from: str | Path | None = None):
+                 command: str = "", keep_every: int = 0, init_from: str | Path | None = None,
+                 check_every: int = 0, until_bar: bool = False, rank: Rank = SINGLE):
         self.task, self.ppo, self.run_dir, self.keep_every = task, ppo, Path(run_dir), keep_every
+        self.check_every, self.until_bar, self.rank = check_every, until_bar, rank
+        if task.num_envs % rank.world_size:
+            raise PolicyError(f"--num-envs {task.num_envs} does not split evenly over {rank.world_size} processes")
         ckpt_path = self.run_dir / CHECKPOINT
         loaded = parent = None
         if resume and init_from is not None:
@@ -109,15 +128,27 @@ class Trainer:
                 raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")
         if not resume and ckpt_path.exists():
             raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it or choose another --run-dir")
-        torch.manual_seed(task.seed)
-        self.env = WalkingEnv(task)
-        self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, ppo.rsl_rl_dict(), "cpu")
+        torch.manual_seed(task.seed)  # the same initial networks in every process
+        local = task
+        if rank.world_size > 1:
+            threads = task.num_threads or threads_per_process(rank)
+            torch.set_num_threads(threads)
+            local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
+                                        seed=task.seed + _RANK_SEED_STRIDE * rank.rank)
+        self.env = WalkingEnv(local)
+        rsl_cfg = ppo.rsl_rl_dict()
+        if rank.world_size > 1:
+            rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
+        with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints both networks
+            self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, "cpu")
         self.meta = policy_meta(task, ppo)
-        self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0)
+        self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0,
+                         check_wall_clock_s=0.0, procs=rank.world_size)
         if loaded is not None:
             self.alg.load(loaded, None, True)
-            for key in ("iterations", "samples", "wall_clock_s"):
-                self.meta[key] = loaded["meta"][key]
+            for key in ("iterations", "samples", "wall_clock_s", "check_wall_clock_s", "walking_bar"):
+                if key in loaded["meta"]:
+                    self.meta[key] = loaded["meta"][key]
             self.meta["command"] = loaded["meta"].get("command", "") + " && " + command
             if "init_from" in loaded["meta"]:
                 self.meta["init_from"] = loaded["meta"]["init_from"]
@@ -127,11 +158,20 @@ class Trainer:
             self.meta["init_from"] = {"path": str(init_from), "planner": pm["planner"], "command": pm.get("command", ""),
                                       **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
                                       "init_from": pm.get("init_from")}
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        if rank.world_size > 1:
+            self.alg.broadcast_parameters()
+            torch.manual_seed(task.seed + _RANK_SEED_STRIDE * rank.rank)  # independent action noise
+        if rank.is_main:
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+
+    def checkpoint(self) -> dict:
+        return {"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}
 
     def save(self) -> Path:
         path = self.run_dir / CHECKPOINT
-        ckpt = {"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}
+        if not self.rank.is_main:
+            return path
+        ckpt = self.checkpoint()
         save_atomic(ckpt, path)
         it = self.meta["iterations"]
         if self.keep_every and it % self.keep_every == 0:
@@ -139,9 +179,11 @@ class Trainer:
         return path
 
     def learn(self, iterations: int, log=print) -> dict:
-        env, alg, n = self.env, self.alg, self.env.num_envs
-        writer = SummaryWriter(str(self.run_dir / "tb"))
-        progress = open(self.run_dir / "progress.jsonl", "a")
+        env, alg, n, main = self.env, self.alg, self.env.num_envs, self.rank.is_main
+        if not main:
+            log = lambda _: None  # noqa: E731
+        writer = SummaryWriter(str(self.run_dir / "tb")) if main else None
+        progress = self._open_progress() if main else None
         ep_reward, ep_length = torch.zeros(n), torch.zeros(n)
         done_rewards, done_lengths = deque(maxlen=200), deque(maxlen=200)
         self._first_iteration, self._first_wall = self.meta["iterations"], self.meta["wall_clock_s"]
@@ -172,11 +214,12 @@ class Trainer:
                     alg.compute_returns(obs)
                 losses = alg.update()
                 t_iter = time.perf_counter() - t0
-                samples = n * self.ppo.num_steps_per_env
+                samples = n * self.ppo.num_steps_per_env * self.rank.world_size
                 self.meta["iterations"] += 1
                 self.meta["samples"] += samples
                 self.meta["wall_clock_s"] += t_iter
                 it = self.meta["iterations"]
+                # Episode and environment figures are this process's share of the environments.
                 means = {k: sums[k] / counts[k] for k in sums}
                 means["metrics/nonfinite_resets"] = sums.get("metrics/nonfinite_resets", 0.0)  # a count, not a mean
                 means["metrics/falls"] = sums.get("metrics/falls", 0.0)
@@ -188,23 +231,68 @@ class Trainer:
                     "action_std": float(alg.get_policy().output_std.detach().mean()),
                     **{f"loss/{k}": float(v) for k, v in losses.items()}, **means,
                 }
-                for key, value in last.items():
-                    if key != "iteration":
-                        writer.add_scalar(key, value, it)
-                progress.write(json.dumps(last) + "\n")
-                progress.flush()
+                stop = False
+                if self.check_every and it % self.check_every == 0:
+                    passed = self._check(last, log) if main else False
+                    stop = broadcast_flag(passed, self.rank) and self.until_bar
                 log(self._progress_line(last, iterations))
-                if it % self.ppo.save_interval == 0:
+                if it % self.ppo.save_interval == 0 or stop:
                     self.save()
+                if main:
+                    for key, value in last.items():
+                        if key != "iteration":
+                            writer.add_scalar(key, value, it)
+                    # after the checkpoint: a resume from it never repeats a row
+                    progress.write(json.dumps(last) + "\n")
+                    progress.flush()
+                if stop:
+                    log(f"stopping at the walking bar (--until-bar): {self.run_dir / BAR_CHECKPOINT}")
+                    break
         except KeyboardInterrupt:
             path = self.save()
             log(f"interrupted: saved {path} at iteration {self.meta['iterations']}")
             raise
         finally:
-            writer.close()
-            progress.close()
+            if main:
+                writer.close()
+                progress.close()
         self.save()
         return last
+
+    def _open_progress(self):
+        """progress.jsonl for appending, without rows past the checkpoint being resumed (a run killed
+        between two checkpoints wrote them; they are trained again)."""
+        path = self.run_dir / "progress.jsonl"
+        if path.is_file():
+            kept = []
+            for line in path.read_text().splitlines():
+                try:
+                    if json.loads(line)["iteration"] <= self.meta["iterations"]:
+                        kept.append(line + "\n")
+                except (ValueError, KeyError, TypeError):
+                    pass  # a line cut short by a kill
+            path.write_text("".join(kept))
+        return open(path, "a")
+
+    def _check(self, row: dict, log) -> bool:
+        """Walk the walking bar with the current policy; add its figures to the progress row and
+        record the first pass. Returns whether it passed."""
+        from footfall.experiments.check import bar_figures, run_check, walking_bar
+
+        t0 = time.perf_counter()
+        checks = walking_bar(run_check(policy_from_checkpoint(self.checkpoint(), "the current policy")))
+        figures = bar_figures(checks)
+        spent = time.perf_counter() - t0
+        self.meta["check_wall_clock_s"] += spent
+        row.update(figures, check_s=spent)
+        passed = bool(figures["bar/passed"])
+        if passed and "walking_bar" not in self.meta:
+            self.meta["walking_bar"] = {k: self.meta[k] for k in ("iterations", "samples", "wall_clock_s")}
+            save_atomic(self.checkpoint(), self.run_dir / BAR_CHECKPOINT)
+            log(f"walking bar passed at iteration {row['iteration']}: {row['samples'] / 1e6:.2f} M samples, "
+                f"{self.meta['wall_clock_s'] / 60:.1f} training minutes (checks {self.meta['check_wall_clock_s']:.0f} s "
+                f"apart); kept {self.run_dir / BAR_CHECKPOINT}")
+        return passed
 
     def _progress_line(self, s: dict, iterations: int) -> str:
         done = s["iteration"] - self._first_iteration
@@ -212,4 +300,10 @@ class Trainer:
         return (f"it {s['iteration']:5d} | {s['samples_per_s'] / 1e3:5.1f}k samples/s | reward {s['mean_reward']:7.2f} | "
                 f"ep len {s['mean_episode_length_s']:5.2f} s | vel err {s.get('metrics/velocity_error_mps', float('nan')):.3f} m/s | "
                 f"step err {s.get('metrics/footstep_error_m', float('nan')):.3f} m | falls {int(s['metrics/falls'])} | "
-                f"ETA {_fmt_duration(eta)}")
+                f"ETA {_fmt_duration(eta)}" + (_bar_summary(s) if "bar/passed" in s else ""))
+
+
+def _bar_summary(s: dict) -> str:
+    return (f"\n  walking bar: {'PASSED' if s['bar/passed'] else 'not passed'} | falls {int(s['bar/falls'])}/10 | "
+            f"vel MAE {s['bar/velocity_mae_mps']:.3f} m/s | step err {s['bar/footstep_error_m']:.3f} m | "
+            f"drift {s['bar/stand_drift_m']:.2f} m | check {s['check_s']:.0f} s")

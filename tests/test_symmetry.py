@@ -1,0 +1,85 @@
+"""Left-right symmetry (controller/symmetry.py): an involution that maps the observation of a state
+onto the observation of its mirror image, built in the simulator."""
+
+import math
+
+import pytest
+import torch
+
+from footfall.controller.controller import FootstepController
+from footfall.controller.observations import OBS_DIM, TERMS, observe
+from footfall.controller.symmetry import augment_with_mirror, mirror_action, mirror_observation
+from footfall.planners import make_planner
+from footfall.robot import constants as C
+from footfall.sim.mujoco_batch import MujocoBatch
+from footfall.sim.state import LEFT, RIGHT
+
+
+def _quat(roll: float, pitch: float, yaw: float) -> torch.Tensor:
+    cr, sr, cp, sp, cy, sy = (f(a / 2) for a in (roll, pitch, yaw) for f in (math.cos, math.sin))
+    return torch.tensor([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                         cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+def test_mirroring_twice_is_the_identity():
+    obs = torch.randn(5, OBS_DIM)
+    actions = torch.randn(5, C.NUM_JOINTS)
+    torch.testing.assert_close(mirror_observation(mirror_observation(obs)), obs)
+    torch.testing.assert_close(mirror_action(mirror_action(actions)), actions)
+    assert not torch.allclose(mirror_observation(obs), obs)
+
+
+def test_the_nominal_pose_is_its_own_mirror_image():
+    nominal = torch.tensor([C.NOMINAL_POSE_RAD])
+    torch.testing.assert_close(mirror_action(nominal), nominal)
+
+
+def test_augmentation_appends_the_mirror_image():
+    from tensordict import TensorDict
+
+    obs = TensorDict({"policy": torch.randn(3, OBS_DIM), "critic": torch.randn(3, OBS_DIM)}, batch_size=[3])
+    aug_obs, aug_act = augment_with_mirror(obs=obs, actions=torch.randn(3, C.NUM_JOINTS))
+    assert aug_obs.batch_size[0] == 6 and aug_act.shape == (6, C.NUM_JOINTS)
+    torch.testing.assert_close(aug_obs["critic"][3:], mirror_observation(obs["critic"]))
+
+
+def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
+    """Robot 1 is robot 0 reflected across the world's x-z plane, from pose and velocity to gait
+    phase and footstep targets; after one control period of physics the observation of robot 1 is
+    the mirror of robot 0's."""
+    gen = torch.Generator().manual_seed(3)
+    sim = MujocoBatch(2, 0.02)
+    offsets = 0.15 * torch.randn(1, C.NUM_JOINTS, generator=gen)
+    joints0 = torch.tensor([C.NOMINAL_POSE_RAD]) + offsets
+    joints = torch.cat([joints0, mirror_action(joints0)])
+    base = torch.tensor([[0.05, 0.03, 0.43], [0.05, -0.03, 0.43]])
+    q0 = _quat(0.06, 0.04, 0.3)
+    quat = torch.stack([q0, q0 * torch.tensor([1.0, -1.0, 1.0, -1.0])])  # reflected rotation
+    ids = torch.arange(2)
+    sim.set_state(ids, base, quat, joints)
+    sim.add_base_velocity(ids, torch.tensor([[0.2, 0.15], [0.2, -0.15]]))
+    targets = torch.cat([joints0 + 0.1, mirror_action(joints0 + 0.1)])
+    sim.step(targets)
+    state = sim.state()
+
+    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl.set_command(ids, torch.tensor([[0.3, 0.1], [0.3, -0.1]]), torch.tensor([0.3, 0.3]),
+                     heading=torch.tensor([0.3, -0.3]))
+    ctrl.reset(ids, state)
+    ctrl.phase[:] = torch.tensor([0.1, 0.6])  # robot 0 in right stance, robot 1 in left stance
+    ctrl.targets[0] = torch.tensor([[0.10, -0.05, 0.25], [0.22, 0.11, 0.35]])
+    mirrored = ctrl.targets[0].flip(0) * torch.tensor([1.0, -1.0, -1.0])
+    ctrl.targets[1] = mirrored
+    obs = observe(state, ctrl)
+
+    expected = mirror_observation(obs[:1])[0]
+    # Both sides' links differ by up to 1 % in mass (bruce.md), so one period of dynamics
+    # agrees to about a millimetre and a few per cent of the speeds, not to machine precision.
+    start = 0
+    for t in TERMS:
+        got, want = obs[1, start:start + t.dim], expected[start:start + t.dim]
+        dynamic = t.name in ("base_lin_vel_world", "base_ang_vel", "joint_vel")
+        assert torch.allclose(got, want, atol=0.02 if dynamic else 2e-3, rtol=0.03 if dynamic else 0.0), \
+            (t.name, got, want)
+        start += t.dim
+    assert (obs[0] - obs[1]).abs().max() > 0.1  # the two robots are not simply the same
