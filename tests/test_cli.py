@@ -39,6 +39,11 @@ def _fails_with_one_line(capsys, argv, expected: str):
     (["check", "/nonexistent/policy.pt"], "checkpoint not found"),
     (["check", "x.pt", "--seconds", "-1"], "--seconds"),
     (["bench", "--num-envs", "0"], "must be positive"),
+    (["bench", "--num-envs", "7", "--procs", "2"], "split evenly"),
+    (["train", "--check-every", "-1"], "--check-every"),
+    (["train", "--check-every", "0", "--until-bar"], "--until-bar needs --check-every"),
+    (["train", "--procs", "0"], "--procs"),
+    (["train", "--num-envs", "7", "--procs", "2"], "does not split evenly"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, argv, expected):
     _fails_with_one_line(capsys, argv, expected)

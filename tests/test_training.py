@@ -65,9 +65,9 @@ def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(tra
         Trainer(_task(), TINY, run)
     with pytest.raises(PolicyError, match="planner"):
         Trainer(_task("lipm"), TINY, run, resume=True)
-    off = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls_regulator=False)
+    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls_regulator=True)
     with pytest.raises(PolicyError, match="task.ls_regulator"):
-        Trainer(off, TINY, run, resume=True)
+        Trainer(regulated, TINY, run, resume=True)
     assert (run / CHECKPOINT).read_bytes() == before
 
 

@@ -9,8 +9,19 @@ from torch import Tensor
 
 from footfall.controller.controller import ControllerConfig
 from footfall.controller.observations import projected_gravity
+from footfall.robot import constants as C
 from footfall.sim.state import RobotState
 from footfall.sim.mujoco_model import PhysicsConfig
+
+
+def training_physics() -> PhysicsConfig:
+    """The MuJoCo model PPO trains on: 10 ms physics steps, UCLA's MJCF rotor inertia (10x the data
+    sheet's) and softer PD gains, kp 25 N m/rad and kd 0.8 N m s/rad. With them a policy learns to
+    walk in fewer samples, and each sample costs half the physics (README, "Time to walk"). The
+    gains go with the policy everywhere; the PyBullet evaluation keeps the data sheet's rotor
+    inertia, so every policy is still checked on the robot as built."""
+    return PhysicsConfig(timestep_s=0.01, armature_kgm2=10 * C.ARMATURE_KGM2,
+                         kp_nm_per_rad=(25.0,) * C.NUM_JOINTS, kd_nms_per_rad=(0.8,) * C.NUM_JOINTS)
 
 
 @dataclass
@@ -120,14 +131,14 @@ class TaskConfig:
     forward_only_prob: float = 0.5
     """Share of the rest with v_y = 0."""
     base_height_target_m: float = 0.40
-    velocity_error_scale_mps: float = 1.0
-    """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma); the baseline's 1.0 suits
-    the MIT Humanoid's 2 m/s, and leaves BRUCE's slow drifts nearly unpenalised. The shipped LIPM
-    policy's last fine-tunes used 0.1 to stop its drift when stepping in place (README, "The
-    walking bar")."""
-    footstep_error_scale_m: float = 1.0
+    velocity_error_scale_mps: float = 0.1
+    """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
+    the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
+    (0.26 at 0.1), and slow drifts go nearly unpenalised (README, "The walking bar")."""
+    footstep_error_scale_m: float = 0.25
     """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
-    distance d to its target; the baseline's 1 m leaves 0.67 of the reward for a 10 cm miss."""
+    distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
+    0.25 m (BRUCE's steps are a quarter of the MIT Humanoid's) 0.20."""
     smoothness_period_s: float = 0.1
     """Both action-smoothness terms divide the squared set-point differences by this period squared:
     the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
@@ -136,9 +147,11 @@ class TaskConfig:
     The baseline does not: its humanoid config sets only_positive_rewards = False, and its
     compute_reward never reads the flag. With the smoothness divisor at our policy period (0.02 s,
     25x heavier) the unclipped penalty made living cost more than falling; README, "Time to walk"."""
-    ls_regulator: bool = True
+    ls_regulator: bool = False
+    """The paper's Raibert-type regulator on the LS footsteps; off by default, as every shipped LS
+    policy trained: in our stance-referenced reading it makes tracking worse (README)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
-    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    physics: PhysicsConfig = field(default_factory=training_physics)
     rewards: RewardWeights = field(default_factory=RewardWeights)
     randomization: Randomization = field(default_factory=Randomization)
     terminations: Terminations = field(default_factory=Terminations)

@@ -28,8 +28,9 @@ class PPOConfig:
     lam: float = 0.95
     value_loss_coef: float = 1.0
     max_grad_norm: float = 1.0
-    mixed_precision: bool = False
-    """bf16 autocast in the PPO update (rsl_rl's `use_mixed_precision`; this CPU has AVX512-BF16)."""
+    mixed_precision: bool = True
+    """bf16 autocast in the PPO update (rsl_rl's `use_mixed_precision`): 2.5x faster updates on a CPU
+    with AVX512-BF16, learning per sample unchanged within seed noise (README, "Time to walk")."""
     compile_mode: str = ""
     """torch.compile mode for actor and critic ("default", ...); empty: not compiled."""
     symmetry_augmentation: bool = False
