@@ -15,7 +15,12 @@ PANELS = (
     ("mean_episode_length_s", "mean episode length [s]"),
     ("metrics/velocity_error_mps", "velocity error [m/s]"),
     ("metrics/footstep_error_m", "footstep error [m]"),
+    ("bar/velocity_mae_mps", "walking bar: v MAE at 0.5 m/s [m/s]"),
+    ("bar/footstep_error_m", "walking bar: footstep error [m]"),
+    ("bar/stand_drift_m", "walking bar: drift in place [m]"),
 )
+# Each walking-bar criterion's limit (LS), drawn as a grey line on its panel.
+_BAR_LIMITS = {"bar/velocity_mae_mps": 0.05, "bar/footstep_error_m": 0.02, "bar/stand_drift_m": 0.2}
 
 
 def read_progress(run_dir: str | Path) -> list[dict]:
@@ -51,15 +56,20 @@ def plot_curves(runs: dict[str, list[dict]], out: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, len(PANELS), figsize=(4 * len(PANELS), 6.5), constrained_layout=True)
+    fig, axes = plt.subplots(2, len(PANELS), figsize=(3.3 * len(PANELS), 6.5), constrained_layout=True)
     for label, rows in runs.items():
         samples = [r["samples"] / 1e6 for r in rows]
         minutes = [r["wall_clock_s"] / 60 for r in rows]
         bar = first_bar_pass(rows)
         for col, (key, title) in enumerate(PANELS):
-            values = [r.get(key, float("nan")) for r in rows]
-            line, = axes[0, col].plot(samples, values, label=label, lw=1)
-            axes[1, col].plot(minutes, values, label=label, lw=1)
+            checked = [i for i, r in enumerate(rows) if key in r] if key.startswith("bar/") else range(len(rows))
+            values = [rows[i].get(key, float("nan")) for i in checked]
+            style = {"marker": ".", "ms": 3} if key.startswith("bar/") else {}
+            line, = axes[0, col].plot([samples[i] for i in checked], values, label=label, lw=1, **style)
+            axes[1, col].plot([minutes[i] for i in checked], values, label=label, lw=1, **style)
+            if key in _BAR_LIMITS:
+                for ax in axes[:, col]:
+                    ax.axhline(_BAR_LIMITS[key], color="0.6", lw=0.8)
             if bar is not None:
                 bar_label = f"{label}: walking bar at {bar['wall_clock_s'] / 60:.1f} min" if col == 0 else None
                 axes[0, col].axvline(bar["samples"] / 1e6, color=line.get_color(), ls=":", label=bar_label)

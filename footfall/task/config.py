@@ -131,10 +131,12 @@ class TaskConfig:
     forward_only_prob: float = 0.5
     """Share of the rest with v_y = 0."""
     base_height_target_m: float = 0.40
-    velocity_error_scale_mps: float = 0.1
+    velocity_error_scale_mps: float = 0.03
     """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
     the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
-    (0.26 at 0.1), and slow drifts go nearly unpenalised (README, "The walking bar")."""
+    (0.17 at 0.03). The scale matters most when stepping in place: at 0.1 a 2 cm/s drift keeps 0.85
+    of the reward and policies that land every footstep within 1 cm drifted 0.5-0.6 m in 20 s;
+    at 0.03 it keeps 0.17 (README, "Time to walk")."""
     footstep_error_scale_m: float = 0.25
     """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
     distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
