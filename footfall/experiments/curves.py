@@ -10,6 +10,8 @@ import json
 import statistics
 from pathlib import Path
 
+from footfall.experiments.check import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
+
 PANELS = (
     ("mean_reward", "mean episode reward"),
     ("mean_episode_length_s", "mean episode length [s]"),
@@ -20,7 +22,8 @@ PANELS = (
     ("bar/stand_drift_m", "walking bar: drift in place [m]"),
 )
 # Each walking-bar criterion's limit (LS), drawn as a grey line on its panel.
-_BAR_LIMITS = {"bar/velocity_mae_mps": 0.05, "bar/footstep_error_m": 0.02, "bar/stand_drift_m": 0.2}
+_BAR_LIMITS = {"bar/velocity_mae_mps": BAR_VELOCITY_MAE_MPS["ls"], "bar/footstep_error_m": BAR_FOOTSTEP_ERROR_M,
+               "bar/stand_drift_m": BAR_STAND_DRIFT_M}
 
 
 def read_progress(run_dir: str | Path) -> list[dict]:

@@ -148,7 +148,8 @@ class TaskConfig:
     """Clip each step's summed reward at zero before the termination penalty (legged_gym's default).
     The baseline does not: its humanoid config sets only_positive_rewards = False, and its
     compute_reward never reads the flag. With the smoothness divisor at our policy period (0.02 s,
-    25x heavier) the unclipped penalty made living cost more than falling; README, "Time to walk"."""
+    25x heavier) the unclipped penalty made living cost more than falling; with today's 0.1 s
+    divisor, training unclipped has not been measured."""
     ls_regulator: bool = False
     """The paper's Raibert-type regulator on the LS footsteps; off by default, as every shipped LS
     policy trained: in our stance-referenced reading it makes tracking worse (README)."""

@@ -88,7 +88,7 @@ class WalkingEnv:
             value = raw * (self._weights[name] * self.dt_s)
             reward += value
             log[f"rew/{name}"] = value.mean()
-            if name == "velocity_tracking":
+            if name == "velocity_tracking" and cfg.command_curriculum.enabled:
                 self._episode_velocity_reward += raw
 
         if cfg.only_positive_rewards:

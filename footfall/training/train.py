@@ -280,7 +280,8 @@ class Trainer:
         from footfall.experiments.check import bar_figures, run_check, walking_bar
 
         t0 = time.perf_counter()
-        checks = walking_bar(run_check(policy_from_checkpoint(self.checkpoint(), "the current policy")))
+        ckpt = self.checkpoint()
+        checks = walking_bar(run_check(policy_from_checkpoint(ckpt, "the current policy")))
         figures = bar_figures(checks)
         spent = time.perf_counter() - t0
         self.meta["check_wall_clock_s"] += spent
@@ -288,7 +289,8 @@ class Trainer:
         passed = bool(figures["bar/passed"])
         if passed and "walking_bar" not in self.meta:
             self.meta["walking_bar"] = {k: self.meta[k] for k in ("iterations", "samples", "wall_clock_s")}
-            save_atomic(self.checkpoint(), self.run_dir / BAR_CHECKPOINT)
+            ckpt["meta"] = dict(self.meta)  # the same weights, now with their pass on record
+            save_atomic(ckpt, self.run_dir / BAR_CHECKPOINT)
             log(f"walking bar passed at iteration {row['iteration']}: {row['samples'] / 1e6:.2f} M samples, "
                 f"{self.meta['wall_clock_s'] / 60:.1f} training minutes (checks {self.meta['check_wall_clock_s']:.0f} s "
                 f"apart); kept {self.run_dir / BAR_CHECKPOINT}")
