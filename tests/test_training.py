@@ -1,6 +1,9 @@
 """Training smoke test, checkpoints, resume and the policy loader's guards."""
 
+import json
 import math
+import os
+import signal
 
 import pytest
 import torch
@@ -103,6 +106,30 @@ def test_ctrl_c_saves_a_checkpoint_before_leaving(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         trainer.learn(10, log=interrupt_on_second)
     assert read_checkpoint(tmp_path / "run" / CHECKPOINT)["meta"]["iterations"] == 2
+
+
+def test_a_kill_during_the_bookkeeping_is_delivered_after_it(tmp_path):
+    """A SIGTERM that lands while an iteration's row, TensorBoard scalars and checkpoint are written
+    waits for them (raised inside TensorBoard's queue lock it made the writer's close hang)."""
+    from footfall.cli import _interrupt
+
+    trainer = Trainer(_task(), TINY, tmp_path / "run")
+    sent = []
+
+    def terminate_once(line):
+        if not sent:
+            sent.append(line)
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            trainer.learn(10, log=terminate_once)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    rows = (tmp_path / "run" / "progress.jsonl").read_text().splitlines()
+    assert [json.loads(r)["iteration"] for r in rows] == [1]
+    assert read_checkpoint(tmp_path / "run" / CHECKPOINT)["meta"]["iterations"] == 1
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():

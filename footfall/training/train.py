@@ -23,7 +23,9 @@ import contextlib
 import dataclasses
 import io
 import json
+import signal
 import subprocess
+import threading
 import time
 from collections import deque
 from pathlib import Path
@@ -96,6 +98,26 @@ def _config_changes(old_meta: dict, new_meta: dict) -> list[str]:
 def _fmt_duration(seconds: float) -> str:
     seconds = int(max(seconds, 0))
     return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m" if seconds >= 3600 else f"{seconds // 60}m{seconds % 60:02d}s"
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Hold Ctrl-C and SIGTERM until the block ends, then deliver them. A KeyboardInterrupt raised
+    inside TensorBoard's writer (its queue lock) makes the writer's close hang forever, and one
+    raised inside a save loses the checkpoint being written."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # only the main thread receives signals
+        return
+    pending: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, _frame: pending.append(signum)) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            if handler is not None:  # None: a handler not installed from Python, which cannot be put back
+                signal.signal(s, handler)
+        if pending:
+            signal.raise_signal(pending[0])  # through the handler that was in place
 
 
 class Trainer:
@@ -235,21 +257,23 @@ class Trainer:
                 if self.check_every and it % self.check_every == 0:
                     passed = self._check(last, log) if main else False
                     stop = broadcast_flag(passed, self.rank) and self.until_bar
-                log(self._progress_line(last, iterations))
-                if it % self.ppo.save_interval == 0 or stop:
-                    self.save()
-                if main:
-                    for key, value in last.items():
-                        if key != "iteration":
-                            writer.add_scalar(key, value, it)
-                    # after the checkpoint: a resume from it never repeats a row
-                    progress.write(json.dumps(last) + "\n")
-                    progress.flush()
+                with deferred_interrupts():
+                    log(self._progress_line(last, iterations))
+                    if it % self.ppo.save_interval == 0 or stop:
+                        self.save()
+                    if main:
+                        for key, value in last.items():
+                            if key != "iteration":
+                                writer.add_scalar(key, value, it)
+                        # after the checkpoint: a resume from it never repeats a row
+                        progress.write(json.dumps(last) + "\n")
+                        progress.flush()
                 if stop:
                     log(f"stopping at the walking bar (--until-bar): {self.run_dir / BAR_CHECKPOINT}")
                     break
         except KeyboardInterrupt:
-            path = self.save()
+            with deferred_interrupts():
+                path = self.save()
             log(f"interrupted: saved {path} at iteration {self.meta['iterations']}")
             raise
         finally:
