@@ -6,14 +6,11 @@ import argparse
 import shlex
 import signal
 import sys
-from pathlib import Path
 
 from footfall.cli_config import add_fields, apply_fields
+from footfall.errors import FootfallError, UsageError
+from footfall.validation import check_config, check_output_dir
 from footfall.planners import PLANNERS
-
-
-class UsageError(Exception):
-    """Bad input from the user: printed as one line, exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,15 +31,19 @@ def _train(args: argparse.Namespace) -> int:
 
     task = apply_fields(args, TaskConfig(planner=args.planner, seed=args.seed), "")
     ppo = apply_fields(args, PPOConfig(), "ppo.")
-    _validate_task(task)
+    task.validate()
+    check_config(ppo, "ppo.")
     iterations = args.iterations if args.iterations is not None else ppo.max_iterations
-    if iterations < 1:
-        raise UsageError(f"--iterations must be positive, got {iterations}")
-    if args.check_every < 0 or args.procs < 1:
-        raise UsageError("--check-every must be >= 0 and --procs >= 1")
+    for flag, value, low in (("--iterations", iterations, 1), ("--check-every", args.check_every, 0),
+                             ("--procs", args.procs, 1), ("--keep-every", args.keep_every, 0)):
+        if value < low:
+            raise UsageError(f"{flag} {value}: must be >= {low}")
     if args.until_bar and not args.check_every:
         raise UsageError("--until-bar needs --check-every N > 0")
-    run_dir = Path(args.run_dir or f"runs/{task.planner}")
+    if task.num_envs * ppo.num_steps_per_env < ppo.num_mini_batches:
+        raise UsageError(f"--ppo.num-mini-batches {ppo.num_mini_batches}: more than the "
+                         f"{task.num_envs * ppo.num_steps_per_env} samples of an iteration")
+    run_dir = check_output_dir(args.run_dir or f"runs/{task.planner}", "--run-dir")
     command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     kwargs = dict(resume=args.resume, command=command, keep_every=args.keep_every, init_from=args.init_from,
                   check_every=args.check_every, until_bar=args.until_bar)
@@ -51,7 +52,10 @@ def _train(args: argparse.Namespace) -> int:
         raise UsageError("under torchrun the processes come from torchrun: leave --procs at 1")
     if task.num_envs % (args.procs if rank is None else rank.world_size):
         raise UsageError(f"--num-envs {task.num_envs} does not split evenly over the processes")
-    signal.signal(signal.SIGTERM, _interrupt)  # a kill (or a batch scheduler) saves like Ctrl-C
+    # A kill (or a batch scheduler) saves like Ctrl-C; SIGINT too in a background job (nohup ... &),
+    # which starts with SIGINT ignored.
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, _interrupt)
     try:
         if args.procs > 1:
             spawn(_train_process, args.procs, task, ppo, run_dir, iterations, kwargs)
@@ -84,21 +88,9 @@ def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
 def _export(args: argparse.Namespace) -> int:
     from footfall.controller.policy import export_policy
 
-    path = export_policy(args.checkpoint, args.out)
+    path = export_policy(args.checkpoint, check_output_dir(args.out, "--out"))
     print(f"wrote {path} and {path.with_suffix('.json')}")
     return 0
-
-
-def _validate_task(task) -> None:
-    r = task.controller.ranges
-    if task.num_envs < 1:
-        raise UsageError(f"--num-envs must be positive, got {task.num_envs}")
-    lo, hi = r.step_duration_s
-    if not 0.1 <= lo <= hi <= 1.0:
-        raise UsageError(f"step duration range must satisfy 0.1 <= low <= high <= 1.0 s, got {lo} {hi}")
-    for name, (a, b) in (("vx", r.vx_mps), ("vy", r.vy_mps)):
-        if not (a <= b and max(abs(a), abs(b)) <= 2.0):
-            raise UsageError(f"{name} range must be ordered and within +-2 m/s, got {a} {b}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -149,13 +141,14 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    from footfall.controller.policy import PolicyError
-    from footfall.experiments.rollout import CommandError
     try:
         return args.func(args)
-    except (UsageError, PolicyError, CommandError) as err:
+    except FootfallError as err:
         print(f"footfall {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # during start-up; long work catches its own and saves first
+        print(f"footfall {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

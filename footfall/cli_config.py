@@ -11,9 +11,7 @@ import argparse
 import dataclasses
 import typing
 
-
-def _flag(prefix: str, name: str) -> str:
-    return "--" + (prefix + name).replace("_", "-")
+from footfall.validation import finite, flag_name
 
 
 def _dest(prefix: str, name: str) -> str:
@@ -43,12 +41,13 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
             kwargs.update(type=parse_bool, metavar="BOOL")
         elif isinstance(value, tuple):
             inner = typing.get_args(hint)[0] if typing.get_args(hint) else float
+            inner = finite if inner is float else inner
             fixed = Ellipsis not in typing.get_args(hint)
             kwargs.update(type=inner, nargs=len(value) if fixed else "+", metavar=("X",) * len(value) if fixed else "X")
         else:
-            kwargs.update(type=type(value))
+            kwargs.update(type=finite if isinstance(value, float) else type(value))
         shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
-        parser.add_argument(_flag(prefix, f.name), help=f"default: {shown}", **kwargs)
+        parser.add_argument(flag_name(prefix, f.name), help=f"default: {shown}", **kwargs)
 
 
 def apply_fields(args: argparse.Namespace, cfg, prefix: str = ""):

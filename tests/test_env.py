@@ -27,10 +27,13 @@ def test_env_steps_with_vecenv_shapes_and_per_term_logs(planner):
     assert diff.max() > 0 and diff.max() <= 0.5 + 1e-6
 
 
-def test_a_non_finite_simulation_is_reset_counted_and_training_goes_on():
+@pytest.mark.parametrize("array, dof", [("_qpos64", 2), ("_qvel64", 0)])
+def test_a_non_finite_simulation_is_reset_counted_and_training_goes_on(array, dof):
+    """MuJoCo resets a bad state itself (to a finite qpos0) and reports it in its warning counts;
+    DOF 0 is where it usually reports, and the warning's DOF index is then 0 as well."""
     env = WalkingEnv(TaskConfig(num_envs=4, num_threads=1))
     env.step(torch.zeros(4, 10))
-    env.sim._qpos64[2, 2] = np.nan  # blow up robot 2's state
+    getattr(env.sim, array)[2, dof] = np.nan  # blow up robot 2's state
     obs, reward, done, extras = env.step(torch.zeros(4, 10))
     assert float(extras["log"]["metrics/nonfinite_resets"]) == 1.0
     assert bool(done[2]) and not bool(extras["time_outs"][2])

@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 
-from footfall.cli import main
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments import trials as trials_module
 from footfall.experiments.eval import EXPERIMENTS, run_experiment
@@ -135,27 +134,31 @@ def test_ctrl_c_keeps_the_finished_trials(tmp_path, monkeypatch):
     assert written["summary"]["per_impulse"]["1"]["trials"] == 2
 
 
-@pytest.mark.parametrize("argv, expected", [
-    (["eval", "jump"], "invalid choice"),
-    (["eval", "velocity", "--sim", "gazebo"], "invalid choice"),
-    (["eval", "velocity", "--policy", "/no/such.pt"], "not found"),
-    (["eval", "push", "--max-impulses-ns", "-1"], "non-negative"),
-    (["eval", "push", "--pushes", "0"], "at least 1"),
-    (["eval", "velocity", "--step-duration-s", "0.6"], "outside the trained range"),
-    (["eval", "velocity", "--policy", "lipm", "--ls-regulator", "true"], "LS policies only"),
-])
-def test_eval_bad_input_is_one_line_and_exit_2(capsys, tmp_path, argv, expected):
-    out = tmp_path / "out"
-    with pytest.raises(SystemExit) as exit_info:
-        raise SystemExit(main(argv + (["--out", str(out)] if argv[1] != "jump" else [])))
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err.strip()
-    assert expected in err and len(err.splitlines()) == 1
-    assert not out.exists()  # nothing written
-
-
 def test_rerunning_an_experiment_gives_the_same_numbers(tmp_path):
     cfg = push.Config(pushes=4, max_impulses_ns=(6.0,), recover_s=1.0, settle_s=0.5)
     first = run_experiment("push", "ls", "pybullet", cfg, tmp_path / "a", workers=2, show_progress=False)
     again = run_experiment("push", "ls", "pybullet", cfg, tmp_path / "b", workers=2, show_progress=False)
     assert first["results"] == again["results"] and first["trials"] == again["trials"]
+
+
+def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
+    """PyBullet reports the bad state, resets the world like MuJoCo, and the rollout scores the
+    robot as fallen (never as a success that ended at (nan, nan))."""
+    import pybullet as pb
+    import torch
+
+    from footfall.controller.policy import load_policy
+    from footfall.experiments.rollout import make_sim, rollout
+    from footfall.policies import resolve
+
+    policy = load_policy(resolve("ls"))
+    sim = make_sim("pybullet", 2, policy)
+
+    def blow_up_robot_1(k, state, ctrl):
+        if k == 10:
+            pb.resetBaseVelocity(sim._robots[1], [float("nan"), 0, 0], [0, 0, 0], physicsClientId=sim._clients[1])
+    log = rollout(policy, sim, torch.tensor([[0.3, 0.0]] * 2), torch.tensor([0.25, 0.25]), 1.0, settle_s=0.2,
+                  on_step=blow_up_robot_1)
+    assert list(log.sim_failed) == [False, True] and list(log.fell) == [False, True]
+    assert log.fall_time_s[1] == pytest.approx(12 * log.dt_s)  # the step after the injection
+    assert np.isfinite(log.final_xy).all() and torch.isfinite(sim.state().base_pos).all()  # reset home

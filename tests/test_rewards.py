@@ -1,5 +1,6 @@
 """Reward terms on hand-made states: the baseline's formulas, their signs and their optima."""
 
+import dataclasses
 import math
 
 import pytest
@@ -32,7 +33,7 @@ def _inputs(state, ctrl=None, actions=None, prev=None, prev2=None):
 
 def test_every_table_1_term_has_a_weight_and_a_function():
     names = set(R.TERMS)
-    weights = {f for f in RewardWeights.__dataclass_fields__} - {"termination"}
+    weights = {f.name for f in dataclasses.fields(RewardWeights)} - {"termination"}
     assert names == weights
     w = RewardWeights()
     assert (w.contact_schedule, w.velocity_tracking, w.base_height, w.base_heading) == (9, 4, 3, 3)

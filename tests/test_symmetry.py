@@ -3,7 +3,6 @@ onto the observation of its mirror image, built in the simulator."""
 
 import math
 
-import pytest
 import torch
 
 from footfall.controller.controller import FootstepController
@@ -12,7 +11,6 @@ from footfall.controller.symmetry import augment_with_mirror, mirror_action, mir
 from footfall.planners import make_planner
 from footfall.robot import constants as C
 from footfall.sim.mujoco_batch import MujocoBatch
-from footfall.sim.state import LEFT, RIGHT
 
 
 def _quat(roll: float, pitch: float, yaw: float) -> torch.Tensor:

@@ -9,7 +9,8 @@ import pytest
 import torch
 
 from footfall.controller.observations import OBS_DIM
-from footfall.controller.policy import PolicyError, load_policy, read_checkpoint
+from footfall.controller.policy import load_policy, read_checkpoint
+from footfall.errors import PolicyError
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import CHECKPOINT, Trainer
@@ -130,6 +131,15 @@ def test_a_kill_during_the_bookkeeping_is_delivered_after_it(tmp_path):
     rows = (tmp_path / "run" / "progress.jsonl").read_text().splitlines()
     assert [json.loads(r)["iteration"] for r in rows] == [1]
     assert read_checkpoint(tmp_path / "run" / CHECKPOINT)["meta"]["iterations"] == 1
+
+
+def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
+    run, trainer = trained[0], trained[1]
+    stale = run / f".{CHECKPOINT}.k1ll3d.tmp"
+    stale.write_bytes(b"half a checkpoint")
+    trainer.save()
+    assert not stale.exists() and not list(run.glob(".*.tmp"))
+    read_checkpoint(run / CHECKPOINT)
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():

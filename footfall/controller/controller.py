@@ -16,6 +16,7 @@ foot and the planner gives it a new target. The stance foot keeps its previous t
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import torch
 from torch import Tensor
@@ -24,6 +25,7 @@ from footfall.planners import PlannerInput, StepPlanner
 from footfall.planners.base import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
+from footfall.validation import ORDERED, POSITIVE, within
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,9 @@ class CommandRanges:
     vy_mps: tuple[float, float] = (-0.25, 0.25)
     step_duration_s: tuple[float, float] = (0.2, 0.4)
 
+    DOMAINS: ClassVar = {"vx_mps": (ORDERED, within(-2.0, 2.0)), "vy_mps": (ORDERED, within(-2.0, 2.0)),
+                         "step_duration_s": (ORDERED, within(0.1, 1.0))}
+
 
 @dataclass(frozen=True)
 class ControllerConfig:
@@ -43,6 +48,8 @@ class ControllerConfig:
     action_scale_rad: float = 0.25
     action_clip: float = 10.0
     ranges: CommandRanges = CommandRanges()
+
+    DOMAINS: ClassVar = {"control_dt_s": (POSITIVE,), "action_scale_rad": (POSITIVE,), "action_clip": (POSITIVE,)}
 
 
 @dataclass

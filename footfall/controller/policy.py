@@ -7,25 +7,25 @@ Checkpoints are written atomically (footfall.io), so an interrupted save never l
 from __future__ import annotations
 
 import json
+import pickle
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
 from rsl_rl.models import MLPModel
 from tensordict import TensorDict
+from torch.torch_version import TorchVersion
 
 from footfall.controller.controller import CommandRanges, ControllerConfig
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
+from footfall.errors import ConfigError, PolicyError
 from footfall.io import write_atomic
-from footfall.planners import planner_reading
+from footfall.planners import PLANNERS, planner_reading
 from footfall.robot import constants as C
-from footfall.sim.mujoco_model import PhysicsConfig
+from footfall.sim.physics import PhysicsConfig
+from footfall.validation import check_config
 
 FORMAT = "footfall-checkpoint-v1"
-
-
-class PolicyError(Exception):
-    """A checkpoint that cannot be used: missing, corrupt, or built for other code."""
 
 
 def save_atomic(obj: dict, path: Path) -> None:
@@ -38,10 +38,18 @@ def read_checkpoint(path: str | Path) -> dict:
     if not path.is_file():
         raise PolicyError(f"checkpoint not found: {path}")
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+        # weights_only: tensors and plain data, never code from the file. TorchVersion is the one
+        # class earlier checkpoints hold (their meta["torch"]); it is a str.
+        with torch.serialization.safe_globals([TorchVersion]):
+            ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as err:
+        if "unsupported global" in str(err).lower():  # torch's words for a class it would not build
+            raise PolicyError(f"refused {path}: it holds Python objects, not only tensors and data "
+                              f"(footfall writes no such file; loading it could run its code)") from None
+        raise PolicyError(f"cannot read checkpoint {path}: {type(err).__name__}") from None
     except Exception as err:  # torch raises many types for a damaged file
         raise PolicyError(f"cannot read checkpoint {path}: {type(err).__name__}") from None
-    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT or "meta" not in ckpt:
+    if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT or not isinstance(ckpt.get("meta"), dict):
         raise PolicyError(f"{path} is not a footfall checkpoint")
     meta = ckpt["meta"]
     if meta.get("obs_layout") != LAYOUT_ID:
@@ -105,10 +113,12 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
     """The deterministic policy of a checkpoint dict (read from disk, or a training run's current
     state); `source` names it in errors."""
     meta = ckpt["meta"]
-    actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
+    if meta.get("planner") not in PLANNERS:
+        raise PolicyError(f"{source}: unknown planner {meta.get('planner')!r} in its metadata")
     try:
+        actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
         actor.load_state_dict(ckpt["actor_state_dict"])
-    except (RuntimeError, KeyError) as err:
+    except (RuntimeError, KeyError, TypeError, ValueError) as err:
         raise PolicyError(f"{source}: weights do not match the recorded network ({type(err).__name__})") from None
     if meta.get("planner_reading") != planner_reading(meta["planner"]):
         raise PolicyError(f"{source} was trained on another reading of the {meta['planner']} planner "
@@ -116,9 +126,12 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
                           f"{planner_reading(meta['planner'])!r}")
     policy = Policy(net=actor.as_jit().eval(), meta=meta)  # normaliser + MLP, no distribution
     try:
-        policy.controller_config(), policy.physics_config()
-    except (KeyError, TypeError) as err:
-        raise PolicyError(f"{source}: metadata does not match this version of footfall ({err})") from None
+        check_config(policy.controller_config())
+        check_config(policy.physics_config(), "physics.")
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise PolicyError(f"{source}: metadata does not match this version of footfall ({err!r})") from None
+    except ConfigError as err:
+        raise PolicyError(f"{source}: metadata out of range: {err}") from None
     return policy
 
 

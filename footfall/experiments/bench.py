@@ -18,6 +18,7 @@ from pathlib import Path
 
 import torch
 
+from footfall.errors import UsageError
 from footfall.robot import constants as C
 
 
@@ -88,8 +89,6 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.cli import UsageError
-
     if args.num_envs < 1 or args.steps < 1 or args.iterations < 1 or min(args.procs) < 1:
         raise UsageError("--num-envs, --steps, --iterations and --procs must be positive")
     if any(args.num_envs % p for p in args.procs):

@@ -11,6 +11,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from footfall.errors import UsageError
+from footfall.io import write_atomic
+from footfall.validation import check_output_file, finite
 from footfall.controller.policy import Policy, load_policy
 from footfall.policies import resolve
 from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
@@ -107,10 +110,10 @@ def format_table(report: dict) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.cli import UsageError
-
-    if args.seconds <= 0 or args.settle < 0 or args.settle >= args.seconds:
-        raise UsageError("need --seconds > 0 and 0 <= --settle < --seconds")
+    if not 0 <= args.settle < args.seconds:
+        raise UsageError(f"--seconds {args.seconds:g} --settle {args.settle:g}: need 0 <= --settle < --seconds")
+    if args.json:
+        check_output_file(args.json, "--json")
     report = run_check(args.checkpoint, args.seconds, args.settle, args.sim)
     print(format_table(report))
     report["walking_bar"] = walking_bar(report)
@@ -119,7 +122,7 @@ def _main(args: argparse.Namespace) -> int:
     print("walking bar: " + ("PASSED" if not failed else f"not passed ({len(failed)} of "
                              f"{len(report['walking_bar'])} criteria failed: {'; '.join(failed)})"))
     if args.json:
-        Path(args.json).write_text(json.dumps(report, indent=2))
+        write_atomic(args.json, lambda tmp: Path(tmp).write_text(json.dumps(report, indent=2)))
         print(f"wrote {args.json}")
     else:
         print(json.dumps(report))
@@ -132,8 +135,8 @@ def add_parser(sub) -> None:
                                    "velocity error and footstep error, as a table and as JSON.")
     p.add_argument("checkpoint", help="a checkpoint written by `footfall train`, or ls / lipm (shipped)")
     p.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: mujoco)")
-    p.add_argument("--seconds", type=float, default=20.0, help="seconds per command (default: 20)")
-    p.add_argument("--settle", type=float, default=2.0, help="seconds ignored at the start (default: 2)")
+    p.add_argument("--seconds", type=finite, default=20.0, help="seconds per command (default: 20)")
+    p.add_argument("--settle", type=finite, default=2.0, help="seconds ignored at the start (default: 2)")
     p.add_argument("--json", default=None, help="also write the JSON report to this file")
     p.add_argument("--require-bar", action="store_true", help="exit 1 unless the walking bar is passed")
     p.set_defaults(func=_main)

@@ -6,10 +6,12 @@ A dotted vertical line in a run's colour marks the first walking-bar check it pa
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from pathlib import Path
 
+from footfall.errors import UsageError
+from footfall.io import read_jsonl
+from footfall.validation import check_output_file
 from footfall.experiments.check import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
 
 PANELS = (
@@ -31,15 +33,15 @@ def read_progress(run_dir: str | Path) -> list[dict]:
     parents' samples and wall-clock time, so that curves show each policy's whole training cost."""
     path = Path(run_dir) / "progress.jsonl"
     if not path.is_file():
-        raise FileNotFoundError(f"no progress.jsonl in {run_dir}")
-    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+        raise UsageError(f"no progress.jsonl in {run_dir}")
+    rows = [r for r in read_jsonl(path) if {"iteration", "samples", "wall_clock_s"} <= r.keys()]
+    if not rows:
+        raise UsageError(f"{path} holds no progress rows")
     ckpt = Path(run_dir) / "checkpoint.pt"
     if ckpt.is_file():
-        import torch
+        from footfall.controller.policy import read_checkpoint, training_cost
 
-        from footfall.controller.policy import training_cost
-
-        parent = torch.load(ckpt, map_location="cpu", weights_only=False).get("meta", {}).get("init_from")
+        parent = read_checkpoint(ckpt)["meta"].get("init_from")
         if parent:
             cost = training_cost(parent)
             for r in rows:
@@ -112,12 +114,8 @@ def time_to_walk_table(runs: dict[str, list[dict]]) -> str:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.cli import UsageError
-
-    try:
-        runs = {Path(d).name: read_progress(d) for d in args.run_dirs}
-    except FileNotFoundError as err:
-        raise UsageError(str(err)) from None
+    check_output_file(args.out, "--out")
+    runs = {Path(d).name: read_progress(d) for d in args.run_dirs}
     print(time_to_walk_table(runs))
     print(f"wrote {plot_curves(runs, args.out)}")
     return 0

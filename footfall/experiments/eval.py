@@ -18,7 +18,9 @@ from footfall.cli_config import add_fields, apply_fields, parse_bool
 from footfall.controller.policy import load_policy
 from footfall.io import save_json_atomic
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
-from footfall.experiments.rollout import SIMULATORS, CommandError
+from footfall.errors import CommandError, UsageError
+from footfall.experiments.rollout import SIMULATORS
+from footfall.validation import check_config, check_output_dir, int_at_least
 from footfall.experiments.trials import check_trial_commands, run_trials, trial_dicts
 from footfall.policies import resolve
 from footfall.training.train import git_commit
@@ -36,14 +38,15 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
         raise CommandError(f"unknown simulator {sim_name!r}; choose from {', '.join(SIMULATORS)}")
     module = EXPERIMENTS[name]
     cfg = cfg if cfg is not None else module.Config()
+    check_config(cfg)
     module.validate(cfg)
+    out_dir = check_output_dir(out_dir, "--out")
     policy = load_policy(resolve(policy_ref))
     if ls_regulator is not None and policy.planner != "ls":
         raise ValueError("--ls-regulator applies to LS policies only")
     groups = module.trials(cfg)
     for trials, _ in groups.values():  # before anything is written
         check_trial_commands(policy, trials)
-    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     data = {
@@ -96,8 +99,6 @@ def plot_experiment(module, data: dict, path: Path) -> Path:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.cli import UsageError
-
     module = EXPERIMENTS[args.experiment]
     try:
         cfg = apply_fields(args, module.Config(), "")
@@ -126,7 +127,8 @@ def add_parser(sub) -> None:
         e.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
         e.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
         e.add_argument("--out", default="eval", help="output directory (default: eval)")
-        e.add_argument("--workers", type=int, default=None, help="worker processes for PyBullet (default: all cores)")
+        e.add_argument("--workers", type=int_at_least(1), default=None,
+                       help="worker processes for PyBullet (default: all cores)")
         e.add_argument("--ls-regulator", type=parse_bool, default=None, metavar="BOOL",
                        help="evaluate an LS policy with its Raibert-type regulator forced on or off")
         add_fields(e, module.Config(), "")

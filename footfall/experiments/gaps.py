@@ -36,8 +36,8 @@ def validate(cfg: Config) -> None:
         raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
     if not cfg.widths_m or min(cfg.widths_m) <= 0:
         raise TerrainError("gap widths must be positive")
-    if cfg.seconds <= 0 or cfg.depth_m <= 0:
-        raise ValueError("need --seconds > 0 and --depth-m > 0")
+    if cfg.seconds <= 0 or cfg.depth_m <= 0 or cfg.settle_s < 0 or cfg.clear_m < 0 or cfg.gap_x_m <= 0:
+        raise ValueError("need --seconds > 0, --depth-m > 0, --settle-s >= 0, --clear-m >= 0 and --gap-x-m > 0")
 
 
 def _course(cfg: Config, width: float):

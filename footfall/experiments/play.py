@@ -3,18 +3,24 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 import torch
 
+from footfall.validation import number_at_least, check_output_file, finite
 from footfall.controller.policy import load_policy
-from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
+from footfall.experiments.rollout import SIMULATORS, check_commands, make_sim, rollout
 from footfall.policies import resolve
+
+MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch to measure
 
 
 def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s: float, seconds: float,
          gif: str | None = None, fps: float = 25.0, log=print) -> dict:
     policy = load_policy(resolve(policy_name))
+    vel, step_duration = torch.tensor([[vx, vy]]), torch.tensor([step_duration_s])
+    check_commands(policy, vel, step_duration)  # before the simulator is built
     sim = make_sim(sim_name, 1, policy)
     frames, viewer = [], None
     every = max(1, round(1.0 / (fps * policy.meta["control_dt_s"])))
@@ -29,7 +35,7 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
         if abs(t - round(t)) < 1e-9:
             log(f"t = {t:4.1f} s  base x = {float(state.base_pos[0, 0]):6.2f} m  y = {float(state.base_pos[0, 1]):6.2f} m")
 
-    out = rollout(policy, sim, torch.tensor([[vx, vy]]), torch.tensor([step_duration_s]), seconds,
+    out = rollout(policy, sim, vel, step_duration, seconds,
                   settle_s=min(1.0, seconds / 2), on_step=on_step)
     v = np.array(out.step_velocity[0]).reshape(-1, 2)
     summary = {"fell": bool(out.fell[0]), "fall_time_s": float(out.fall_time_s[0]),
@@ -37,6 +43,7 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
                "footstep_error_mean_m": float(np.mean(out.footstep_error_m[0])) if out.footstep_error_m[0] else None}
     if viewer is not None:
         import imageio.v2 as imageio
+        Path(gif).parent.mkdir(parents=True, exist_ok=True)
         imageio.mimsave(gif, frames, duration=1000.0 * every * policy.meta["control_dt_s"], loop=0)  # ms per frame
         viewer.close()
         summary["gif"] = gif
@@ -44,10 +51,8 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.cli import UsageError
-
-    if args.seconds <= 0 or args.fps <= 0:
-        raise UsageError("--seconds and --fps must be positive")
+    if args.gif:
+        check_output_file(args.gif, "--gif")
     s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps)
     fell = f"fell after {s['fall_time_s']:.2f} s" if s["fell"] else "no fall"
     v, err = s["mean_step_velocity_mps"], s["footstep_error_mean_m"]
@@ -65,10 +70,11 @@ def add_parser(sub) -> None:
                                    "with the right (red) and left (blue) footstep targets.")
     p.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
     p.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
-    p.add_argument("--vx", type=float, default=0.5, help="forward velocity command, m/s (default: 0.5)")
-    p.add_argument("--vy", type=float, default=0.0, help="lateral velocity command, m/s (default: 0)")
-    p.add_argument("--step-duration", type=float, default=0.25, help="step duration T_d, s (default: 0.25)")
-    p.add_argument("--seconds", type=float, default=10.0, help="(default: 10)")
+    p.add_argument("--vx", type=finite, default=0.5, help="forward velocity command, m/s (default: 0.5)")
+    p.add_argument("--vy", type=finite, default=0.0, help="lateral velocity command, m/s (default: 0)")
+    p.add_argument("--step-duration", type=finite, default=0.25, help="step duration T_d, s (default: 0.25)")
+    p.add_argument("--seconds", type=number_at_least(MIN_SECONDS), default=10.0,
+                   help=f"how long to walk, at least {MIN_SECONDS:g} s (default: 10)")
     p.add_argument("--gif", default=None, help="write a GIF here")
-    p.add_argument("--fps", type=float, default=25.0, help="GIF frame rate (default: 25)")
+    p.add_argument("--fps", type=number_at_least(1.0), default=25.0, help="GIF frame rate (default: 25)")
     p.set_defaults(func=_main)

@@ -14,8 +14,12 @@ import json
 import time
 from pathlib import Path
 
+from footfall.controller.policy import load_policy
+from footfall.errors import PolicyError
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments.eval import EXPERIMENTS, run_experiment
+from footfall.policies import resolve
+from footfall.validation import check_output_dir, int_at_least
 
 # (column label, policy, ls_regulator override, experiments)
 ENTRIES = (
@@ -47,8 +51,13 @@ def _dir_name(policy: str, regulator: bool | None, sim: str) -> str:
 def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
                policies: dict[str, str] | None = None) -> Path:
     """policies maps 'lipm'/'ls' to a policy reference (default: the shipped ones)."""
-    out = Path(out)
+    out = check_output_dir(out, "--out")
     policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
+    for key, ref in policies.items():  # every policy loads before the first experiment runs
+        try:
+            load_policy(resolve(ref))
+        except PolicyError as err:
+            raise PolicyError(f"--{key.replace('_', '-')} {ref}: {err}") from None
     t0 = time.perf_counter()
     runs: dict[tuple[str, str, str], dict] = {}
     for label, key, regulator, experiments in ENTRIES:
@@ -371,7 +380,8 @@ def add_parser(sub) -> None:
                                    "in PyBullet and MuJoCo (and LS with its regulator on), and writes OUT/README.md.")
     p.add_argument("--out", default="report", help="output directory (default: report)")
     p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
-    p.add_argument("--workers", type=int, default=None, help="worker processes for PyBullet (default: all cores)")
+    p.add_argument("--workers", type=int_at_least(1), default=None,
+                   help="worker processes for PyBullet (default: all cores)")
     p.add_argument("--ls", default="ls", help="LS policy (default: the shipped one)")
     p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
     p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",

@@ -15,6 +15,7 @@ from torch import Tensor
 from footfall.controller.controller import FootstepController
 from footfall.controller.observations import observe
 from footfall.controller.policy import Policy
+from footfall.errors import CommandError
 from footfall.experiments.metrics import joint_energy
 from footfall.planners import planner_for
 from footfall.planners.gap_aware import GapAwarePlanner
@@ -23,10 +24,6 @@ from footfall.robot import constants as C
 from footfall.task.config import Terminations, fallen
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig, sense
-
-
-class CommandError(ValueError):
-    """A command outside what the policy was trained for."""
 
 
 SIMULATORS = ("mujoco", "pybullet")
@@ -79,8 +76,9 @@ class RolloutLog:
     """Per-robot records. Steps are counted after `settle_s`; arrays are numpy."""
 
     dt_s: float
-    fell: np.ndarray  # (N,) bool
+    fell: np.ndarray  # (N,) bool; a simulation that went non-finite counts as a fall
     fall_time_s: np.ndarray  # (N,) s, inf if it did not fall
+    sim_failed: np.ndarray  # (N,) bool: the simulation went non-finite (and was reset by its backend)
     step_velocity: list[list[tuple[float, float]]] = field(default_factory=list)  # heading-frame mean v per step
     footstep_error_m: list[list[float]] = field(default_factory=list)  # touchdown vs target, horizontal
     touchdowns: list[list[tuple[int, float, float, float, float]]] = field(default_factory=list)
@@ -116,16 +114,19 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     steps = int(round(seconds / ctrl.cfg.control_dt_s))
     settle = int(round(settle_s / ctrl.cfg.control_dt_s))
     log = RolloutLog(dt_s=ctrl.cfg.control_dt_s, fell=np.zeros(n, bool), fall_time_s=np.full(n, np.inf),
+                     sim_failed=np.zeros(n, bool),
                      step_velocity=[[] for _ in range(n)], footstep_error_m=[[] for _ in range(n)],
                      touchdowns=[[] for _ in range(n)], mech_work_j=np.zeros(n), torque_sq_integral=np.zeros(n))
     xy, v = [], []
     for k in range(steps):
         state = sim.state()
         # a robot that fell is not recorded any more: stop simulating it (PyBullet steps each world in turn)
-        sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))), active=torch.from_numpy(~log.fell))
+        failed = sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))), active=torch.from_numpy(~log.fell))
+        failed = failed.numpy() & ~log.fell
+        log.sim_failed |= failed
         state = sim.state()
         events = ctrl.advance(state)
-        down = fallen(state, terminations).numpy()
+        down = fallen(state, terminations).numpy() | failed
         new = down & ~log.fell
         log.fall_time_s[new] = (k + 1) * log.dt_s
         log.fell |= down

@@ -32,8 +32,8 @@ def validate(cfg: Config) -> None:
         raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
     if not cfg.amplitudes_m or min(cfg.amplitudes_m) < 0:
         raise TerrainError("roughness amplitudes must be non-negative")
-    if cfg.block_m <= 0 or cfg.seconds <= 0:
-        raise ValueError("need --block-m > 0 and --seconds > 0")
+    if cfg.block_m <= 0 or cfg.seconds <= 0 or cfg.settle_s < 0:
+        raise ValueError("need --block-m > 0, --seconds > 0 and --settle-s >= 0")
 
 
 def trials(cfg: Config) -> dict:

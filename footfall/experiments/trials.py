@@ -146,6 +146,7 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
 def _result(log, i: int, settle: int, spec: RunSpec) -> dict:
     out = {
         "fell": bool(log.fell[i]),
+        "sim_failed": bool(log.sim_failed[i]),
         "fall_time_s": None if not log.fell[i] else round(float(log.fall_time_s[i] - settle * log.dt_s), 4),
         "distance_m": round(float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])), 5),
         "final_xy": log.final_xy[i].round(4).tolist(),

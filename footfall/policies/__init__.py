@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from footfall.controller.policy import PolicyError
+from footfall.errors import PolicyError
 
 SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough")
 """The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, and LS fine-tuned
@@ -18,7 +18,7 @@ def resolve(name_or_path: str) -> Path:
     if name_or_path in SHIPPED:
         path = _DIR / name_or_path / "policy.pt"
         if not path.is_file():
-            raise PolicyError(f"no shipped {name_or_path!r} policy in this checkout yet; "
-                              f"train one with `footfall train --planner {name_or_path}` and pass its checkpoint")
+            raise PolicyError(f"no shipped {name_or_path!r} policy in this checkout; train one with "
+                              f"`footfall train` and pass its checkpoint")
         return path
     return Path(name_or_path)

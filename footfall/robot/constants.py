@@ -140,11 +140,11 @@ TORQUE_CONSTANT_NM_PER_A = 0.35
 # figure is the one we trust.
 ARMATURE_KGM2 = 0.00182
 JOINT_DAMPING_NMS = 0.002  # Gazebo's joint damping
-# PD gains per leg joint (yaw, roll, pitch, knee, ankle), applied at the simulation rate. 40 N m/rad
+# PD gains of the ten leg joints (LEG_JOINTS order), applied at the simulation rate. 40 N m/rad
 # is the lowest uniform gain that holds the nominal pose under gravity without a policy (25 sags
 # and falls); UCLA's MJCF uses 65.
-KP_NM_PER_RAD = (40.0, 40.0, 40.0, 40.0, 40.0)
-KD_NMS_PER_RAD = (1.0, 1.0, 1.0, 1.0, 1.0)
+KP_NM_PER_RAD = (40.0,) * NUM_JOINTS
+KD_NMS_PER_RAD = (1.0,) * NUM_JOINTS
 
 # Feet: line feet, two contact spheres per foot in the ankle link frame (x points to the sole,
 # y forward). Sole 0.024 m below the ankle axis; toe 0.05 m ahead of it, heel 0.035 m behind.

@@ -15,7 +15,8 @@ import torch
 from torch import Tensor
 
 from footfall.robot import constants as C
-from footfall.sim.mujoco_model import GROUND_GROUP, PhysicsConfig, build_model, site_name
+from footfall.sim.mujoco_model import GROUND_GROUP, build_model, site_name
+from footfall.sim.physics import PhysicsConfig
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
 
@@ -23,6 +24,7 @@ _F32 = np.float32
 # MuJoCo resets a simulation whose qpos, qvel or qacc went bad and only counts a warning
 _UNSTABLE = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                               mujoco.mjtWarning.mjWARN_BADQACC)]
+_WARNING_COUNT = 1  # mjWarningStat is (lastinfo, number): lastinfo is the DOF index, often 0
 
 
 _RAY_TOP_M = 5.0  # height-map rays start this high
@@ -109,7 +111,7 @@ class MujocoBatch:
         (N,) bool (default all; evaluation stops stepping robots that fell). Returns (N,) bool:
         simulations whose state went non-finite or that MuJoCo flagged unstable; they are reset."""
         self._ctrl[:] = joint_targets.detach().numpy()
-        before = self._warning[:, _UNSTABLE, 0].copy()
+        before = self._warning[:, _UNSTABLE, _WARNING_COUNT].copy()
         failed = np.zeros(self.num_envs, dtype=bool)
         try:
             self.batch.step(ids=None if active is None else active.numpy().astype(bool), nstep=self.substeps)
@@ -118,7 +120,7 @@ class MujocoBatch:
             if match is None:
                 raise
             failed[int(match.group(1)) % self.num_envs] = True
-        failed |= (self._warning[:, _UNSTABLE, 0] != before).any(axis=1)
+        failed |= (self._warning[:, _UNSTABLE, _WARNING_COUNT] != before).any(axis=1)
         failed |= ~np.isfinite(self._qpos64).all(axis=1) | ~np.isfinite(self._qvel64).all(axis=1)
         if failed.any():
             self.reset_to_home(np.flatnonzero(failed))

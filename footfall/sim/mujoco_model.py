@@ -7,31 +7,16 @@ position actuators (torque clipped to the BEAR limit), sole sites and foot touch
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import mujoco
 import numpy as np
 
 from footfall.robot import constants as C
+from footfall.sim.physics import PhysicsConfig
 from footfall.terrain import Terrain
 
 # Collision filter: robot geoms touch the ground only (no self-collision, as in PyBullet's default).
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _GROUND_CONTYPE, _GROUND_CONAFFINITY = 1, 2
-
-
-@dataclass(frozen=True)
-class PhysicsConfig:
-    """Simulation settings shared by every backend."""
-
-    timestep_s: float = 0.005
-    """Physics step. 200 Hz keeps 1024 batched simulations fast on 2 cores; the PD loop runs here."""
-    solver_iterations: int = 4
-    ls_iterations: int = 8
-    kp_nm_per_rad: tuple[float, ...] = C.KP_NM_PER_RAD * 2
-    kd_nms_per_rad: tuple[float, ...] = C.KD_NMS_PER_RAD * 2
-    armature_kgm2: float = C.ARMATURE_KGM2
-    ground_friction: float = 1.0
 
 
 def site_name(foot_link: str) -> str:

@@ -69,7 +69,7 @@ class PyBulletSim:
     """`num_envs` independent PyBullet worlds stepped in turn; API as `MujocoBatch`."""
 
     def __init__(self, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
-                 kp_nm_per_rad=C.KP_NM_PER_RAD * 2, kd_nms_per_rad=C.KD_NMS_PER_RAD * 2,
+                 kp_nm_per_rad=C.KP_NM_PER_RAD, kd_nms_per_rad=C.KD_NMS_PER_RAD,
                  armature_kgm2: float = C.ARMATURE_KGM2, ground_friction: float = 1.0,
                  solver_iterations: int = 50, terrain: Terrain | None = None):
         if num_envs < 1:
@@ -114,9 +114,7 @@ class PyBulletSim:
         self._force = np.zeros((num_envs, 3))
         self._torque = np.zeros((num_envs, C.NUM_JOINTS))
         self._state: RobotState | None = None
-        self.set_state(torch.arange(num_envs), torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]]).repeat(num_envs, 1),
-                       torch.tensor([[1.0, 0, 0, 0]]).repeat(num_envs, 1),
-                       torch.tensor(C.NOMINAL_POSE_RAD).repeat(num_envs, 1))
+        self.reset_to_home(torch.arange(num_envs))
 
     def close(self) -> None:
         for c in self._clients:
@@ -160,7 +158,8 @@ class PyBulletSim:
     # --- control -------------------------------------------------------------------------
     def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
         """Hold `joint_targets` (N, 10) rad for one control period, in the worlds where `active`
-        (N,) bool (default all). Returns (N,) bool: worlds whose state went non-finite."""
+        (N,) bool (default all). Returns (N,) bool: worlds whose state went non-finite; they are
+        reset to the home pose, as MuJoCo resets its own."""
         q_des = joint_targets.detach().numpy().astype(np.float64)
         stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
         for i, (c, r) in enumerate(zip(self._clients, self._robots)):
@@ -179,8 +178,17 @@ class PyBulletSim:
                 self._torque[i] = tau
         self._state = None
         state = self.state()
-        finite = torch.isfinite(state.base_pos).all(-1) & torch.isfinite(state.joint_pos).all(-1)
-        return ~finite
+        failed = ~(torch.isfinite(state.base_pos).all(-1) & torch.isfinite(state.joint_pos).all(-1)
+                   & torch.isfinite(state.base_lin_vel).all(-1) & torch.isfinite(state.joint_vel).all(-1))
+        if failed.any():
+            self.reset_to_home(failed.nonzero().squeeze(-1))
+        return failed
+
+    def reset_to_home(self, ids: Tensor) -> None:
+        """Robots ids (M,) standing still in the nominal pose at the origin."""
+        m = len(ids)
+        self.set_state(ids, torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]]).repeat(m, 1),
+                       torch.tensor([[1.0, 0, 0, 0]]).repeat(m, 1), torch.tensor(C.NOMINAL_POSE_RAD).repeat(m, 1))
 
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 from torch import Tensor
@@ -11,7 +12,9 @@ from footfall.controller.controller import ControllerConfig
 from footfall.controller.observations import projected_gravity
 from footfall.robot import constants as C
 from footfall.sim.state import RobotState
-from footfall.sim.mujoco_model import PhysicsConfig
+from footfall.sim.physics import PhysicsConfig
+from footfall.errors import ConfigError
+from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, within
 
 
 def training_physics() -> PhysicsConfig:
@@ -44,6 +47,8 @@ class RewardWeights:
     termination: float = 1.0
     """Baseline's -1 per non-timeout termination (not in Table 1, not scaled by the period)."""
 
+    DOMAINS: ClassVar = {"*": (NON_NEGATIVE,)}  # magnitudes: each term's sign is its own
+
 
 @dataclass
 class Randomization:
@@ -59,6 +64,11 @@ class Randomization:
     """Every push_interval_s the base's xy velocity gets U[-v, v] added (baseline: 0.5 m/s, 2.5 s)."""
     observation_noise: bool = True
 
+    DOMAINS: ClassVar = {"friction": (POSITIVE, ORDERED), "added_base_mass_kg": (ORDERED,),
+                         "kp_scale": (POSITIVE, ORDERED), "kd_scale": (NON_NEGATIVE, ORDERED),
+                         "motor_strength": (POSITIVE, ORDERED), "push_interval_s": (POSITIVE,),
+                         "push_velocity_mps": (NON_NEGATIVE,)}
+
 
 @dataclass
 class Terminations:
@@ -69,6 +79,10 @@ class Terminations:
     max_gravity_xy: float = 0.7
     max_lin_vel_mps: float = 10.0
     max_ang_vel_radps: float = 8.0
+
+    DOMAINS: ClassVar = {"min_base_height_m": (NON_NEGATIVE,), "min_knee_height_m": (NON_NEGATIVE,),
+                         "max_gravity_xy": (within(0, 1),), "max_lin_vel_mps": (POSITIVE,),
+                         "max_ang_vel_radps": (POSITIVE,)}
 
 
 def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
@@ -95,6 +109,9 @@ class TerrainCurriculum:
     promote_distance_m: float = 2.0
     seed: int = 0
 
+    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_amplitude_m": (NON_NEGATIVE,), "block_m": (POSITIVE,),
+                         "lane_width_m": (POSITIVE,), "promote_distance_m": (POSITIVE,)}
+
     def terrain(self):
         from footfall.terrain import lanes
 
@@ -115,6 +132,8 @@ class CommandCurriculum:
     start_scale: float = 0.3
     step: float = 0.1
     promote_at: float = 0.7
+
+    DOMAINS: ClassVar = {"start_scale": (POSITIVE, within(0, 1)), "step": (POSITIVE,), "promote_at": (FRACTION,)}
 
 
 @dataclass
@@ -163,3 +182,19 @@ class TaskConfig:
     num_threads: int = 0
     """Physics threads; 0 = every core."""
     seed: int = 1
+
+    DOMAINS: ClassVar = {
+        "num_envs": (at_least(1),), "episode_length_s": (POSITIVE,), "command_resample_s": (POSITIVE,),
+        "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "base_height_target_m": (POSITIVE,),
+        "velocity_error_scale_mps": (POSITIVE,), "footstep_error_scale_m": (POSITIVE,),
+        "smoothness_period_s": (POSITIVE,), "num_threads": (NON_NEGATIVE,),
+    }
+
+    def validate(self) -> None:
+        """Raise ConfigError (naming the flag) for a field outside its domain or a physics step that
+        does not divide the control period (the gait clock and the physics would disagree)."""
+        check_config(self)
+        substeps = self.controller.control_dt_s / self.physics.timestep_s
+        if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
+            raise ConfigError("--physics.timestep-s", self.physics.timestep_s,
+                              f"must divide the control period {self.controller.control_dt_s:g} s")

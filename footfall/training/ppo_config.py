@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
+
+from footfall.validation import FRACTION, NON_NEGATIVE, POSITIVE, at_least, one_of
 
 
 @dataclass
@@ -37,6 +40,18 @@ class PPOConfig:
     """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it."""
     symmetry_loss_coef: float = 0.0
     """Weight of rsl_rl's mirror loss (the policy disagreeing with its mirror image); 0: off."""
+
+    DOMAINS: ClassVar = {
+        "num_steps_per_env": (at_least(1),), "max_iterations": (at_least(1),), "save_interval": (at_least(1),),
+        "hidden_dims": (at_least(1),), "init_noise_std": (POSITIVE,), "learning_rate": (POSITIVE,),
+        "activation": (one_of("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu",
+                              "swish", "mish", "identity"),),  # rsl_rl's resolve_nn_activation
+        "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,), "num_learning_epochs": (at_least(1),),
+        "num_mini_batches": (at_least(1),), "clip_param": (POSITIVE,), "entropy_coef": (NON_NEGATIVE,),
+        "gamma": (FRACTION,), "lam": (FRACTION,), "value_loss_coef": (NON_NEGATIVE,), "max_grad_norm": (POSITIVE,),
+        "compile_mode": (one_of("", "default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"),),
+        "symmetry_loss_coef": (NON_NEGATIVE,),
+    }
 
     def rsl_rl_dict(self) -> dict:
         """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads."""

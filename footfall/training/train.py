@@ -23,6 +23,7 @@ import contextlib
 import dataclasses
 import io
 import json
+import math
 import signal
 import subprocess
 import threading
@@ -35,7 +36,9 @@ from rsl_rl.algorithms import PPO
 from torch.utils.tensorboard import SummaryWriter
 
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
-from footfall.controller.policy import FORMAT, PolicyError, policy_from_checkpoint, read_checkpoint, save_atomic
+from footfall.controller.policy import FORMAT, policy_from_checkpoint, read_checkpoint, save_atomic
+from footfall.errors import PolicyError
+from footfall.io import read_jsonl
 from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.task.config import TaskConfig
@@ -74,7 +77,7 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
         "physics": dataclasses.asdict(task.physics),
         "task": dataclasses.asdict(task),
         "ppo": dataclasses.asdict(ppo),
-        "torch": torch.__version__,
+        "torch": str(torch.__version__),  # a plain str: checkpoints hold tensors and plain data only
     }
 
 
@@ -134,6 +137,9 @@ class Trainer:
             raise PolicyError("--resume continues a run; --init-from starts one: pass only one")
         if init_from is not None:
             parent = read_checkpoint(init_from)
+            if "critic_state_dict" not in parent:
+                raise PolicyError(f"--init-from {init_from}: an exported policy (actor only); fine-tuning "
+                                  f"starts from a training checkpoint (a run's checkpoint.pt)")
             for key in ("hidden_dims", "activation"):
                 if parent["meta"]["ppo"][key] != getattr(ppo, key):
                     raise PolicyError(f"{init_from} has another network ({key} {parent['meta']['ppo'][key]})")
@@ -288,14 +294,8 @@ class Trainer:
         between two checkpoints wrote them; they are trained again)."""
         path = self.run_dir / "progress.jsonl"
         if path.is_file():
-            kept = []
-            for line in path.read_text().splitlines():
-                try:
-                    if json.loads(line)["iteration"] <= self.meta["iterations"]:
-                        kept.append(line + "\n")
-                except (ValueError, KeyError, TypeError):
-                    pass  # a line cut short by a kill
-            path.write_text("".join(kept))
+            kept = [r for r in read_jsonl(path) if r.get("iteration", math.inf) <= self.meta["iterations"]]
+            path.write_text("".join(json.dumps(r) + "\n" for r in kept))
         return open(path, "a")
 
     def _check(self, row: dict, log) -> bool:

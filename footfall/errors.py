@@ -1,0 +1,29 @@
+"""The errors a user can cause. The CLI prints any `FootfallError` as one line and exits with 2;
+anything else is a bug in footfall and keeps its traceback."""
+
+from __future__ import annotations
+
+
+class FootfallError(Exception):
+    """Bad input: a flag, a path or a file. Its text is the whole message."""
+
+
+class UsageError(FootfallError):
+    """A flag or path the command cannot use."""
+
+
+class ConfigError(UsageError):
+    """A config field outside its domain, named as its flag: `--physics.timestep-s 0: must be > 0`."""
+
+    def __init__(self, flag: str, value, rule: str):
+        shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
+        super().__init__(f"{flag} {shown}: {rule}")
+        self.flag = flag
+
+
+class PolicyError(FootfallError):
+    """A checkpoint or policy file that cannot be used: missing, corrupt, unsafe or built for other code."""
+
+
+class CommandError(FootfallError, ValueError):
+    """A command outside what the policy was trained for."""

@@ -1,0 +1,139 @@
+"""Domains of config fields, checked before any work starts.
+
+A config dataclass declares `DOMAINS: ClassVar[dict[str, tuple[Rule, ...]]]`, field name (or "*"
+for every field without its own entry) to rules. `check_config` walks a config and its nested
+configs: every float must be finite (NaN passes every `<`), then each rule must hold. The error
+names the field as its command-line flag (`--physics.timestep-s`), so a config built from flags,
+from a policy file or in code is refused with the same line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from footfall.errors import ConfigError, UsageError
+
+
+def flag_name(prefix: str, name: str) -> str:
+    """The command-line flag of a config field: ("physics.", "timestep_s") -> --physics.timestep-s."""
+    return "--" + (prefix + name).replace("_", "-")
+
+
+@dataclass(frozen=True)
+class Rule:
+    text: str
+    test: Callable[[Any], bool]
+    whole: bool = False
+    """Tested on a tuple as a whole (ordering, length) rather than on each element."""
+
+    def holds(self, value) -> bool:
+        if self.whole or not isinstance(value, tuple):
+            return bool(self.test(value))
+        return all(self.test(v) for v in value)
+
+
+POSITIVE = Rule("must be > 0", lambda x: x > 0)
+NON_NEGATIVE = Rule("must be >= 0", lambda x: x >= 0)
+FRACTION = Rule("must be in [0, 1]", lambda x: 0 <= x <= 1)
+ORDERED = Rule("must be ordered, low <= high", lambda v: all(a <= b for a, b in zip(v, v[1:])), whole=True)
+
+
+def at_least(n) -> Rule:
+    return Rule(f"must be >= {n}", lambda x: x >= n)
+
+
+def within(lo, hi) -> Rule:
+    return Rule(f"must be in [{lo}, {hi}]", lambda x: lo <= x <= hi)
+
+
+def one_of(*choices) -> Rule:
+    return Rule(f"must be one of {', '.join(map(repr, choices))}", lambda x: x in choices)
+
+
+def length(n: int) -> Rule:
+    return Rule(f"needs {n} values", lambda v: len(v) == n, whole=True)
+
+
+def _numbers(value) -> tuple:
+    items = value if isinstance(value, tuple) else (value,)
+    return tuple(v for v in items if isinstance(v, float))
+
+
+def check_config(cfg, prefix: str = "") -> None:
+    """Raise ConfigError for the first field of cfg (or of a nested config) outside its domain."""
+    domains = getattr(type(cfg), "DOMAINS", {})
+    for f in dataclasses.fields(cfg):
+        value = getattr(cfg, f.name)
+        if dataclasses.is_dataclass(value):
+            check_config(value, prefix + f.name + ".")
+            continue
+        flag = flag_name(prefix, f.name)
+        if not all(math.isfinite(v) for v in _numbers(value)):
+            raise ConfigError(flag, value, "must be finite")
+        for rule in domains.get(f.name, domains.get("*", ())):
+            if not rule.holds(value):
+                raise ConfigError(flag, value, rule.text)
+
+
+def finite(text: str) -> float:
+    """argparse type: a finite float."""
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return x
+
+
+def number_at_least(low: float):
+    """argparse type: a finite float >= low."""
+    def parse(text: str) -> float:
+        x = finite(text)
+        if x < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low:g}, got {text}")
+        return x
+    return parse
+
+
+def int_at_least(low: int):
+    """argparse type: an integer >= low."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if n < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {text}")
+        return n
+    return parse
+
+
+def check_output_file(path: str | Path, flag: str) -> Path:
+    """A file a command will write at its end, checked before the work: not a directory, and its
+    folder writable (made then, if missing)."""
+    path = Path(path)
+    if path.is_dir():
+        raise UsageError(f"{flag} {path}: is a directory, expected a file")
+    check_output_dir(path.parent, flag)
+    return path
+
+
+def check_output_dir(path: str | Path, flag: str) -> Path:
+    """A folder a command will write into (made then, if missing): refused now if it or an
+    ancestor is a file, or if the part that exists is not writable."""
+    path = Path(path)
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UsageError(f"{flag} {path}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {path}: {existing} is not writable")
+    return path

@@ -1,0 +1,188 @@
+"""Bad input, table-driven: every refusal is exit status 2, one line on stderr that names the flag
+(or the file), no traceback, before any simulator is built, and nothing on disk changes."""
+
+import pytest
+import torch
+
+from footfall.cli import main
+from footfall.controller.policy import export_policy, read_checkpoint
+from footfall.task.config import TaskConfig
+from footfall.training.ppo_config import PPOConfig
+from footfall.training.train import CHECKPOINT, Trainer
+
+
+def _policy_variant(src, path, change):
+    ckpt = read_checkpoint(src)
+    change(ckpt)
+    torch.save(ckpt, path)
+
+
+class _Evil:
+    def __reduce__(self):  # unpickling this would create a file
+        import pathlib
+        return (pathlib.Path.touch, (pathlib.Path(_Evil.marker),))
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bad_input")
+    run = root / "run"
+    Trainer(TaskConfig(num_envs=4, num_threads=1), PPOConfig(num_steps_per_env=4, num_mini_batches=1,
+                                                            num_learning_epochs=1), run).learn(1, log=lambda _: None)
+    ckpt = run / CHECKPOINT
+    export_policy(ckpt, root / "exported")
+    (root / "file.txt").write_text("not a folder\n")
+    (root / "corrupt.pt").write_bytes(b"PK\x03\x04 truncated")
+    _Evil.marker = str(root / "pwned")
+    torch.save({"format": "footfall-checkpoint-v1", "meta": {}, "payload": _Evil()}, root / "evil.pt")
+    _policy_variant(ckpt, root / "meta_not_dict.pt", lambda c: c.update(meta=[1, 2]))
+    _policy_variant(ckpt, root / "meta_missing.pt", lambda c: c["meta"].pop("command_ranges"))
+    _policy_variant(ckpt, root / "meta_planner.pt", lambda c: c["meta"].update(planner="zmp"))
+    _policy_variant(ckpt, root / "meta_dt0.pt", lambda c: c["meta"].update(control_dt_s=0.0))
+    garbage = root / "garbage_run"
+    garbage.mkdir()
+    (garbage / "progress.jsonl").write_text((run / "progress.jsonl").read_text())
+    (garbage / CHECKPOINT).write_bytes(b"\x00" * 64)
+    empty = root / "empty_run"
+    empty.mkdir()
+    (empty / "progress.jsonl").write_text('{"iteration": 1, "sampl')
+    return root
+
+
+# (argv with {root} for the fixture's folder, text the one line must contain)
+CASES = [
+    (["fly"], "invalid choice"),
+    # train: task, physics, PPO and randomisation fields, and the run's own flags
+    (["train", "--planner", "zmp"], "--planner"),
+    (["train", "--num-envs", "0"], "--num-envs 0"),
+    (["train", "--num-envs", "-3"], "--num-envs -3"),
+    (["train", "--num-envs", "3.5"], "--num-envs"),
+    (["train", "--controller.ranges.step-duration-s", "0.4", "0.2"], "--controller.ranges.step-duration-s"),
+    (["train", "--controller.ranges.vx-mps", "-0.2", "5"], "--controller.ranges.vx-mps"),
+    (["train", "--iterations", "0"], "--iterations"),
+    (["train", "--ls-regulator", "maybe"], "--ls-regulator"),
+    (["train", "--check-every", "-1"], "--check-every"),
+    (["train", "--check-every", "0", "--until-bar"], "--until-bar"),
+    (["train", "--procs", "0"], "--procs"),
+    (["train", "--num-envs", "7", "--procs", "2"], "--num-envs 7"),
+    (["train", "--keep-every", "-1"], "--keep-every"),
+    (["train", "--ppo.save-interval", "0"], "--ppo.save-interval"),
+    (["train", "--ppo.learning-rate", "nan"], "--ppo.learning-rate"),
+    (["train", "--ppo.activation", "foo"], "--ppo.activation"),
+    (["train", "--ppo.num-mini-batches", "0"], "--ppo.num-mini-batches"),
+    (["train", "--num-envs", "4", "--ppo.num-steps-per-env", "4", "--ppo.num-mini-batches", "100"],
+     "--ppo.num-mini-batches"),
+    (["train", "--ppo.num-steps-per-env", "0"], "--ppo.num-steps-per-env"),
+    (["train", "--ppo.hidden-dims", "0"], "--ppo.hidden-dims"),
+    (["train", "--ppo.gamma", "1.5"], "--ppo.gamma"),
+    (["train", "--ppo.schedule", "cosine"], "--ppo.schedule"),
+    (["train", "--physics.timestep-s", "0"], "--physics.timestep-s"),
+    (["train", "--physics.timestep-s", "-0.005"], "--physics.timestep-s"),
+    (["train", "--physics.timestep-s", "0.003"], "--physics.timestep-s"),
+    (["train", "--physics.kp-nm-per-rad", "40", "40"], "--physics.kp-nm-per-rad"),
+    (["train", "--physics.armature-kgm2", "inf"], "--physics.armature-kgm2"),
+    (["train", "--randomization.friction", "2", "-1"], "--randomization.friction"),
+    (["train", "--randomization.push-velocity-mps", "nan"], "--randomization.push-velocity-mps"),
+    (["train", "--episode-length-s", "0"], "--episode-length-s"),
+    (["train", "--zero-command-prob", "2"], "--zero-command-prob"),
+    (["train", "--terminations.max-gravity-xy", "1.5"], "--terminations.max-gravity-xy"),
+    (["train", "--terrain.block-m", "0"], "--terrain.block-m"),
+    (["train", "--rewards.contact-schedule", "-9"], "--rewards.contact-schedule"),
+    (["train", "--run-dir", "{root}/file.txt"], "--run-dir"),
+    (["train", "--run-dir", "{root}/new", "--init-from", "{root}/exported/policy.pt"], "--init-from"),
+    (["train", "--run-dir", "{root}/run", "--num-envs", "4"], "--resume"),
+    (["train", "--run-dir", "{root}/run", "--resume", "--planner", "lipm", "--num-envs", "4"], "planner 'ls'"),
+    (["train", "--run-dir", "{root}/run", "--resume", "--init-from", "{root}/run/checkpoint.pt"], "--init-from"),
+    # policy files
+    (["check", "/nonexistent/policy.pt"], "checkpoint not found"),
+    (["check", "{root}/corrupt.pt"], "cannot read checkpoint"),
+    (["check", "{root}/evil.pt"], "refused"),
+    (["check", "{root}/meta_not_dict.pt"], "not a footfall checkpoint"),
+    (["check", "{root}/meta_missing.pt"], "metadata"),
+    (["check", "{root}/meta_planner.pt"], "unknown planner"),
+    (["check", "{root}/meta_dt0.pt"], "--control-dt-s"),
+    (["train", "--run-dir", "{root}/new", "--init-from", "{root}/evil.pt"], "refused"),
+    # check, play
+    (["check", "ls", "--seconds", "nan"], "--seconds"),
+    (["check", "ls", "--seconds", "-1"], "--seconds"),
+    (["check", "ls", "--json", "{root}/file.txt/x.json"], "--json"),
+    (["play", "--seconds", "nan"], "--seconds"),
+    (["play", "--seconds", "inf"], "--seconds"),
+    (["play", "--seconds", "0.001"], "--seconds"),
+    (["play", "--vx", "nan"], "--vx"),
+    (["play", "--step-duration", "nan"], "--step-duration"),
+    (["play", "--fps", "0"], "--fps"),
+    (["play", "--sim", "gazebo"], "--sim"),
+    (["play", "--gif", "{root}/file.txt/walk.gif"], "--gif"),
+    (["play", "--gif", "{root}"], "--gif"),
+    (["play", "--policy", "/no/such.pt"], "checkpoint not found"),
+    (["play", "--policy", "{root}/run/checkpoint.pt", "--vx", "1.5"], "outside the trained range"),
+    (["play", "--policy", "{root}/run/checkpoint.pt", "--step-duration", "0.6"], "outside the trained range"),
+    # eval, report, export
+    (["eval", "jump"], "invalid choice"),
+    (["eval", "velocity", "--out", "{root}/file.txt"], "--out"),
+    (["eval", "velocity", "--step-duration-s", "0.6", "--out", "{root}/eval"], "outside the trained range"),
+    (["eval", "velocity", "--policy", "lipm", "--ls-regulator", "true", "--out", "{root}/eval"], "LS policies only"),
+    (["eval", "push", "--max-impulses-ns", "-1", "--out", "{root}/eval"], "non-negative"),
+    (["eval", "velocity", "--workers", "-1"], "--workers"),
+    (["eval", "velocity", "--sim", "gazebo"], "--sim"),
+    (["eval", "velocity", "--policy", "/no/such.pt"], "checkpoint not found"),
+    (["eval", "rough", "--amplitudes-m", "nan"], "--amplitudes-m"),
+    (["eval", "push", "--max-impulses-ns", "nan"], "--max-impulses-ns"),
+    (["eval", "push", "--pushes", "0"], "--pushes"),
+    (["report", "--workers", "-1"], "--workers"),
+    (["report", "--out", "{root}/file.txt"], "--out"),
+    (["report", "--ls", "nope.pt", "--out", "{root}/report"], "--ls nope.pt"),
+    (["export", "{root}/run/checkpoint.pt", "--out", "{root}/file.txt"], "--out"),
+    (["export", "nope.pt", "--out", "{root}/exported2"], "checkpoint not found"),
+    # curves, bench
+    (["curves", "{root}/nowhere"], "no progress.jsonl"),
+    (["curves", "{root}/garbage_run", "--out", "{root}/c.png"], "cannot read checkpoint"),
+    (["curves", "{root}/empty_run", "--out", "{root}/c.png"], "no progress rows"),
+    (["curves", "{root}/run", "--out", "{root}"], "--out"),
+    (["bench", "--num-envs", "0"], "--num-envs"),
+    (["bench", "--num-envs", "7", "--procs", "2"], "split evenly"),
+]
+
+
+def _files(root):
+    return {p: p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture
+def no_simulator(monkeypatch):
+    """Refusals come before any work: building a simulator fails the case."""
+    from footfall.sim.mujoco_batch import MujocoBatch
+    from footfall.sim.pybullet_backend import PyBulletSim
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the input was accepted: a simulator was built")
+    monkeypatch.setattr(MujocoBatch, "__init__", refuse)
+    monkeypatch.setattr(PyBulletSim, "__init__", refuse)
+
+
+def test_there_are_at_least_forty_kinds():
+    assert len(CASES) >= 40
+
+
+@pytest.mark.parametrize("argv, expected", CASES, ids=[" ".join(a)[:60] for a, _ in CASES])
+def test_bad_input_is_one_line_exit_2_and_damages_nothing(capsys, world, no_simulator, argv, expected):
+    before = _files(world)
+    argv = [a.replace("{root}", str(world)) for a in argv]
+    with pytest.raises(SystemExit) as exc:
+        raise SystemExit(main(argv))
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert expected.replace("{root}", str(world)) in err[0]
+    assert "Traceback" not in err[0]
+    assert _files(world) == before  # nothing changed, nothing written
+    assert not (world / "pwned").exists()  # the malicious pickle's code never ran
+
+
+def test_a_shipped_policy_missing_from_the_checkout_is_one_line(capsys, tmp_path, monkeypatch):
+    import footfall.policies
+    monkeypatch.setattr(footfall.policies, "_DIR", tmp_path)  # a checkout without policy files
+    for argv, name in ((["play", "--policy", "lipm"], "lipm"), (["check", "ls"], "ls")):
+        assert main(argv) == 2
+        assert f"no shipped {name!r} policy" in capsys.readouterr().err
