@@ -56,12 +56,12 @@ def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_stat
     assert (~ctrl.swing_is_left).all()
 
 
-def test_joint_targets_are_nominal_plus_scaled_clipped_actions():
+def test_joint_targets_are_nominal_plus_scaled_actions():
     ctrl = FootstepController(2, make_planner("ls"))
-    a = torch.tensor([[0.0] * 10, [100.0] * 10])
+    a = torch.tensor([[0.0] * 10, [2.0] * 10])
     q = ctrl.joint_targets(a)
     torch.testing.assert_close(q[0], torch.tensor(C.NOMINAL_POSE_RAD))
-    torch.testing.assert_close(q[1], torch.tensor(C.NOMINAL_POSE_RAD) + 0.25 * 10.0)
+    torch.testing.assert_close(q[1], torch.tensor(C.NOMINAL_POSE_RAD) + 0.25 * 2.0)
 
 
 def test_observation_layout_is_defined_once_and_each_term_has_its_dimension(home_state):

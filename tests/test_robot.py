@@ -9,7 +9,7 @@ from footfall.robot.urdf import urdf_text
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.mujoco_model import build_model
 from footfall.sim.pybullet_backend import PyBulletSim
-from footfall.task.config import fallen
+from footfall.controller.loop import fallen
 
 
 @pytest.fixture(scope="module")

@@ -3,9 +3,10 @@
 The same object drives training, MuJoCo evaluation and PyBullet evaluation. It reads only
 `RobotState`; one control period is
 
-    state = backend.state(); events = ctrl.advance(state)      # clock, touchdowns, new targets
-    obs = observe(state, ctrl); a = policy(obs)
-    backend.step(ctrl.joint_targets(a))
+    obs = observe(backend.state(), ctrl); a = clip(policy(obs))
+    backend.step(ctrl.joint_targets(a)); events = ctrl.advance(backend.state())
+
+run by `ControlLoop` (controller/loop.py) in training and in every evaluation.
 
 Gait clock (as the LIPM baseline): phase phi in [0, 1) advances dt / (2 T_d) per control step;
 phi in [0, 0.5) is right stance / left swing, then the reverse. When phi crosses 0.5 or 1 the
@@ -150,9 +151,8 @@ class FootstepController:
 
     # --- actions ---------------------------------------------------------------------------
     def joint_targets(self, actions: Tensor) -> Tensor:
-        """PD set-points (N, 10) rad: nominal pose + scaled, clipped policy actions."""
-        a = torch.clamp(actions, -self.cfg.action_clip, self.cfg.action_clip)
-        return self.nominal_pose + self.cfg.action_scale_rad * a
+        """PD set-points (N, 10) rad: nominal pose + scaled actions (clipped by `ControlLoop`)."""
+        return self.nominal_pose + self.cfg.action_scale_rad * actions
 
     def stance_target_distance(self, state: RobotState) -> Tensor:
         """(N,) 3-D distance from the stance foot's sole to its target on the ground (z = 0)."""

@@ -22,7 +22,7 @@ class Config:
     steps: int = 100
     settle_s: float = 2.0
     winding_resistance_ohm: float = 0.2
-    """Per actuator, assumed: BEAR's winding resistance is not published (robot/bruce.md)."""
+    """Per actuator, assumed: BEAR's winding resistance is not in the BRUCE data sheet."""
     torque_constant_nm_per_a: float = TORQUE_CONSTANT_NM_PER_A
 
 

@@ -1,6 +1,6 @@
 """`footfall eval EXPERIMENT`: one of the paper's experiments for one policy in one simulator.
 
-Each experiment module (velocity, steps, duration, cot, push, tiles) holds its protocol as a
+Each experiment module (velocity, steps, duration, cot, push, tiles, rough, gaps) holds its protocol as a
 `Config` dataclass with the paper's values as defaults, the trials it needs, the summary metrics
 and its figure. This module runs them and writes `OUT/EXPERIMENT.json` (protocol, seeds, per-trial
 raw data, summary, git commit) and `OUT/EXPERIMENT.png`.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-# BEAR actuator: output torque = 0.35 N m per A of q-axis current, at the joint (robot/bruce.md).
+# BEAR actuator: output torque = 0.35 N m per A of q-axis current, at the joint (the BRUCE data sheet).
 TORQUE_CONSTANT_NM_PER_A = 0.35
 
 
@@ -36,7 +36,7 @@ def cost_of_transport(mech_work_j: float, torque_sq_integral: float, mass_kg: fl
 
     mechanical = sum_j integral |tau_j w_j| dt / (m d);
     electrical = (mechanical work + copper losses sum_j integral R (tau_j / k_t)^2 dt) / (m d).
-    `torque_sq_integral` is sum_j integral tau_j^2 dt; R is per actuator, an assumption (bruce.md: not
+    `torque_sq_integral` is sum_j integral tau_j^2 dt; R is per actuator, an assumption (the data sheet: not
     published).
     """
     if distance_m <= 0:

@@ -1,9 +1,10 @@
 """`footfall report`: every experiment for the shipped policies in both simulators, as one README.
 
 Writes OUT/<policy>_<sim>/EXPERIMENT.{json,png} and OUT/README.md with one table per experiment
-(ours in PyBullet and MuJoCo beside the paper's figure, for LIPM and LS), the figures, and a
-reading of where we agree with the paper. The LS policy is also run with its Raibert-type regulator
-switched on, since the paper credits LS's velocity tracking to it.
+(velocity, steps, duration, cot, push, tiles, rough, gaps: ours in PyBullet and MuJoCo beside the
+paper's figure, for LIPM and LS), the figures, and a reading of where we agree with the paper. The
+LS policy is also run with its Raibert-type regulator switched on, since the paper credits LS's
+velocity tracking to it, and the LS policies trained with the regulator and on rough ground.
 """
 
 from __future__ import annotations
@@ -200,7 +201,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "- the LS policy is trained with its Raibert-type regulator off, which is what made it walk at",
         "  the commanded speed; `LS + regulator` is that policy with the regulator switched on at test time;",
         "- the LIPM policy is fine-tuned from the LS policy (from scratch it walked at 0.15 m/s whatever",
-        "  the command), so both share an initialisation; it drifts about 1.3 m in 20 s stepping in place;",
+        "  the command), so both share an initialisation;",
         "- pushes: BRUCE weighs 4.6 kg, so 7 N s is a 1.5 m/s change of the whole robot's velocity; our",
         "  training pushes are +-0.3 m/s;",
         "- cost of transport: `J/(kg m)` is energy / (mass x distance); the paper's 0.2-0.4, from",
@@ -376,8 +377,9 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("report", help="run every experiment for both policies in both simulators; write a README",
-                       description="Runs velocity, steps, duration, cot, push and tiles for the LIPM and LS policies "
-                                   "in PyBullet and MuJoCo (and LS with its regulator on), and writes OUT/README.md.")
+                       description="Runs every experiment (velocity, steps, duration, cot, push, tiles, rough, gaps) "
+                                   "for the LIPM and LS policies in PyBullet and MuJoCo (and the LS comparisons), "
+                                   "and writes OUT/README.md.")
     p.add_argument("--out", default="report", help="output directory (default: report)")
     p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
     p.add_argument("--workers", type=int_at_least(1), default=None,

@@ -1,7 +1,8 @@
 """Run a trained policy under fixed commands in a simulator backend and record what happened.
 
-Used by every experiment. The loop is the controller's own (see footfall.controller.controller),
-so evaluation and training run the same planner, observation, policy and PD code.
+Used by every experiment. The control period is `ControlLoop.step` (controller/loop.py), the
+training task's own, so evaluation and training run the same planner, observation, clipping,
+PD set-points and fall test.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import torch
 from torch import Tensor
 
 from footfall.controller.controller import FootstepController
-from footfall.controller.observations import observe
+from footfall.controller.loop import ControlLoop, Terminations
 from footfall.controller.policy import Policy
 from footfall.errors import CommandError
 from footfall.experiments.metrics import joint_energy
@@ -21,7 +22,6 @@ from footfall.planners import planner_for
 from footfall.planners.gap_aware import GapAwarePlanner
 from footfall.planners.base import to_heading_frame
 from footfall.robot import constants as C
-from footfall.task.config import Terminations, fallen
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig, sense
 
@@ -104,6 +104,7 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     n = vel.shape[0]
     check_commands(policy, vel, step_duration_s)
     ctrl = make_controller(policy, n, sim, height_map)
+    loop = ControlLoop(sim, ctrl, terminations)
     ids = torch.arange(n)
     ctrl.set_command(ids, vel, step_duration_s)
     home = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(n, 1)
@@ -119,14 +120,12 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
                      touchdowns=[[] for _ in range(n)], mech_work_j=np.zeros(n), torque_sq_integral=np.zeros(n))
     xy, v = [], []
     for k in range(steps):
-        state = sim.state()
         # a robot that fell is not recorded any more: stop simulating it (PyBullet steps each world in turn)
-        failed = sim.step(ctrl.joint_targets(policy.act(observe(state, ctrl))), active=torch.from_numpy(~log.fell))
-        failed = failed.numpy() & ~log.fell
+        out = loop.step(policy.act(loop.observe()), active=torch.from_numpy(~log.fell))
+        state, events = out.state, out.events
+        failed = out.sim_failed.numpy() & ~log.fell
         log.sim_failed |= failed
-        state = sim.state()
-        events = ctrl.advance(state)
-        down = fallen(state, terminations).numpy() | failed
+        down = out.fell.numpy() | failed
         new = down & ~log.fell
         log.fall_time_s[new] = (k + 1) * log.dt_s
         log.fell |= down

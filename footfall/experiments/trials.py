@@ -138,8 +138,7 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
                       start_xy=torch.tensor([t.start_xy for t in trials], dtype=torch.float32),
                       height_map=spec.height_map)
     finally:
-        if hasattr(sim, "close"):
-            sim.close()
+        sim.close()
     return [_result(log, i, settle, spec) for i in range(n)]
 
 

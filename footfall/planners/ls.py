@@ -24,7 +24,7 @@ the stance foot:
   case is the floor that keeps it at least w_min from the stance foot.
 - Kp cap. Stance-referenced, the regulator feeds a speed error back as
   e_(k+1) = ((Kp + Kd) / T_d) e_k - (Kd / T_d) e_(k-1): with the paper's Kp = 0.3 s that is
-  unstable for T_d < Kp, the stalling trap of design.md. Kp is therefore capped at
+  unstable for T_d < Kp (README, "The Raibert regulator"). Kp is therefore capped at
   kp_max_steps * T_d (0.75: worst root modulus 0.71 at T_d = 0.2 s); the paper's gains hold as
   they are at T_d = 0.4 s. kp_max_steps = math.inf gives the literal, trapped gains.
 Delta is clipped to +-max_offset_m per axis (0 with regulator=False). Last, the target is kept at

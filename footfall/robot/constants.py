@@ -156,9 +156,6 @@ FOOT_LINKS = ("ankle_pitch_link_r", "ankle_pitch_link_l")
 # The sole point we report as "the foot position": under the ankle axis, on the sole.
 SOLE_POINT_M = (SOLE_DEPTH_M, 0.0, 0.0)
 
-THIGH_LENGTH_M = 0.204949408
-SHANK_LENGTH_M = 0.199880614
-
 # Height of the base origin above flat ground at the nominal pose: the soles sit at
 # (0.04, +-0.07, -0.42) m in the base frame (checked by tests/test_robot.py).
 NOMINAL_BASE_HEIGHT_M = 0.42

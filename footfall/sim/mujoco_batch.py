@@ -6,8 +6,6 @@ MuJoCo's position actuators turn into clipped PD torques at every physics step.
 
 from __future__ import annotations
 
-import re
-
 import mjbatch
 import mujoco
 import numpy as np
@@ -32,11 +30,9 @@ _GROUND_ONLY = np.array([1 if g == GROUND_GROUP else 0 for g in range(6)], dtype
 
 
 class MujocoBatch:
-    """`num_envs` BRUCE simulations. `step()` advances one control period of `substeps` physics steps.
-
-    Tensors returned by `state()` may be live views that change with the next `step()`: clone
-    what must outlive a step.
-    """
+    """`num_envs` BRUCE simulations (a `SimBackend`, sim/base.py). `step()` advances one control
+    period of `substeps` physics steps. Tensors returned by `state()` are live views of MuJoCo's
+    buffers where the types allow."""
 
     def __init__(self, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
                  num_threads: int = 0, terrain: Terrain | None = None):
@@ -68,6 +64,7 @@ class MujocoBatch:
         self._subtree_com, self._xpos = t(b.bind("subtree_com", _F32)), t(b.bind("xpos", _F32))
         self._xfrc = b.bind("xfrc_applied", _F32)
         self._warning = b.bind("warning")
+        self._time = b.bind("time")
         self._gain, self._bias = b.expand("actuator_gainprm"), b.expand("actuator_biasprm")
         self._friction, self._mass = b.expand("geom_friction"), b.expand("body_mass")
         self._nominal_kp = np.array(physics.kp_nm_per_rad, dtype=np.float64)
@@ -112,14 +109,17 @@ class MujocoBatch:
         simulations whose state went non-finite or that MuJoCo flagged unstable; they are reset."""
         self._ctrl[:] = joint_targets.detach().numpy()
         before = self._warning[:, _UNSTABLE, _WARNING_COUNT].copy()
+        stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
+        time_before = self._time.copy()
         failed = np.zeros(self.num_envs, dtype=bool)
         try:
-            self.batch.step(ids=None if active is None else active.numpy().astype(bool), nstep=self.substeps)
-        except RuntimeError as err:  # a MuJoCo error names the first failing simulation
-            match = re.search(r"(\d+)", str(err))
-            if match is None:
+            self.batch.step(ids=stepped, nstep=self.substeps)
+        except RuntimeError:
+            # A MuJoCo error: the others still ran, and a failing simulation keeps the state (and
+            # the clock) it had before the call, which is how it is found.
+            failed = stepped & (self._time == time_before)
+            if not failed.any():
                 raise
-            failed[int(match.group(1)) % self.num_envs] = True
         failed |= (self._warning[:, _UNSTABLE, _WARNING_COUNT] != before).any(axis=1)
         failed |= ~np.isfinite(self._qpos64).all(axis=1) | ~np.isfinite(self._qvel64).all(axis=1)
         if failed.any():
@@ -130,8 +130,11 @@ class MujocoBatch:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
         self._xfrc[:, self._base_id, :3] = force_n.numpy()
 
+    def close(self) -> None:
+        self.batch = None  # mjbatch frees its worlds and threads with the object
+
     # --- resets --------------------------------------------------------------------------
-    def reset_to_home(self, ids: np.ndarray) -> None:
+    def reset_to_home(self, ids: Tensor | np.ndarray) -> None:
         ids = np.asarray(ids, dtype=np.int64)
         self.batch.reset(ids, keyframe=0)
         self._xfrc[ids] = 0.0

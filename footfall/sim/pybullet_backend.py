@@ -66,7 +66,8 @@ def _add_ground(client: int, terrain: Terrain | None) -> int:
 
 
 class PyBulletSim:
-    """`num_envs` independent PyBullet worlds stepped in turn; API as `MujocoBatch`."""
+    """`num_envs` independent PyBullet worlds stepped in turn (a `SimBackend`, sim/base.py), with
+    explicit PD torques at every physics step."""
 
     def __init__(self, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
                  kp_nm_per_rad=C.KP_NM_PER_RAD, kd_nms_per_rad=C.KD_NMS_PER_RAD,
@@ -79,9 +80,12 @@ class PyBulletSim:
         self.substeps = max(1, round(control_dt_s / timestep_s))
         self.control_dt_s = self.substeps * timestep_s
         self.num_threads = 1
-        self.kp = np.asarray(kp_nm_per_rad, dtype=np.float64)
-        self.kd = np.asarray(kd_nms_per_rad, dtype=np.float64)
-        self._clients, self._robots = [], []
+        self._nominal_kp = np.asarray(kp_nm_per_rad, dtype=np.float64)
+        self._nominal_kd = np.asarray(kd_nms_per_rad, dtype=np.float64)
+        self.kp = np.tile(self._nominal_kp, (num_envs, 1))  # (N, 10) per robot, randomisable
+        self.kd = np.tile(self._nominal_kd, (num_envs, 1))
+        self._ground_friction = ground_friction
+        self._clients, self._robots, self._grounds = [], [], []
         self._urdf_dir = tempfile.TemporaryDirectory(prefix="footfall-pybullet-")
         urdf = Path(self._urdf_dir.name) / "bruce_rotors.urdf"
         urdf.write_text(urdf_text(rotor_inertia_kgm2=armature_kgm2))
@@ -96,6 +100,7 @@ class PyBulletSim:
                                 flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
             self._clients.append(c)
             self._robots.append(robot)
+            self._grounds.append(ground)
         c, r = self._clients[0], self._robots[0]
         names = {pb.getJointInfo(r, j, physicsClientId=c)[1].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
         links = {pb.getJointInfo(r, j, physicsClientId=c)[12].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
@@ -103,7 +108,9 @@ class PyBulletSim:
         self._feet = [links[f] for f in C.FOOT_LINKS]
         self._knees = [links[f"knee_pitch_link_{s}"] for s in "rl"]
         self._num_links = pb.getNumJoints(r, physicsClientId=c)
-        self._masses = np.array([pb.getDynamicsInfo(r, j, physicsClientId=c)[0] for j in range(-1, self._num_links)])
+        masses = np.array([pb.getDynamicsInfo(r, j, physicsClientId=c)[0] for j in range(-1, self._num_links)])
+        self._masses = np.tile(masses, (num_envs, 1))  # (N, links + 1), the base first
+        self._nominal_base_mass = float(masses[0])
         self._inertial_local = inertial_offset(c, r)
         self._inertial_local_inv = pb.invertTransform(*self._inertial_local)
         for c, r in zip(self._clients, self._robots):
@@ -112,7 +119,7 @@ class PyBulletSim:
             for foot in self._feet:
                 pb.changeDynamics(r, foot, lateralFriction=1.0, physicsClientId=c)
         self._force = np.zeros((num_envs, 3))
-        self._torque = np.zeros((num_envs, C.NUM_JOINTS))
+        self._q_des = np.tile(np.asarray(C.NOMINAL_POSE_RAD), (num_envs, 1))  # PD set-points held
         self._state: RobotState | None = None
         self.reset_to_home(torch.arange(num_envs))
 
@@ -143,8 +150,9 @@ class PyBulletSim:
         return {
             "base_pos": base, "base_quat": _to_wxyz(quat_xyzw), "base_lin_vel": v_base,
             "base_ang_vel": rot.T @ omega, "joint_pos": [j[0] for j in joints], "joint_vel": [j[1] for j in joints],
-            "joint_torque": self._torque[i], "foot_pos": feet, "foot_yaw": yaws, "foot_force_z": force,
-            "com_pos": (self._masses[:, None] * link_com).sum(0) / self._masses.sum(),
+            "joint_torque": self._pd_torque(i, np.array([j[0] for j in joints]), np.array([j[1] for j in joints])),
+            "foot_pos": feet, "foot_yaw": yaws, "foot_force_z": force,
+            "com_pos": (self._masses[i][:, None] * link_com).sum(0) / self._masses[i].sum(),
             "knee_height": [links[k][4][2] for k in self._knees],
         }
 
@@ -160,7 +168,7 @@ class PyBulletSim:
         """Hold `joint_targets` (N, 10) rad for one control period, in the worlds where `active`
         (N,) bool (default all). Returns (N,) bool: worlds whose state went non-finite; they are
         reset to the home pose, as MuJoCo resets its own."""
-        q_des = joint_targets.detach().numpy().astype(np.float64)
+        self._q_des[:] = joint_targets.detach().numpy().astype(np.float64)
         stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
         for i, (c, r) in enumerate(zip(self._clients, self._robots)):
             if not stepped[i]:
@@ -169,13 +177,12 @@ class PyBulletSim:
                 js = pb.getJointStates(r, self._joints, physicsClientId=c)
                 q = np.array([j[0] for j in js])
                 qd = np.array([j[1] for j in js])
-                tau = np.clip(self.kp * (q_des[i] - q) - self.kd * qd, -C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM)
+                tau = self._pd_torque(i, q, qd)
                 pb.setJointMotorControlArray(r, self._joints, pb.TORQUE_CONTROL, forces=list(tau), physicsClientId=c)
                 if self._force[i].any():
                     com = pb.getBasePositionAndOrientation(r, physicsClientId=c)[0]
                     pb.applyExternalForce(r, -1, list(self._force[i]), com, pb.WORLD_FRAME, physicsClientId=c)
                 pb.stepSimulation(physicsClientId=c)
-                self._torque[i] = tau
         self._state = None
         state = self.state()
         failed = ~(torch.isfinite(state.base_pos).all(-1) & torch.isfinite(state.joint_pos).all(-1)
@@ -189,6 +196,12 @@ class PyBulletSim:
         m = len(ids)
         self.set_state(ids, torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]]).repeat(m, 1),
                        torch.tensor([[1.0, 0, 0, 0]]).repeat(m, 1), torch.tensor(C.NOMINAL_POSE_RAD).repeat(m, 1))
+
+    def _pd_torque(self, i: int, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """World i's clipped PD torque at joint state (q, qd): what it applies from there, and what
+        `state()` reports (MuJoCo's actuator force is the same law at the same state)."""
+        tau = self.kp[i] * (self._q_des[i] - q) - self.kd[i] * qd
+        return np.clip(tau, -C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM)
 
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
@@ -215,6 +228,20 @@ class PyBulletSim:
             pb.resetBaseVelocity(r, [v[0] + dv[0], v[1] + dv[1], v[2]], w, physicsClientId=c)
         self._state = None
 
+    def set_actuator_scales(self, ids: Tensor, kp_scale: Tensor, kd_scale: Tensor, strength: Tensor) -> None:
+        idx = ids.numpy().astype(np.int64)
+        self.kp[idx] = self._nominal_kp[None] * kp_scale.numpy() * strength.numpy()
+        self.kd[idx] = self._nominal_kd[None] * kd_scale.numpy() * strength.numpy()
+
+    def set_friction_and_mass(self, friction_scale: Tensor, added_base_mass_kg: Tensor) -> None:
+        for i, (c, r) in enumerate(zip(self._clients, self._robots)):
+            # Bullet multiplies the two bodies' coefficients; the feet keep 1.0
+            pb.changeDynamics(self._grounds[i], -1, lateralFriction=self._ground_friction * float(friction_scale[i]),
+                              physicsClientId=c)
+            self._masses[i, 0] = self._nominal_base_mass + float(added_base_mass_kg[i])
+            pb.changeDynamics(r, -1, mass=self._masses[i, 0], physicsClientId=c)
+        self._state = None
+
     def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
                   base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
         for row, i in enumerate(ids.tolist()):
@@ -226,5 +253,4 @@ class PyBulletSim:
                 qd = 0.0 if joint_vel is None else float(joint_vel[row, k])
                 pb.resetJointState(r, j, float(joint_pos[row, k]), qd, physicsClientId=c)
             self._force[i] = 0.0
-            self._torque[i] = 0.0
         self._state = None

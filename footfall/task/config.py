@@ -5,15 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-import torch
-from torch import Tensor
-
 from footfall.controller.controller import ControllerConfig
-from footfall.controller.observations import projected_gravity
-from footfall.robot import constants as C
-from footfall.sim.state import RobotState
-from footfall.sim.physics import PhysicsConfig
+from footfall.controller.loop import Terminations
 from footfall.errors import ConfigError
+from footfall.robot import constants as C
+from footfall.sim.physics import PhysicsConfig
 from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, within
 
 
@@ -68,31 +64,6 @@ class Randomization:
                          "kp_scale": (POSITIVE, ORDERED), "kd_scale": (NON_NEGATIVE, ORDERED),
                          "motor_strength": (POSITIVE, ORDERED), "push_interval_s": (POSITIVE,),
                          "push_velocity_mps": (NON_NEGATIVE,)}
-
-
-@dataclass
-class Terminations:
-    """When a robot counts as fallen, in training and in every evaluation."""
-
-    min_base_height_m: float = 0.25
-    min_knee_height_m: float = 0.06
-    max_gravity_xy: float = 0.7
-    max_lin_vel_mps: float = 10.0
-    max_ang_vel_radps: float = 8.0
-
-    DOMAINS: ClassVar = {"min_base_height_m": (NON_NEGATIVE,), "min_knee_height_m": (NON_NEGATIVE,),
-                         "max_gravity_xy": (within(0, 1),), "max_lin_vel_mps": (POSITIVE,),
-                         "max_ang_vel_radps": (POSITIVE,)}
-
-
-def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
-    """(N,) bool: base or knees too low, tilted past |g_x| or |g_y| > max_gravity_xy, or tumbling."""
-    g = projected_gravity(state.base_quat)
-    return ((state.base_pos[:, 2] < t.min_base_height_m)
-            | (state.knee_height.min(-1).values < t.min_knee_height_m)
-            | (g[:, :2].abs().max(-1).values > t.max_gravity_xy)
-            | (torch.linalg.norm(state.base_lin_vel, dim=-1) > t.max_lin_vel_mps)
-            | (torch.linalg.norm(state.base_ang_vel, dim=-1) > t.max_ang_vel_radps))
 
 
 @dataclass

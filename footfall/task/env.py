@@ -1,9 +1,10 @@
 """The training task: BRUCE walking on planned footsteps, batched MuJoCo, rsl_rl `VecEnv`.
 
 One `step(actions)`:
-  1. PD set-points from the actions; physics for one control period (non-finite sims reset);
-  2. the controller's clock advances (touchdowns recorded, new footstep targets planned);
-  3. pushes; rewards (each term logged); terminations and time-outs;
+  1-2. one period of the control loop (controller/loop.py, the same as every evaluation's): PD
+     set-points from the clipped actions, physics (non-finite sims reset), the gait clock
+     (touchdowns recorded, new footstep targets planned), falls;
+  3. pushes; rewards (each term logged); time-outs;
   4. finished episodes reset (randomised gains, new commands), commands resampled on schedule;
   5. observations: actor gets uniform noise, critic the clean copy.
 
@@ -19,13 +20,14 @@ from tensordict import TensorDict
 from torch import Tensor
 
 from footfall.controller.controller import FootstepController
-from footfall.controller.observations import OBS_DIM, noise_scale, observe
+from footfall.controller.loop import ControlLoop
+from footfall.controller.observations import OBS_DIM, noise_scale
 from footfall.planners import planner_for
 from footfall.planners.base import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
-from footfall.task.config import TaskConfig, fallen
+from footfall.task.config import TaskConfig
 
 
 class WalkingEnv:
@@ -45,8 +47,9 @@ class WalkingEnv:
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
         self._episode_velocity_reward = torch.zeros(n)  # unweighted sum over the episode, max 2 per step
-        self.dt_s = self.sim.control_dt_s
         self.ctrl = FootstepController(n, planner_for(cfg.planner, cfg.ls_regulator), cfg.controller)
+        self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
+        self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
         self._resample_every = max(1, int(round(cfg.command_resample_s / self.dt_s)))
         self._push_every = max(1, int(round(cfg.randomization.push_interval_s / self.dt_s)))
@@ -70,12 +73,10 @@ class WalkingEnv:
 
     def step(self, actions: Tensor) -> tuple[TensorDict, Tensor, Tensor, dict]:
         cfg = self.cfg
-        self.prev_prev_actions, self.prev_actions = self.prev_actions, self.actions
-        self.actions = torch.clamp(actions, -cfg.controller.action_clip, cfg.controller.action_clip)
-        nonfinite = self.sim.step(self.ctrl.joint_targets(self.actions))
-        state = self.sim.state()
+        out = self.loop.step(actions)
+        state, events, nonfinite = out.state, out.events, out.sim_failed
+        self.prev_prev_actions, self.prev_actions, self.actions = self.prev_actions, self.actions, out.actions
         self.episode_length_buf += 1
-        events = self.ctrl.advance(state)
         self._push()
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
@@ -93,7 +94,7 @@ class WalkingEnv:
 
         if cfg.only_positive_rewards:
             reward = torch.clamp(reward, min=0.0)
-        fell = fallen(state, cfg.terminations) & ~nonfinite
+        fell = out.fell
         time_out = self.episode_length_buf >= self.max_episode_length
         reward -= cfg.rewards.termination * fell.float()
         reward[nonfinite] = 0.0  # the state was replaced by the home pose: nothing to credit
@@ -126,7 +127,7 @@ class WalkingEnv:
         return lo + (hi - lo) * torch.rand(*shape, generator=self.generator)
 
     def _observations(self) -> TensorDict:
-        clean = observe(self.sim.state(), self.ctrl)
+        clean = self.loop.observe()
         noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator) - 1)
         return TensorDict({"policy": noisy, "critic": clean}, batch_size=[self.num_envs])
 
