@@ -198,4 +198,4 @@ def test_a_mujoco_error_in_one_simulation_resets_that_one_only():
     failed = sim.step(POSE.repeat(3, 1))
     assert failed.tolist() == [False, True, False]
     z = sim.state().base_pos[:, 2]
-    assert float(z[1]) == pytest.approx(HOME[2], abs=1e-3) and float(z[0]) < 1.0  # home; the others fell
+    assert float(z[1]) == pytest.approx(float(HOME[2]), abs=1e-3) and float(z[0]) < 1.0  # home; the others fell
