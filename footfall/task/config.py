@@ -112,6 +112,10 @@ class TaskConfig:
     planner: str = "ls"
     num_envs: int = 1024
     episode_length_s: float = 10.0
+    start_at_command: bool = False
+    """Start every episode with the whole robot moving at its commanded velocity (reference-state
+    initialisation): a robot that walks from its first step sees the footsteps of walking. For
+    LIPM they are capture points of a moving CoM, which standing still never shows."""
     random_episode_start: bool = False
     """Start the first episodes at random times in [0, episode_length_s) (legged_gym, the baseline),
     so that resets spread out instead of arriving in lock-step."""

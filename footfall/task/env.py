@@ -160,6 +160,8 @@ class WalkingEnv:
         self._episode_velocity_reward[ids] = 0.0
         self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0
         self._sample_commands(ids)
+        if self.cfg.start_at_command:
+            self.sim.add_base_velocity(ids, from_heading_frame(self.ctrl.cmd_vel[ids], self.ctrl.heading[ids]))
         self.ctrl.reset(ids, self.sim.state())
 
     def _update_command_scale(self, finished: Tensor) -> None:
