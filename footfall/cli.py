@@ -88,8 +88,8 @@ def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
 def _export(args: argparse.Namespace) -> int:
     from footfall.controller.policy import export_policy
 
-    path = export_policy(args.checkpoint, check_output_dir(args.out, "--out"))
-    print(f"wrote {path} and {path.with_suffix('.json')}")
+    paths = export_policy(args.checkpoint, check_output_dir(args.out, "--out"), onnx=args.onnx)
+    print("wrote " + ", ".join(map(str, paths)))
     return 0
 
 
@@ -123,9 +123,13 @@ def build_parser() -> argparse.ArgumentParser:
     train.set_defaults(func=_train)
 
     export = sub.add_parser("export", help="write a checkpoint's policy (weights, normaliser, metadata) for shipping",
-                            description="Writes OUT/policy.pt (actor and normaliser only) and OUT/policy.json.")
+                            description="Writes OUT/policy.pt (actor and normaliser only) and OUT/policy.json; "
+                                        "with --onnx also OUT/policy.onnx for a robot's own controller.")
     export.add_argument("checkpoint")
     export.add_argument("--out", required=True, help="directory, e.g. footfall/policies/ls")
+    export.add_argument("--onnx", action="store_true",
+                        help="also write policy.onnx: obs (B, OBS_DIM) -> actions (B, 10), normaliser folded in "
+                             "(needs the onnx package: pip install -e \".[onnx]\")")
     export.set_defaults(func=_export)
 
     from footfall.experiments import bench, check, curves, eval, play, report

@@ -26,14 +26,16 @@ def parse_bool(text: str) -> bool:
     raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
 
 
-def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tuple[str, ...] = ()) -> None:
+def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tuple[str, ...] = (),
+               default_text: str | None = None) -> None:
+    """default_text replaces each flag's "default: <value>" help (e.g. for overrides of a policy's own)."""
     hints = typing.get_type_hints(type(cfg))
     for f in dataclasses.fields(cfg):
         if f.name in skip:
             continue
         value = getattr(cfg, f.name)
         if dataclasses.is_dataclass(value):
-            add_fields(parser, value, prefix + f.name + ".")
+            add_fields(parser, value, prefix + f.name + ".", default_text=default_text)
             continue
         hint = hints[f.name]
         kwargs: dict = {"dest": _dest(prefix, f.name), "default": None, "metavar": "X"}
@@ -47,7 +49,17 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
         else:
             kwargs.update(type=finite if isinstance(value, float) else type(value))
         shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
-        parser.add_argument(flag_name(prefix, f.name), help=f"default: {shown}", **kwargs)
+        parser.add_argument(flag_name(prefix, f.name), help=default_text or f"default: {shown}", **kwargs)
+
+
+def given_fields(args: argparse.Namespace, cfg, prefix: str = "") -> dict:
+    """The (flat) fields of cfg given on the command line, name -> value."""
+    out = {}
+    for f in dataclasses.fields(cfg):
+        given = getattr(args, _dest(prefix, f.name), None)
+        if given is not None:
+            out[f.name] = tuple(given) if isinstance(getattr(cfg, f.name), tuple) else given
+    return out
 
 
 def apply_fields(args: argparse.Namespace, cfg, prefix: str = ""):

@@ -24,3 +24,19 @@ def yaw_of(q: Tensor) -> Tensor:
     """Heading (yaw about world z) of q (N, 4), rad."""
     w, x, y, z = q.unbind(-1)
     return torch.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def heading_rotation(yaw: Tensor) -> Tensor:
+    """(N, 2, 2) rotation matrices R(yaw) taking heading-frame xy vectors to the world."""
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    return torch.stack([torch.stack([c, -s], -1), torch.stack([s, c], -1)], -2)
+
+
+def from_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
+    """Heading-frame vectors (N, 2) -> world (N, 2): R(yaw) v."""
+    return (heading_rotation(yaw) @ vec_xy.unsqueeze(-1)).squeeze(-1)
+
+
+def to_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
+    """World vectors (N, 2) -> heading frame (N, 2): R(yaw)^T v."""
+    return (heading_rotation(yaw).transpose(-1, -2) @ vec_xy.unsqueeze(-1)).squeeze(-1)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import glob
 import json
 import os
+import subprocess
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -61,3 +62,13 @@ def save_json_atomic(obj, path: str | Path) -> Path:
             json.dump(obj, f, separators=(",", ":"))
             f.write("\n")
     return write_atomic(path, write)
+
+
+def git_commit() -> str:
+    """The short commit of the checkout footfall runs from, recorded with every result."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             cwd=Path(__file__).parent, timeout=5)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"

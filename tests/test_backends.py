@@ -9,7 +9,7 @@ import torch
 
 from footfall.controller.controller import ControllerConfig, FootstepController
 from footfall.controller.loop import ControlLoop
-from footfall.planners import make_planner, planner_for
+from footfall.planners import make_planner
 from footfall.robot import constants as C
 from footfall.sim.base import SimBackend
 from footfall.sim.mujoco_batch import MujocoBatch
@@ -165,7 +165,7 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
     s = env.sim.state()
     sim = MujocoBatch(2, cfg.controller.control_dt_s, cfg.physics, num_threads=1)
     sim.set_state(torch.arange(2), s.base_pos.clone(), s.base_quat.clone(), s.joint_pos.clone())
-    ctrl = FootstepController(2, planner_for("ls", cfg.ls_regulator), cfg.controller)
+    ctrl = FootstepController(2, make_planner("ls", cfg.ls), cfg.controller)
     ctrl.set_command(torch.arange(2), env.ctrl.cmd_vel.clone(), env.ctrl.step_duration_s.clone())
     ctrl.reset(torch.arange(2), sim.state())
     loop = ControlLoop(sim, ctrl, cfg.terminations)

@@ -31,7 +31,7 @@ def test_every_config_field_is_a_flag(capsys):
         main(["train", "--help"])
     help_text = capsys.readouterr().out
     for flag in ("--ppo.learning-rate", "--rewards.contact-schedule", "--randomization.friction",
-                 "--physics.timestep-s", "--controller.ranges.step-duration-s", "--ls-regulator"):
+                 "--physics.timestep-s", "--controller.ranges.step-duration-s", "--ls.regulator", "--lipm.step-width-m"):
         assert flag in help_text
 
 

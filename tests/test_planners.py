@@ -7,6 +7,7 @@ import math
 import pytest
 import torch
 
+from footfall.geometry import from_heading_frame, heading_rotation, to_heading_frame
 from footfall.planners import (
     PLANNERS,
     LIPMConfig,
@@ -14,10 +15,7 @@ from footfall.planners import (
     LinearStepPlanner,
     LSConfig,
     PlannerInput,
-    from_heading_frame,
-    heading_rotation,
     make_planner,
-    to_heading_frame,
 )
 from footfall.planners.lipm import (
     capture_point_end_of_step,

@@ -8,7 +8,7 @@ import torch
 
 from footfall.cli import main
 from footfall.planners import LinearStepPlanner, LSConfig, PlannerInput
-from footfall.planners.base import from_heading_frame
+from footfall.geometry import from_heading_frame
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.pybullet_backend import PyBulletSim

@@ -11,6 +11,7 @@ import torch
 from footfall.controller.observations import OBS_DIM
 from footfall.controller.policy import load_policy, read_checkpoint
 from footfall.errors import PolicyError
+from footfall.planners import LSConfig
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import CHECKPOINT, Trainer
@@ -69,8 +70,8 @@ def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(tra
         Trainer(_task(), TINY, run)
     with pytest.raises(PolicyError, match="planner"):
         Trainer(_task("lipm"), TINY, run, resume=True)
-    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls_regulator=True)
-    with pytest.raises(PolicyError, match="task.ls_regulator"):
+    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls=LSConfig(regulator=True))
+    with pytest.raises(PolicyError, match="task.ls.regulator"):
         Trainer(regulated, TINY, run, resume=True)
     assert (run / CHECKPOINT).read_bytes() == before
 
@@ -165,7 +166,7 @@ def test_export_keeps_only_what_inference_needs(trained, tmp_path):
     from footfall.controller.policy import export_policy
 
     run = trained[0]
-    path = export_policy(run / CHECKPOINT, tmp_path / "ls")
+    path = export_policy(run / CHECKPOINT, tmp_path / "ls")[0]
     slim = torch.load(path, weights_only=False)
     assert set(slim) == {"format", "meta", "actor_state_dict"}
     assert (tmp_path / "ls" / "policy.json").is_file()
@@ -249,3 +250,40 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
     assert first_bar_pass(runs["run"])["iteration"] == 4
     assert "passed" in time_to_walk_table(runs).splitlines()[1]
 
+
+
+def test_the_planner_config_travels_with_the_policy_and_evaluation_overrides_leave_it_alone(trained):
+    run = trained[0]
+    policy = load_policy(run / CHECKPOINT)
+    assert policy.planner_config() == LSConfig(regulator=False)  # the task's default, recorded
+    before = dict(policy.meta)
+    assert policy.planner_config({"regulator": True, "w_min_m": 0.05}) == LSConfig(regulator=True, w_min_m=0.05)
+    assert policy.meta == before and policy.planner_config() == LSConfig(regulator=False)
+
+
+def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulator_flag(trained):
+    ckpt = read_checkpoint(trained[0] / CHECKPOINT)
+    del ckpt["meta"]["planner_config"]
+    ckpt["meta"]["ls_regulator"] = True
+    from footfall.controller.policy import policy_from_checkpoint
+    assert policy_from_checkpoint(ckpt, "legacy").planner_config() == LSConfig(regulator=True)
+
+
+def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp_path):
+    """What a robot's C++ controller would load: the normaliser is inside the graph, so raw
+    observations go in (any batch size) and the deterministic actions come out."""
+    ort = pytest.importorskip("onnxruntime")
+    from footfall.controller.policy import export_policy
+
+    run = trained[0]
+    onnx_path = export_policy(run / CHECKPOINT, tmp_path / "ls", onnx=True)[1]
+    assert onnx_path.name == "policy.onnx"
+    session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    obs = 3.0 * torch.randn(7, OBS_DIM, generator=torch.Generator().manual_seed(0))
+    (actions,) = session.run(["actions"], {"obs": obs.numpy()})
+    expected = load_policy(run / CHECKPOINT).act(obs)
+    torch.testing.assert_close(torch.from_numpy(actions), expected, atol=1e-5, rtol=1e-4)
+    # the normaliser is not the identity here, so the comparison covers it
+    ckpt = read_checkpoint(run / CHECKPOINT)
+    mean = ckpt["actor_state_dict"]["obs_normalizer._mean"]
+    assert float(mean.abs().max()) > 1e-3

@@ -23,7 +23,7 @@ import torch
 from torch import Tensor
 
 from footfall.planners import PlannerInput, StepPlanner
-from footfall.planners.base import from_heading_frame
+from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.validation import ORDERED, POSITIVE, within

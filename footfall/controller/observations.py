@@ -14,7 +14,7 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController
 from footfall.geometry import quat_rotate_inverse, wrap_angle, yaw_of
-from footfall.planners.base import from_heading_frame
+from footfall.geometry import from_heading_frame
 from footfall.sim.state import LEFT, RIGHT, RobotState
 
 

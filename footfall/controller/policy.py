@@ -6,6 +6,7 @@ Checkpoints are written atomically (footfall.io), so an interrupted save never l
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pickle
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ from footfall.controller.controller import CommandRanges, ControllerConfig
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
 from footfall.errors import ConfigError, PolicyError
 from footfall.io import write_atomic
-from footfall.planners import PLANNERS, planner_reading
+from footfall.planners import PLANNERS, planner_config_class, planner_reading
 from footfall.robot import constants as C
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import check_config
@@ -85,6 +86,17 @@ class Policy:
         return ControllerConfig(control_dt_s=m["control_dt_s"], action_scale_rad=m["action_scale_rad"],
                                 action_clip=m["action_clip"], ranges=ranges)
 
+    def planner_config(self, overrides: dict | None = None):
+        """The planner's config as trained (`meta["planner_config"]`; policies from before it was
+        recorded used the defaults and `meta["ls_regulator"]`), with `overrides` (field -> value)
+        replaced: an evaluation's explicit choice, never written back into the metadata."""
+        cls = planner_config_class(self.planner)
+        recorded = self.meta.get("planner_config")
+        if recorded is None:
+            recorded = {"regulator": self.meta["ls_regulator"]} if self.planner == "ls" else {}
+        cfg = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
+        return dataclasses.replace(cfg, **(overrides or {}))
+
     def physics_config(self) -> PhysicsConfig:
         """Simulation settings and PD gains of training."""
         return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in self.meta["physics"].items()})
@@ -128,6 +140,7 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
     try:
         check_config(policy.controller_config())
         check_config(policy.physics_config(), "physics.")
+        check_config(policy.planner_config(), f"{policy.planner}.")
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise PolicyError(f"{source}: metadata does not match this version of footfall ({err!r})") from None
     except ConfigError as err:
@@ -135,13 +148,36 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
     return policy
 
 
-def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
-    """Write what inference needs (actor weights, normaliser, metadata) as out_dir/policy.pt, and the
-    metadata as out_dir/policy.json for people and tools."""
+def export_policy(checkpoint: str | Path, out_dir: str | Path, onnx: bool = False) -> list[Path]:
+    """Write what inference needs (actor weights, normaliser, metadata) as out_dir/policy.pt, the
+    metadata as out_dir/policy.json for people and tools, and with `onnx` out_dir/policy.onnx: the
+    deterministic actor with the observation normaliser folded in, input "obs" (B, OBS_DIM) in
+    the layout of controller/observations.py, output "actions" (B, 10), what a robot's C++
+    controller loads. Returns the paths written."""
     ckpt = read_checkpoint(checkpoint)
     out_dir = Path(out_dir)
     path = out_dir / "policy.pt"
     save_atomic({"format": FORMAT, "meta": ckpt["meta"], "actor_state_dict": ckpt["actor_state_dict"]}, path)
-    (out_dir / "policy.json").write_text(json.dumps(ckpt["meta"], indent=2, default=str) + "\n")
+    written = [path]
+    if onnx:
+        written.append(_export_onnx(ckpt, out_dir / "policy.onnx"))
+    meta_path = out_dir / "policy.json"
+    write_atomic(meta_path, lambda tmp: Path(tmp).write_text(json.dumps(ckpt["meta"], indent=2, default=str) + "\n"))
     load_policy(path)
-    return path
+    return written + [meta_path]
+
+
+def _export_onnx(ckpt: dict, path: Path) -> Path:
+    import warnings
+
+    meta = ckpt["meta"]
+    actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
+    actor.load_state_dict(ckpt["actor_state_dict"])
+    module = actor.as_onnx(verbose=False).eval()  # rsl_rl: normaliser + MLP + deterministic output
+
+    def write(tmp):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)  # the TorchScript exporter: no onnxscript needed
+            torch.onnx.export(module, (torch.zeros(1, OBS_DIM),), tmp, input_names=["obs"], output_names=["actions"],
+                              dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False)
+    return write_atomic(path, write)

@@ -14,24 +14,29 @@ import json
 import time
 from pathlib import Path
 
-from footfall.cli_config import add_fields, apply_fields, parse_bool
+from footfall.cli_config import add_fields, apply_fields, given_fields
 from footfall.controller.policy import load_policy
-from footfall.io import save_json_atomic
-from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.errors import CommandError, UsageError
+from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.experiments.rollout import SIMULATORS
-from footfall.validation import check_config, check_output_dir, int_at_least
 from footfall.experiments.trials import check_trial_commands, run_trials, trial_dicts
+from footfall.io import git_commit, save_json_atomic
+from footfall.planners import LIPMConfig, LSConfig
 from footfall.policies import resolve
-from footfall.training.train import git_commit
+from footfall.validation import check_config, check_output_dir, int_at_least
+
 
 EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles, rough, gaps)}
 
 
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
-                   workers: int | None = None, ls_regulator: bool | None = None, show_progress: bool = True) -> dict:
-    """Run one experiment and write its JSON and PNG into out_dir. Raises ValueError for an impossible
-    protocol, CommandError for commands outside the trained range, PolicyError for a bad policy."""
+                   workers: int | None = None, planner_overrides: dict | None = None,
+                   show_progress: bool = True) -> dict:
+    """Run one experiment and write its JSON and PNG into out_dir. planner_overrides, planner name ->
+    {field: value}, change the policy's planner config for this evaluation (`--ls.regulator true`
+    is {"ls": {"regulator": True}}); only the policy's own planner may be named. Raises
+    ValueError for an impossible protocol, CommandError for commands outside the trained range,
+    PolicyError for a bad policy."""
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENTS)}")
     if sim_name not in SIMULATORS:
@@ -42,8 +47,13 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     module.validate(cfg)
     out_dir = check_output_dir(out_dir, "--out")
     policy = load_policy(resolve(policy_ref))
-    if ls_regulator is not None and policy.planner != "ls":
-        raise ValueError("--ls-regulator applies to LS policies only")
+    named = {k: v for k, v in (planner_overrides or {}).items() if v}
+    for other in set(named) - {policy.planner}:
+        raise ValueError(f"--{other}.* overrides apply to {other.upper()} policies only; this policy's "
+                         f"planner is {policy.planner}")
+    overrides = named.get(policy.planner, {})
+    planner_cfg = policy.planner_config(overrides)
+    check_config(planner_cfg, f"{policy.planner}.")
     groups = module.trials(cfg)
     for trials, _ in groups.values():  # before anything is written
         check_trial_commands(policy, trials)
@@ -51,13 +61,13 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     t0 = time.perf_counter()
     data = {
         "experiment": name, "policy": policy_ref, "planner": policy.planner, "sim": sim_name,
-        "ls_regulator": policy.meta.get("ls_regulator") if ls_regulator is None else ls_regulator,
+        "planner_config": dataclasses.asdict(planner_cfg), "planner_overrides": overrides,
         "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.meta["control_dt_s"],
         "policy_meta": {k: policy.meta.get(k) for k in ("iterations", "samples", "wall_clock_s", "git_commit")},
         "interrupted": False,
     }
     if name == "tiles":
-        record, strip = module.run(cfg, policy_ref, sim_name, ls_regulator)
+        record, strip = module.run(cfg, policy_ref, sim_name, overrides)
         import imageio.v2 as imageio
         imageio.imwrite(out_dir / "tiles.png", strip)
         data.update(record, summary={"fell": record["fell"]}, wall_clock_s=round(time.perf_counter() - t0, 1))
@@ -65,7 +75,7 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
         return data
     data["trials"], data["results"] = {}, {}
     for key, (trials, spec) in groups.items():
-        spec = dataclasses.replace(spec, ls_regulator=ls_regulator)
+        spec = dataclasses.replace(spec, planner_overrides=overrides)
         data["trials"][key] = trial_dicts(trials)
         if data["interrupted"]:
             data["results"][key] = [None] * len(trials)
@@ -92,7 +102,7 @@ def plot_experiment(module, data: dict, path: Path) -> Path:
     fig, axes = plt.subplots(1, n, figsize=(5.5 * n, 4.2), constrained_layout=True, squeeze=False)
     module.plot(data, list(axes[0]))
     fig.suptitle(f"{data['experiment']}: {data['policy']} ({data['planner']}"
-                 f"{', regulator on' if data['planner'] == 'ls' and data['ls_regulator'] else ''}) in {data['sim']}")
+                 f"{', regulator on' if data['planner_config'].get('regulator') else ''}) in {data['sim']}")
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -102,7 +112,8 @@ def _main(args: argparse.Namespace) -> int:
     module = EXPERIMENTS[args.experiment]
     try:
         cfg = apply_fields(args, module.Config(), "")
-        data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, args.ls_regulator)
+        overrides = {"ls": given_fields(args, LSConfig(), "ls."), "lipm": given_fields(args, LIPMConfig(), "lipm.")}
+        data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, overrides)
     except ValueError as err:  # impossible protocol or terrain values
         if isinstance(err, CommandError):
             raise
@@ -129,7 +140,8 @@ def add_parser(sub) -> None:
         e.add_argument("--out", default="eval", help="output directory (default: eval)")
         e.add_argument("--workers", type=int_at_least(1), default=None,
                        help="worker processes for PyBullet (default: all cores)")
-        e.add_argument("--ls-regulator", type=parse_bool, default=None, metavar="BOOL",
-                       help="evaluate an LS policy with its Raibert-type regulator forced on or off")
         add_fields(e, module.Config(), "")
+        # the policy's planner as trained, any field changed explicitly (e.g. --ls.regulator true)
+        add_fields(e, LSConfig(), "ls.", default_text="an LS policy's planner field; default: as trained")
+        add_fields(e, LIPMConfig(), "lipm.", default_text="a LIPM policy's planner field; default: as trained")
         e.set_defaults(func=_main)

@@ -22,13 +22,13 @@ from footfall.experiments.eval import EXPERIMENTS, run_experiment
 from footfall.policies import resolve
 from footfall.validation import check_output_dir, int_at_least
 
-# (column label, policy, ls_regulator override, experiments)
+# (column label, policy, LS regulator switched on at test time, experiments)
 ENTRIES = (
-    ("LIPM", "lipm", None, tuple(EXPERIMENTS)),
-    ("LS", "ls", None, tuple(EXPERIMENTS)),
+    ("LIPM", "lipm", False, tuple(EXPERIMENTS)),
+    ("LS", "ls", False, tuple(EXPERIMENTS)),
     ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
-    ("LS trained with regulator", "ls_regulator", None, ("velocity", "steps", "duration")),
-    ("LS trained on rough ground", "ls_rough", None, ("velocity", "rough")),
+    ("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
+    ("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
 )
 SIMS = ("pybullet", "mujoco")
 
@@ -45,7 +45,7 @@ QUICK = {
 }
 
 
-def _dir_name(policy: str, regulator: bool | None, sim: str) -> str:
+def _dir_name(policy: str, regulator: bool, sim: str) -> str:
     return f"{policy}{'_test_regulator' if regulator else ''}_{sim}"
 
 
@@ -67,7 +67,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
                 module = EXPERIMENTS[name]
                 cfg = module.Config(**(QUICK[name] if quick else {}))
                 data = run_experiment(name, policies[key], sim, cfg, out / _dir_name(key, regulator, sim), workers,
-                                      ls_regulator=regulator)
+                                      planner_overrides={"ls": {"regulator": True}} if regulator else None)
                 if data["interrupted"]:
                     raise KeyboardInterrupt
                 runs[(label, sim, name)] = data

@@ -7,8 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from footfall.controller.policy import load_policy
 from footfall.experiments.rollout import make_sim, rollout
-from footfall.experiments.trials import RunSpec, Trial, load_eval_policy
+from footfall.experiments.trials import RunSpec, Trial
+from footfall.policies import resolve
 
 NAME = "tiles"
 PAPER: dict = {}
@@ -36,11 +38,11 @@ def trials(cfg: Config) -> dict:
     return {"walk": ([Trial(cfg.vx_mps, 0.0, cfg.step_duration_s)], RunSpec(cfg.start_s + cfg.tiles * cfg.interval_s, 0.0))}
 
 
-def run(cfg: Config, policy_ref: str, sim_name: str, ls_regulator: bool | None = None) -> tuple[dict, np.ndarray]:
+def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | None = None) -> tuple[dict, np.ndarray]:
     """Returns (record, strip image (H, W * tiles, 3) uint8)."""
     from footfall.experiments.render import Viewer
 
-    policy = load_eval_policy(policy_ref, ls_regulator)
+    policy = load_policy(resolve(policy_ref))
     dt = policy.meta["control_dt_s"]
     at = {int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1: i for i in range(cfg.tiles)}
     viewer = Viewer(cfg.width_px, cfg.height_px, distance_m=1.0, yaw_deg=0.0, pitch_deg=-10.0)
@@ -53,7 +55,8 @@ def run(cfg: Config, policy_ref: str, sim_name: str, ls_regulator: bool | None =
 
     try:
         log = rollout(policy, make_sim(sim_name, 1, policy), torch.tensor([[cfg.vx_mps, 0.0]]),
-                      torch.tensor([cfg.step_duration_s]), cfg.start_s + cfg.tiles * cfg.interval_s, 0.0, on_step=on_step)
+                      torch.tensor([cfg.step_duration_s]), cfg.start_s + cfg.tiles * cfg.interval_s, 0.0, on_step=on_step,
+                      planner_overrides=planner_overrides)
     finally:
         viewer.close()
     blank = np.full((cfg.height_px, cfg.width_px, 3), 255, np.uint8)

@@ -12,7 +12,7 @@ import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 
 import numpy as np
@@ -47,7 +47,7 @@ class RunSpec:
     pulse_s: float = 0.1  # duration of a push's force pulse; force = impulse / pulse_s
     keep_traces: bool = False  # per-control-step base position and velocity in the results
     keep_steps: bool = True  # per-step velocities, footstep errors and touchdowns in the results
-    ls_regulator: bool | None = None  # evaluate an LS policy with its regulator forced on/off
+    planner_overrides: dict = field(default_factory=dict)  # planner fields changed for the evaluation
     terrain: Terrain | None = None  # flat ground if None
     height_map: HeightMapConfig | None = None  # a height-map sensor and gap-aware footsteps
 
@@ -87,14 +87,6 @@ def _command_at(trial: Trial, t_s: float) -> float:
     return vx
 
 
-def load_eval_policy(policy_ref: str, ls_regulator: bool | None = None):
-    """A shipped policy or checkpoint; ls_regulator forces an LS policy's regulator on or off."""
-    policy = load_policy(resolve(policy_ref))
-    if ls_regulator is not None:
-        policy.meta["ls_regulator"] = ls_regulator
-    return policy
-
-
 def check_trial_commands(policy, trials: list[Trial]) -> None:
     """CommandError unless every command of the trials, velocity profiles included, is one the
     policy was trained for."""
@@ -105,7 +97,7 @@ def check_trial_commands(policy, trials: list[Trial]) -> None:
 
 def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, progress=None) -> list[dict]:
     """Run trials side by side in one backend; one result dict per trial (see `_result`)."""
-    policy = load_eval_policy(policy_ref, spec.ls_regulator)
+    policy = load_policy(resolve(policy_ref))
     n = len(trials)
     vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
@@ -135,6 +127,7 @@ def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec
 
     try:
         log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step,
+                      planner_overrides=spec.planner_overrides,
                       start_xy=torch.tensor([t.start_xy for t in trials], dtype=torch.float32),
                       height_map=spec.height_map)
     finally:

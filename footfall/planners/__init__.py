@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import PlannerInput, StepPlanner, from_heading_frame, heading_rotation, to_heading_frame
+from .base import PlannerInput, StepPlanner
 from .lipm import LIPMConfig, LIPMPlanner
 from .ls import LinearStepPlanner, LSConfig
 
@@ -26,13 +26,13 @@ def planner_reading(name: str) -> str:
     return _REGISTRY[name][0].reading
 
 
-def planner_for(name: str, ls_regulator: bool = True) -> StepPlanner:
-    """The planner a task or a trained policy names; LS with or without its Raibert regulator."""
-    return make_planner(name, LSConfig(regulator=ls_regulator) if name == "ls" else None)
+def planner_config_class(name: str) -> type:
+    """The typed config of a planner: LSConfig or LIPMConfig."""
+    return _REGISTRY[name][1]
 
 
 __all__ = [
-    "planner_for",
+    "planner_config_class",
     "planner_reading",
     "PLANNERS",
     "LIPMConfig",
@@ -41,8 +41,5 @@ __all__ = [
     "LinearStepPlanner",
     "PlannerInput",
     "StepPlanner",
-    "from_heading_frame",
-    "heading_rotation",
     "make_planner",
-    "to_heading_frame",
 ]

@@ -44,22 +44,6 @@ class StepPlanner(abc.ABC):
         """(N, 3): the swing foot's touchdown target (x, y), world frame, m; its heading, rad."""
 
 
-def heading_rotation(yaw: Tensor) -> Tensor:
-    """(N, 2, 2) rotation matrices R(yaw) taking heading-frame xy vectors to the world."""
-    c, s = torch.cos(yaw), torch.sin(yaw)
-    return torch.stack([torch.stack([c, -s], -1), torch.stack([s, c], -1)], -2)
-
-
-def from_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
-    """Heading-frame vectors (N, 2) -> world (N, 2): R(yaw) v."""
-    return (heading_rotation(yaw) @ vec_xy.unsqueeze(-1)).squeeze(-1)
-
-
-def to_heading_frame(vec_xy: Tensor, yaw: Tensor) -> Tensor:
-    """World vectors (N, 2) -> heading frame (N, 2): R(yaw)^T v."""
-    return (heading_rotation(yaw).transpose(-1, -2) @ vec_xy.unsqueeze(-1)).squeeze(-1)
-
-
 def swing_side(swing_is_left: Tensor, like: Tensor) -> Tensor:
     """(N,) +1 for a left swing, -1 for a right swing (the heading frame's y points left)."""
     one = torch.ones((), dtype=like.dtype, device=like.device)

@@ -19,7 +19,9 @@ from torch import Tensor
 
 from footfall.robot import constants as C
 
-from .base import PlannerInput, StepPlanner, from_heading_frame, to_heading_frame
+from footfall.geometry import from_heading_frame, to_heading_frame
+
+from .base import PlannerInput, StepPlanner
 
 
 @dataclass(frozen=True)

@@ -18,11 +18,15 @@ distance along the line from the stance foot (along the swing side if the two co
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import torch
 from torch import Tensor
 
-from .base import PlannerInput, StepPlanner, from_heading_frame, swing_side
+from footfall.geometry import from_heading_frame
+from footfall.validation import POSITIVE
+
+from .base import PlannerInput, StepPlanner, swing_side
 
 
 @dataclass
@@ -31,6 +35,8 @@ class LIPMConfig:
     step_width_m: float = 0.14  # W; MIT Humanoid 0.3 m, BRUCE's feet at +-0.07 m
     min_foot_distance_m: float = 0.09  # MIT Humanoid 0.2 m scaled by the width ratio (~0.47)
     min_com_height_m: float = 0.05  # floor on com_z so omega stays finite
+
+    DOMAINS: ClassVar = {"*": (POSITIVE,)}
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:

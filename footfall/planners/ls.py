@@ -40,11 +40,15 @@ training runs bear this out (see README, "The Raibert regulator").
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import torch
 from torch import Tensor
 
-from .base import PlannerInput, StepPlanner, from_heading_frame, swing_side, to_heading_frame
+from footfall.geometry import from_heading_frame, to_heading_frame
+from footfall.validation import NON_NEGATIVE, POSITIVE
+
+from .base import PlannerInput, StepPlanner, swing_side
 
 
 @dataclass
@@ -57,6 +61,10 @@ class LSConfig:
     regulator: bool = True  # add the Raibert-like offset Delta
     max_offset_m: float = 0.08  # bound on |Delta| per axis
     kp_max_steps: float = 0.75  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
+
+    DOMAINS: ClassVar = {"l_max_m": (POSITIVE,), "w_nominal_m": (POSITIVE,), "w_min_m": (NON_NEGATIVE,),
+                         "kp": (NON_NEGATIVE,), "kd": (NON_NEGATIVE,), "max_offset_m": (NON_NEGATIVE,),
+                         "kp_max_steps": (POSITIVE,)}
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:

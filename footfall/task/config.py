@@ -8,6 +8,7 @@ from typing import ClassVar
 from footfall.controller.controller import ControllerConfig
 from footfall.controller.loop import Terminations
 from footfall.errors import ConfigError
+from footfall.planners import LIPMConfig, LSConfig
 from footfall.robot import constants as C
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, within
@@ -144,9 +145,11 @@ class TaskConfig:
     compute_reward never reads the flag. With the smoothness divisor at our policy period (0.02 s,
     25x heavier) the unclipped penalty made living cost more than falling; with today's 0.1 s
     divisor, training unclipped has not been measured."""
-    ls_regulator: bool = False
-    """The paper's Raibert-type regulator on the LS footsteps; off by default, as every shipped LS
-    policy trained: in our stance-referenced reading it makes tracking worse (README)."""
+    ls: LSConfig = field(default_factory=lambda: LSConfig(regulator=False))
+    """The LS planner's parameters (`--ls.*`). Its Raibert-type regulator is off by default, as every
+    shipped LS policy trained: in our stance-referenced reading it makes tracking worse (README)."""
+    lipm: LIPMConfig = field(default_factory=LIPMConfig)
+    """The LIPM planner's parameters (`--lipm.*`)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     physics: PhysicsConfig = field(default_factory=training_physics)
     rewards: RewardWeights = field(default_factory=RewardWeights)
@@ -164,6 +167,10 @@ class TaskConfig:
         "velocity_error_scale_mps": (POSITIVE,), "footstep_error_scale_m": (POSITIVE,),
         "smoothness_period_s": (POSITIVE,), "num_threads": (NON_NEGATIVE,),
     }
+
+    def planner_config(self) -> LSConfig | LIPMConfig:
+        """The config of the planner this task trains with."""
+        return self.ls if self.planner == "ls" else self.lipm
 
     def validate(self) -> None:
         """Raise ConfigError (naming the flag) for a field outside its domain or a physics step that

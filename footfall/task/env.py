@@ -22,8 +22,8 @@ from torch import Tensor
 from footfall.controller.controller import FootstepController
 from footfall.controller.loop import ControlLoop
 from footfall.controller.observations import OBS_DIM, noise_scale
-from footfall.planners import planner_for
-from footfall.planners.base import from_heading_frame
+from footfall.planners import make_planner
+from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
@@ -47,7 +47,7 @@ class WalkingEnv:
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
         self._episode_velocity_reward = torch.zeros(n)  # unweighted sum over the episode, max 2 per step
-        self.ctrl = FootstepController(n, planner_for(cfg.planner, cfg.ls_regulator), cfg.controller)
+        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
         self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))

@@ -16,7 +16,7 @@ from torch import Tensor
 from footfall.controller.controller import FootstepController
 from footfall.controller.observations import projected_gravity
 from footfall.geometry import wrap_angle, yaw_of
-from footfall.planners.base import from_heading_frame
+from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from footfall.planners.base import from_heading_frame
+from footfall.geometry import from_heading_frame
 
 
 class HeightMapError(ValueError):

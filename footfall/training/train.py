@@ -25,7 +25,6 @@ import io
 import json
 import math
 import signal
-import subprocess
 import threading
 import time
 from collections import deque
@@ -38,7 +37,7 @@ from torch.utils.tensorboard import SummaryWriter
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
 from footfall.controller.policy import FORMAT, policy_from_checkpoint, read_checkpoint, save_atomic
 from footfall.errors import PolicyError
-from footfall.io import read_jsonl
+from footfall.io import git_commit, read_jsonl
 from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.task.config import TaskConfig
@@ -52,21 +51,12 @@ BAR_CHECKPOINT = "checkpoint_bar.pt"
 _RANK_SEED_STRIDE = 7919
 
 
-def git_commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, timeout=5)
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     """What a checkpoint records so that evaluation can run it without the training code's config."""
     return {
         "planner": task.planner,
         "planner_reading": planner_reading(task.planner),
-        "ls_regulator": task.ls_regulator,
+        "planner_config": dataclasses.asdict(task.planner_config()),
         "obs_layout": LAYOUT_ID,
         "obs_dim": OBS_DIM,
         "joints": list(C.LEG_JOINTS),
