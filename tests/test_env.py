@@ -44,9 +44,12 @@ def test_a_non_finite_simulation_is_reset_counted_and_training_goes_on(array, do
 
 
 def test_episodes_time_out_at_the_configured_length():
-    env = WalkingEnv(TaskConfig(num_envs=2, num_threads=1, episode_length_s=0.2))
-    outs = [env.step(torch.zeros(2, 10))[3]["time_outs"] for _ in range(10)]
-    assert any(bool(o.all()) for o in outs)
+    env = WalkingEnv(TaskConfig(num_envs=2, num_threads=1, episode_length_s=0.2))  # 10 control periods
+    steps = [env.step(torch.zeros(2, 10)) for _ in range(20)]
+    timed_out = [bool(s[3]["time_outs"].all()) for s in steps]
+    fell = [bool((s[2] & ~s[3]["time_outs"]).any()) for s in steps]
+    assert not any(fell)
+    assert [i for i, t in enumerate(timed_out) if t] == [9, 19]  # the 10th step, then 10 after the reset
 
 
 def test_commands_are_sampled_inside_the_trained_ranges():

@@ -81,22 +81,31 @@ TINY = {
 
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
 def test_each_experiment_writes_its_json_and_figure(name, tmp_path):
-    data = run_experiment(name, "ls", "mujoco", TINY[name], tmp_path, show_progress=False)
+    run_experiment(name, "ls", "mujoco", TINY[name], tmp_path, show_progress=False)
     written = json.loads((tmp_path / f"{name}.json").read_text())
-    assert written["summary"] == json.loads(json.dumps(data["summary"])) and written["protocol"]
+    import imageio.v2 as imageio
     if name == "tiles":
-        import imageio.v2 as imageio
         assert imageio.imread(tmp_path / "tiles.png").shape == (32, 2 * 32, 3)  # two tiles side by side
     else:
-        assert (tmp_path / f"{name}.png").stat().st_size > 1000
-    assert written["git_commit"] and not written["interrupted"]
+        # the record is self-contained: its summary follows from its own protocol and raw trials
+        module = EXPERIMENTS[name]
+        again = module.summarize(module.Config(**{k: tuple(v) if isinstance(v, list) else v
+                                                  for k, v in written["protocol"].items()
+                                                  if not isinstance(v, dict)}), written["results"])
+        assert json.loads(json.dumps(again)) == written["summary"]
+        image = imageio.imread(tmp_path / f"{name}.png")
+        assert image.ndim == 3 and image.shape[0] > 300 and image.shape[1] >= 500 * getattr(module, "PANELS", 1)
+        assert image[..., :3].std() > 5  # something is drawn
+    assert written["git_commit"] and not written["interrupted"] and written["experiment"] == name
 
 
 def test_physics_of_the_tiny_experiments(tmp_path):
     s = run_experiment("velocity", "ls", "mujoco", TINY["velocity"], tmp_path, show_progress=False)["summary"]
     assert s["mae_mps"] < 0.1 and not s["fell"]
     s = run_experiment("cot", "ls", "mujoco", TINY["cot"], tmp_path, show_progress=False)["summary"]
-    assert s["mean_speed_mps"] > 0.4 and 0 < s["mechanical_j_per_kg_m"] < s["electrical_j_per_kg_m"]
+    # walking machines span a dimensionless mechanical cost E / (m g d) of 0.05-1.6 (Collins et al.
+    # 2005: the Cornell passive-dynamic biped 0.055, ASIMO 1.6); a wrong integral leaves that range
+    assert s["mean_speed_mps"] > 0.4 and 0.05 < s["mechanical_dimensionless"] < 1.6
     data = run_experiment("push", "ls", "mujoco", TINY["push"], tmp_path, show_progress=False)
     rates = data["summary"]["per_impulse"]
     assert rates["0"]["success_rate"] == 1.0  # no push: stays up
@@ -132,6 +141,31 @@ def test_ctrl_c_keeps_the_finished_trials(tmp_path, monkeypatch):
     runs = written["results"]["1"]
     assert [r is not None for r in runs] == [True, True, False, False]
     assert written["summary"]["per_impulse"]["1"]["trials"] == 2
+
+
+def test_ctrl_c_in_the_worker_pool_keeps_the_finished_chunks_and_drops_the_pool(monkeypatch):
+    from footfall.experiments.trials import RunSpec, Trial, run_trials
+
+    real_wait, calls = trials_module.wait, []
+
+    def interrupt_on_second_wait(pending, timeout=None, return_when=None):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_wait(pending, return_when=return_when)  # block until a chunk is back
+
+    monkeypatch.setattr(trials_module, "wait", interrupt_on_second_wait)
+    trials = [Trial(0.3, 0.0, 0.25) for _ in range(6)]
+    results, interrupted = run_trials("ls", "pybullet", trials, RunSpec(0.2, 0.1), workers=2, chunk_size=1,
+                                      show_progress=False)
+    assert interrupted and trials_module._POOL is None  # the pool was cancelled, not left running
+    finished = [r is not None for r in results]
+    assert 1 <= sum(finished) < len(trials)
+    assert all(not r["fell"] for r in results if r is not None)
+    monkeypatch.setattr(trials_module, "wait", real_wait)
+    again, interrupted = run_trials("ls", "pybullet", trials[:2], RunSpec(0.2, 0.1), workers=2, chunk_size=1,
+                                    show_progress=False)
+    assert not interrupted and all(r is not None for r in again)  # a fresh pool next time
 
 
 def test_rerunning_an_experiment_gives_the_same_numbers(tmp_path):

@@ -11,10 +11,10 @@ from footfall.planners import make_planner
 from footfall.robot import constants as C
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
-from footfall.task.config import RewardWeights
+from footfall.task.config import RewardParams, RewardWeights
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def standing():
     sim = MujocoBatch(2, num_threads=1)
     for _ in range(25):
@@ -28,7 +28,8 @@ def _inputs(state, ctrl=None, actions=None, prev=None, prev2=None):
     ctrl = ctrl or FootstepController(2, make_planner("ls"))
     z = torch.zeros(2, 10)
     return R.RewardInputs(state, ctrl, z if actions is None else actions, z if prev is None else prev,
-                          z if prev2 is None else prev2, 0.02, 0.40, 0.25)
+                          z if prev2 is None else prev2, 0.02, 0.25, RewardParams(velocity_error_scale_mps=1.0,
+                                                                                footstep_error_scale_m=1.0))
 
 
 def test_every_table_1_term_has_a_weight_and_a_function():
@@ -59,7 +60,7 @@ def test_velocity_error_scale_sharpens_the_penalty_on_a_slow_drift(standing):
     ctrl.cmd_vel[:] = 0.0
     baseline = float(R.velocity_tracking(_inputs(s, ctrl))[0]) - 1.0  # the exact y axis gives 1
     inp = _inputs(s, ctrl)
-    inp.velocity_error_scale_mps = 0.3
+    inp.params = dataclasses.replace(inp.params, velocity_error_scale_mps=0.3)
     sharp = float(R.velocity_tracking(inp)[0]) - 1.0
     assert baseline == pytest.approx(math.exp(-0.07 ** 2 / 0.25), rel=1e-5)  # 0.98: barely felt
     assert sharp == pytest.approx(math.exp(-(0.07 / 0.3) ** 2 / 0.25), rel=1e-5)  # 0.80
@@ -131,7 +132,7 @@ def test_footstep_error_scale_sizes_the_contact_schedule_kernel(standing):
     inp = _inputs(s, ctrl)
     r = R.contact_schedule(inp)
     assert float(r[1] / r[0]) == pytest.approx(math.exp(-0.1 / 0.25), rel=0.02)  # baseline: 0.67 of the reward
-    inp.footstep_error_scale_m = 0.25  # BRUCE-sized: the same miss keeps exp(-1.6) = 0.20
+    inp.params = dataclasses.replace(inp.params, footstep_error_scale_m=0.25)  # BRUCE-sized: the same miss keeps exp(-1.6) = 0.20
     r = R.contact_schedule(inp)
     assert float(r[1] / r[0]) == pytest.approx(math.exp(-0.1 / 0.25 / 0.25), rel=0.03)
 
@@ -140,3 +141,12 @@ def test_hip_regularization_is_one_at_zero_hip_yaw_and_roll(standing):
     s = standing
     s.joint_pos[:] = 0.0
     assert torch.allclose(R.hip_joint_regularization(_inputs(s)), torch.ones(2))
+    # only the four hip yaw and roll joints enter, each a quarter of the mean
+    for j, name in enumerate(C.LEG_JOINTS):
+        s.joint_pos[:] = 0.0
+        s.joint_pos[0, j] = 0.5
+        r = float(R.hip_joint_regularization(_inputs(s))[0])
+        if "hip_yaw" in name or "hip_roll" in name:
+            assert r == pytest.approx(0.75 + 0.25 * math.exp(-0.25 / 0.25)), name
+        else:
+            assert r == pytest.approx(1.0), name

@@ -48,6 +48,40 @@ class RewardWeights:
 
 
 @dataclass
+class RewardParams:
+    """The shapes of the reward terms, each named by the term that reads it (mjlab's reward-term
+    params): targets, kernel scales and soft limits. The baseline's values unless noted."""
+
+    base_height_target_m: float = 0.40
+    velocity_error_scale_mps: float = 0.03
+    """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
+    the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
+    (0.17 at 0.03). The scale matters most when stepping in place: at 0.1 a 2 cm/s drift keeps 0.85
+    of the reward and policies that land every footstep within 1 cm drifted 0.5-0.6 m in 20 s;
+    at 0.03 it keeps 0.17 (README, "Time to walk")."""
+    footstep_error_scale_m: float = 0.25
+    """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
+    distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
+    0.25 m (BRUCE's steps are a quarter of the MIT Humanoid's) 0.20."""
+    smoothness_period_s: float = 0.1
+    """Both action-smoothness terms divide the squared set-point differences by this period squared:
+    the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
+    tilt_scale: float = 0.2
+    """base_tilting: exp(-(|g_xy| / scale)^2 / sigma) of the horizontal gravity in the base frame."""
+    torque_soft_limit: float = 0.8
+    """joint_torque_limits: penalise torque above this share of the actuator limit."""
+    joint_soft_limit: float = 0.9
+    """joint_limits: penalise joint positions outside this share of each joint's range."""
+    contact_peak: float = 3.0
+    """contact_schedule: the reward of a scheduled stance foot exactly on its target."""
+    contact_phase_smoothing: float = 0.2
+    """contact_schedule: width of the smoothed square wave sin / sqrt(sin^2 + w^2) of the phase."""
+
+    DOMAINS: ClassVar = {"*": (POSITIVE,), "torque_soft_limit": (within(0.0, 1.0),),
+                         "joint_soft_limit": (within(0.0, 1.0),)}
+
+
+@dataclass
 class Randomization:
     """Domain randomisation, BRUCE scale (the baseline's MIT Humanoid figures scaled by mass)."""
 
@@ -125,20 +159,8 @@ class TaskConfig:
     """Share of commands that ask to step in place."""
     forward_only_prob: float = 0.5
     """Share of the rest with v_y = 0."""
-    base_height_target_m: float = 0.40
-    velocity_error_scale_mps: float = 0.03
-    """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
-    the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
-    (0.17 at 0.03). The scale matters most when stepping in place: at 0.1 a 2 cm/s drift keeps 0.85
-    of the reward and policies that land every footstep within 1 cm drifted 0.5-0.6 m in 20 s;
-    at 0.03 it keeps 0.17 (README, "Time to walk")."""
-    footstep_error_scale_m: float = 0.25
-    """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
-    distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
-    0.25 m (BRUCE's steps are a quarter of the MIT Humanoid's) 0.20."""
-    smoothness_period_s: float = 0.1
-    """Both action-smoothness terms divide the squared set-point differences by this period squared:
-    the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
+    reward_params: RewardParams = field(default_factory=RewardParams)
+    """The shapes of the reward terms (`--reward-params.*`); their weights are `--rewards.*`."""
     only_positive_rewards: bool = True
     """Clip each step's summed reward at zero before the termination penalty (legged_gym's default).
     The baseline does not: its humanoid config sets only_positive_rewards = False, and its
@@ -163,9 +185,7 @@ class TaskConfig:
 
     DOMAINS: ClassVar = {
         "num_envs": (at_least(1),), "episode_length_s": (POSITIVE,), "command_resample_s": (POSITIVE,),
-        "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "base_height_target_m": (POSITIVE,),
-        "velocity_error_scale_mps": (POSITIVE,), "footstep_error_scale_m": (POSITIVE,),
-        "smoothness_period_s": (POSITIVE,), "num_threads": (NON_NEGATIVE,),
+        "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "num_threads": (NON_NEGATIVE,),
     }
 
     def planner_config(self) -> LSConfig | LIPMConfig:

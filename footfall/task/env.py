@@ -80,8 +80,7 @@ class WalkingEnv:
         self._push()
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
-                                self.dt_s, cfg.base_height_target_m, cfg.controller.action_scale_rad,
-                                cfg.velocity_error_scale_mps, cfg.footstep_error_scale_m, cfg.smoothness_period_s)
+                                self.dt_s, cfg.controller.action_scale_rad, cfg.reward_params)
         reward = torch.zeros(self.num_envs)
         log = {}
         for name, term in R.TERMS.items():

@@ -8,7 +8,7 @@ Helpers as the baseline: sigma = 0.25, negsqrd_exp(x, a) = exp(-(x/a)^2 / sigma)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 from torch import Tensor
@@ -19,6 +19,7 @@ from footfall.geometry import wrap_angle, yaw_of
 from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
+from footfall.task.config import RewardParams
 
 SIGMA = 0.25
 
@@ -31,11 +32,8 @@ class RewardInputs:
     prev_actions: Tensor  # (N, 10) a_{t-1}
     prev_prev_actions: Tensor  # (N, 10) a_{t-2}
     dt_s: float  # policy period
-    base_height_target_m: float
     action_scale_rad: float  # rad per action unit
-    velocity_error_scale_mps: float = 1.0
-    footstep_error_scale_m: float = 1.0
-    smoothness_period_s: float = 0.1
+    params: RewardParams = field(default_factory=RewardParams)
 
 
 def _negsqrd_exp(x: Tensor, a: float = 1.0) -> Tensor:
@@ -48,7 +46,7 @@ def _neg_exp(x: Tensor, a: float = 1.0) -> Tensor:
 
 _LOWER = torch.tensor([j.limit_rad[0] for j in C.JOINTS if j.limit_rad is not None])
 _UPPER = torch.tensor([j.limit_rad[1] for j in C.JOINTS if j.limit_rad is not None])
-_MID, _HALF = (_LOWER + _UPPER) / 2, 0.9 * (_UPPER - _LOWER) / 2  # soft limits: 90 % of the range
+_MID, _RANGE_HALF = (_LOWER + _UPPER) / 2, (_UPPER - _LOWER) / 2
 _HIP_YAW_ROLL = [i for i, n in enumerate(C.LEG_JOINTS) if n.startswith(("hip_yaw", "hip_roll"))]
 
 
@@ -57,7 +55,7 @@ def joint_torques(r: RewardInputs) -> Tensor:
 
 
 def joint_torque_limits(r: RewardInputs) -> Tensor:
-    return -torch.clamp(r.state.joint_torque.abs() - 0.8 * C.TORQUE_LIMIT_NM, min=0.0).sum(-1)
+    return -torch.clamp(r.state.joint_torque.abs() - r.params.torque_soft_limit * C.TORQUE_LIMIT_NM, min=0.0).sum(-1)
 
 
 def joint_velocity(r: RewardInputs) -> Tensor:
@@ -65,21 +63,21 @@ def joint_velocity(r: RewardInputs) -> Tensor:
 
 
 def joint_limits(r: RewardInputs) -> Tensor:
-    return -torch.clamp((r.state.joint_pos - _MID).abs() - _HALF, min=0.0).sum(-1)
+    return -torch.clamp((r.state.joint_pos - _MID).abs() - r.params.joint_soft_limit * _RANGE_HALF, min=0.0).sum(-1)
 
 
 # Smoothness is measured on the joint set-point offsets in rad (action x action scale), the action
 # as the robot sees it, so that the paper's weights do not depend on our action scale. It divides by
-# `smoothness_period_s` squared, not by our policy period: the baseline's code divides by
+# `params.smoothness_period_s` squared, not by our policy period: the baseline's code divides by
 # (dt * decimation)^2 with its dt already the policy period, (0.1 s)^2.
 def action_smoothness_1(r: RewardInputs) -> Tensor:
     d = r.action_scale_rad * (r.actions - r.prev_actions)
-    return -(d ** 2).sum(-1) / r.smoothness_period_s ** 2
+    return -(d ** 2).sum(-1) / r.params.smoothness_period_s ** 2
 
 
 def action_smoothness_2(r: RewardInputs) -> Tensor:
     d = r.action_scale_rad * (r.actions - 2 * r.prev_actions + r.prev_prev_actions)
-    return -(d ** 2).sum(-1) / r.smoothness_period_s ** 2
+    return -(d ** 2).sum(-1) / r.params.smoothness_period_s ** 2
 
 
 def base_roll_pitch_velocity(r: RewardInputs) -> Tensor:
@@ -87,12 +85,12 @@ def base_roll_pitch_velocity(r: RewardInputs) -> Tensor:
 
 
 def base_height(r: RewardInputs) -> Tensor:
-    return _negsqrd_exp(r.base_height_target_m - r.state.base_pos[:, 2])
+    return _negsqrd_exp(r.params.base_height_target_m - r.state.base_pos[:, 2])
 
 
 def base_tilting(r: RewardInputs) -> Tensor:
     g_xy = torch.linalg.norm(projected_gravity(r.state.base_quat)[:, :2], dim=-1)
-    return _negsqrd_exp(g_xy, 0.2)
+    return _negsqrd_exp(g_xy, r.params.tilt_scale)
 
 
 def base_heading(r: RewardInputs) -> Tensor:
@@ -104,7 +102,7 @@ def base_heading(r: RewardInputs) -> Tensor:
 def velocity_tracking(r: RewardInputs) -> Tensor:
     cmd = from_heading_frame(r.ctrl.cmd_vel, r.ctrl.heading)
     err = cmd - r.state.base_lin_vel[:, :2]
-    return _negsqrd_exp(err / (r.velocity_error_scale_mps + cmd.abs())).sum(-1)
+    return _negsqrd_exp(err / (r.params.velocity_error_scale_mps + cmd.abs())).sum(-1)
 
 
 def hip_joint_regularization(r: RewardInputs) -> Tensor:
@@ -115,8 +113,8 @@ def contact_schedule(r: RewardInputs) -> Tensor:
     """+ for the scheduled foot on the ground, scaled by how close the stance foot is to its target."""
     contact = r.state.foot_contact.float()
     s = torch.sin(2 * math.pi * r.ctrl.phase)
-    smooth_square = s / torch.sqrt(s ** 2 + 0.2 ** 2)  # > 0 in right stance
-    near = 3.0 * _neg_exp(r.ctrl.stance_target_distance(r.state), r.footstep_error_scale_m)
+    smooth_square = s / torch.sqrt(s ** 2 + r.params.contact_phase_smoothing ** 2)  # > 0 in right stance
+    near = r.params.contact_peak * _neg_exp(r.ctrl.stance_target_distance(r.state), r.params.footstep_error_scale_m)
     return (contact[:, RIGHT] - contact[:, LEFT]) * smooth_square * near
 
 
