@@ -1,6 +1,6 @@
 """`footfall check CHECKPOINT`: does a policy walk? Falls, velocity and footstep errors under the
-walking bar's fixed commands, all run side by side (one batched MuJoCo call, or one PyBullet world
-per command)."""
+walking bar's fixed commands: ten trials on the evaluation engine of every experiment (trials.py:
+one batched MuJoCo call, or PyBullet worlds over the worker pool) with its metrics (metrics.py)."""
 
 from __future__ import annotations
 
@@ -9,14 +9,15 @@ import json
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from footfall.errors import UsageError
 from footfall.io import write_atomic
 from footfall.validation import check_output_file, finite
 from footfall.controller.policy import Policy, load_policy
 from footfall.policies import resolve
-from footfall.experiments.rollout import SIMULATORS, make_sim, rollout
+from footfall.experiments.metrics import velocity_tracking
+from footfall.experiments.rollout import SIMULATORS
+from footfall.experiments.trials import RunSpec, Trial, run_trials
 
 # (name, v_x, v_y, T_d): the walking bar of the shipped policies.
 COMMANDS = (
@@ -33,26 +34,26 @@ COMMANDS = (
 )
 
 
-def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco") -> dict:
-    """The walking bar's rollouts of a checkpoint (path or shipped name) or of a loaded policy."""
+def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float = 2.0, sim: str = "mujoco",
+              show_progress: bool = False) -> dict:
+    """The walking bar's trials, on the evaluation engine every experiment uses (trials.py), of a
+    checkpoint (path or shipped name) or of a loaded policy. `seconds` include the settling."""
     policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
-    vel = torch.tensor([[c[1], c[2]] for c in COMMANDS])
-    step_duration = torch.tensor([c[3] for c in COMMANDS])
-    log = rollout(policy, make_sim(sim, len(COMMANDS), policy), vel, step_duration, seconds, settle_s)
+    trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in COMMANDS]
+    results, interrupted = run_trials(checkpoint, sim, trials, RunSpec(seconds - settle_s, settle_s), "check",
+                                      show_progress=show_progress)
+    if interrupted:
+        raise KeyboardInterrupt
     rows = []
-    for i, (name, vx, vy, t_d) in enumerate(COMMANDS):
-        v = np.array(log.step_velocity[i]).reshape(-1, 2)
-        err = np.array(log.footstep_error_m[i])
+    for (name, vx, vy, t_d), r in zip(COMMANDS, results):
+        v_x, v_y = velocity_tracking(r["step_vx_mps"], vx), velocity_tracking(r["step_vy_mps"], vy)
         rows.append({
             "command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": t_d,
-            "fell": bool(log.fell[i]), "fall_time_s": None if not log.fell[i] else float(log.fall_time_s[i]),
-            "steps": int(len(v)),
-            "mean_vx_mps": float(v[:, 0].mean()) if len(v) else None,
-            "mean_vy_mps": float(v[:, 1].mean()) if len(v) else None,
-            "step_vx_mae_mps": float(np.abs(v[:, 0] - vx).mean()) if len(v) else None,
-            "step_vy_mae_mps": float(np.abs(v[:, 1] - vy).mean()) if len(v) else None,
-            "footstep_error_mean_m": float(err.mean()) if len(err) else None,
-            "drift_m": float(np.linalg.norm(log.final_xy[i] - log.start_xy[i])),
+            "fell": r["fell"], "fall_time_s": r["fall_time_s"], "steps": v_x["steps"],  # fall time after settling
+            "mean_vx_mps": v_x["mean_mps"], "mean_vy_mps": v_y["mean_mps"],
+            "step_vx_mae_mps": v_x["mae_mps"], "step_vy_mae_mps": v_y["mae_mps"],
+            "footstep_error_mean_m": float(np.mean(r["footstep_error_m"])) if r["footstep_error_m"] else None,
+            "drift_m": r["distance_m"],
         })
     name = "current policy" if isinstance(checkpoint, Policy) else str(checkpoint)
     return {"checkpoint": name, "planner": policy.planner, "sim": sim, "seconds": seconds,
@@ -114,7 +115,7 @@ def _main(args: argparse.Namespace) -> int:
         raise UsageError(f"--seconds {args.seconds:g} --settle {args.settle:g}: need 0 <= --settle < --seconds")
     if args.json:
         check_output_file(args.json, "--json")
-    report = run_check(args.checkpoint, args.seconds, args.settle, args.sim)
+    report = run_check(args.checkpoint, args.seconds, args.settle, args.sim, show_progress=True)
     print(format_table(report))
     report["walking_bar"] = walking_bar(report)
     report["passes_walking_bar"] = all(c["passed"] for c in report["walking_bar"])

@@ -18,7 +18,7 @@ from multiprocessing import get_context
 import numpy as np
 import torch
 
-from footfall.controller.policy import load_policy
+from footfall.controller.policy import Policy, load_policy
 from footfall.experiments.rollout import check_commands, make_sim, rollout
 from footfall.policies import resolve
 from footfall.terrain import Terrain
@@ -95,9 +95,11 @@ def check_trial_commands(policy, trials: list[Trial]) -> None:
     check_commands(policy, torch.tensor([r[:2] for r in rows]), torch.tensor([r[2] for r in rows]))
 
 
-def run_chunk(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, progress=None) -> list[dict]:
-    """Run trials side by side in one backend; one result dict per trial (see `_result`)."""
-    policy = load_policy(resolve(policy_ref))
+def run_chunk(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec: RunSpec,
+              progress=None) -> list[dict]:
+    """Run trials side by side in one backend; one result dict per trial (see `_result`).
+    policy_ref: a shipped name or a checkpoint path, or a loaded policy (in this process only)."""
+    policy = policy_ref if isinstance(policy_ref, Policy) else load_policy(resolve(policy_ref))
     n = len(trials)
     vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
@@ -188,20 +190,21 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def run_trials(policy_ref: str, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",
+def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",
                workers: int | None = None, chunk_size: int | None = None,
                show_progress: bool = True) -> tuple[list, bool]:
     """Run trials in chunks. Returns (results in trial order, None for trials not run; interrupted).
-    Ctrl-C stops early and keeps the chunks that finished."""
+    Ctrl-C stops early and keeps the chunks that finished. A loaded policy (not a file) runs in
+    this process: worker processes load theirs from disk."""
     workers = workers or default_workers()
     # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core, and
     # chunks small enough that every core gets work and Ctrl-C loses little.
     chunk_size = chunk_size or (100 if sim_name == "mujoco" else max(1, min(25, -(-len(trials) // workers))))
     chunks = [list(range(s, min(s + chunk_size, len(trials)))) for s in range(0, len(trials), chunk_size)]
-    bar = Progress(label or f"{sim_name} {policy_ref}", len(chunks)) if show_progress else None
+    bar = Progress(label or f"{sim_name} {getattr(policy_ref, 'planner', policy_ref)}", len(chunks)) if show_progress else None
     results: list = [None] * len(trials)
     interrupted = False
-    if sim_name == "mujoco" or workers == 1 or len(chunks) == 1:
+    if sim_name == "mujoco" or workers == 1 or len(chunks) == 1 or isinstance(policy_ref, Policy):
         try:
             for c, ids in enumerate(chunks):
                 progress = (lambda k, total, c=c: bar.update(c + k / total)) if bar else None
