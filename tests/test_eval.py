@@ -196,3 +196,30 @@ def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
     assert list(log.sim_failed) == [False, True] and list(log.fell) == [False, True]
     assert log.fall_time_s[1] == pytest.approx(12 * log.dt_s)  # the step after the injection
     assert np.isfinite(log.final_xy).all() and torch.isfinite(sim.state().base_pos).all()  # reset home
+
+
+def test_the_report_is_a_loop_over_the_experiments_sections():
+    """Rendered from the committed report's own JSON: one section per experiment, in the
+    experiments' order, and a cell that is the JSON's number."""
+    from pathlib import Path
+
+    from footfall.experiments import report
+    from footfall.experiments.section import Section
+
+    root = Path(__file__).parent.parent / "report"
+    runs = {}
+    for label, key, regulator, names in report.ENTRIES:
+        for sim in report.SIMS:
+            for name in names:
+                path = root / report._dir_name(key, regulator, sim) / f"{name}.json"
+                if path.is_file():
+                    runs[(label, sim, name)] = json.loads(path.read_text())
+    assert runs, "the committed report's JSON files"
+    text = report.render_markdown(runs, False, 60.0, root)
+    titles = [EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()).title for n in EXPERIMENTS]
+    assert all(isinstance(EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()), Section) for n in EXPERIMENTS)
+    positions = [text.index(f"## {t}") for t in titles]
+    assert positions == sorted(positions)
+    mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
+    velocity_rows = text[positions[0]:positions[1]]
+    assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]

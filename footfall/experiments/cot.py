@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
 from footfall.experiments.trials import RunSpec, Trial
 from footfall.robot import constants as C
@@ -54,3 +55,16 @@ def plot(data: dict, axes) -> None:
     ax.bar(["mechanical", "electrical"], values, color=["tab:gray", "tab:orange"])
     ax.set(ylabel="cost of transport [J/(kg m)]",
            title=f"{data['protocol']['vx_mps']} m/s, R = {data['protocol']['winding_resistance_ohm']} ohm")
+
+
+def report_section(cfg: Config) -> Section:
+    return Section("Cost of transport (table 4)", [
+        Row("electrical [J/(kg m)]", lambda s: fmt(s["electrical_j_per_kg_m"], ".3f"),
+            lambda p: fmt(p.get("electrical_j_per_kg_m"), ".2f")),
+        Row("mechanical [J/(kg m)]", lambda s: fmt(s["mechanical_j_per_kg_m"], ".3f"),
+            lambda p: fmt(p.get("mechanical_j_per_kg_m"), ".2f")),
+        Row("electrical, dimensionless E / (m g d)", lambda s: fmt(s["electrical_dimensionless"], ".3f")),
+        Row("mechanical, dimensionless E / (m g d)", lambda s: fmt(s["mechanical_dimensionless"], ".3f")),
+        Row("mean speed [m/s]", lambda s: fmt(s["mean_speed_mps"], ".3f")),
+    ], note="The winding resistance is assumed (BEAR's is not published); the mechanical figure does not "
+            "depend on it.", figures="")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import velocity_tracking
 from footfall.experiments.trials import RunSpec, Trial
 
@@ -47,3 +48,16 @@ def plot(data: dict, axes) -> None:
     ax.bar(t, mae, width=0.03, color=colors)
     ax.set(xlabel="step duration T_d [s]", ylabel="per-step velocity MAE [m/s]",
            title=f"{data['protocol']['vx_mps']} m/s (red: fell)")
+
+
+def report_section(cfg: Config) -> Section:
+    def mae_at(t_d):
+        def cell(summary):
+            rows = [r for r in summary["per_duration"] if abs(r["step_duration_s"] - t_d) < 1e-9]
+            return fmt(rows[0]["mae_mps"]) if rows else "-"
+        return cell
+    return Section("Step duration", [
+        Row("falls", lambda s: str(s["falls"]), lambda p: str(p.get("falls", "-"))),
+        Row("worst velocity MAE [m/s]", lambda s: fmt(s["worst_mae_mps"])),
+    ] + [Row(f"MAE at T_d = {t:.2f} s", mae_at(t)) for t in cfg.step_durations_s],
+        columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))

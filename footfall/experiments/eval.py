@@ -26,7 +26,7 @@ from footfall.policies import resolve
 from footfall.validation import check_config, check_output_dir, int_at_least
 
 
-EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, tiles, rough, gaps)}
+EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, rough, gaps, tiles)}
 
 
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import success_rate
 from footfall.experiments.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, gaps
@@ -100,3 +101,14 @@ def plot(data: dict, axes) -> None:
     ax2.set(xlim=(x0, x1), ylim=(-0.3, 0.3), xlabel="x [m]", ylabel="y [m]",
             title=f"commanded footsteps, {100 * width:g} cm gap")
     ax2.legend(fontsize=7, ncol=2, loc="lower right")
+
+
+def report_section(cfg: Config) -> Section:
+    def rate(width, mode):
+        def cell(summary):
+            rows = [r for r in summary["per_width"] if abs(r["width_m"] - width) < 1e-9]
+            return fmt(rows[0].get(f"success_{mode}"), ".2f") if rows else "-"
+        return Row(f"{100 * width:g} cm, {mode}", cell)
+    return Section("Gaps, with the height map (figure 8)", [rate(w, m) for w in cfg.widths_m for m in ("map", "blind")],
+                   note="Success: no fall and the base past the gap. `map`: height map and gap-aware footsteps; "
+                        "`blind`: neither. The paper: LS crosses gaps up to the maximum step length, 30 cm.")

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import impulses_in_disk, success_rate
 from footfall.experiments.trials import RunSpec, Trial
 
@@ -72,3 +73,10 @@ def plot(data: dict, axes) -> None:
         ax.set(xlabel="I_x [N s]", ylabel="I_y [N s]", title=f"max impulse {key} N s")
         ax.set_aspect("equal")
         ax.legend(fontsize=7, loc="upper right")
+
+
+def report_section(cfg: Config) -> Section:
+    def rate(key):
+        return Row(f"success at {key} N s", lambda s: fmt(s["per_impulse"][key]["success_rate"], ".2f"),
+                   lambda p: fmt(p.get(key), ".2f"))
+    return Section("Push recovery (table 5, figure 5)", [rate(_key(i)) for i in cfg.max_impulses_ns])

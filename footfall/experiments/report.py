@@ -17,8 +17,9 @@ from pathlib import Path
 
 from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError
-from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
+from footfall.experiments import push
 from footfall.experiments.eval import EXPERIMENTS, run_experiment
+from footfall.experiments.section import Row, Section, fmt
 from footfall.policies import resolve
 from footfall.validation import check_output_dir, int_at_least
 
@@ -79,10 +80,6 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
 
 # --- the README -------------------------------------------------------------------------------
 
-def _f(x, spec=".4f") -> str:
-    return "-" if x is None else format(x, spec)
-
-
 def _cols(runs, name: str, labels=("LIPM", "LS")) -> list[tuple[str, str, str | None]]:
     """Columns (label, sim or 'paper', planner key)."""
     cols = []
@@ -94,21 +91,20 @@ def _cols(runs, name: str, labels=("LIPM", "LS")) -> list[tuple[str, str, str | 
     return cols
 
 
-def _table(runs, name: str, rows: list[tuple[str, callable, callable]], labels=("LIPM", "LS")) -> str:
-    """rows: (metric name, ours(summary) -> str, paper(paper dict) -> str)."""
+def _table(runs, name: str, rows: list[Row], labels=("LIPM", "LS")) -> str:
     cols = _cols(runs, name, labels)
     head = "| metric | " + " | ".join(f"{label} {'(paper)' if sim == 'paper' else sim}" for label, sim, _ in cols) + " |"
     lines = [head, "|---" * (len(cols) + 1) + "|"]
     module = EXPERIMENTS[name]
-    for metric, ours, paper in rows:
+    for row in rows:
         cells = []
         for label, sim, key in cols:
             if sim == "paper":
-                cells.append(paper(module.PAPER.get(key, {})) if paper else "-")
+                cells.append(row.paper(module.PAPER.get(key, {})) if row.paper else "-")
             else:
                 data = runs.get((label, sim, name))
-                cells.append(ours(data["summary"]) if data and data["summary"] else "-")
-        lines.append(f"| {metric} | " + " | ".join(cells) + " |")
+                cells.append(row.ours(data["summary"]) if data and data["summary"] else "-")
+        lines.append(f"| {row.metric} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -146,7 +142,7 @@ def _reading(runs) -> list[str]:
         if ours is None:
             continue
         verdict = "agrees with" if ours == paper_winner else "differs from"
-        out.append(f"- **{what}**: {ours} is better here ({_f(lipm, '.3f')} LIPM vs {_f(ls, '.3f')} LS in PyBullet); "
+        out.append(f"- **{what}**: {ours} is better here ({fmt(lipm, '.3f')} LIPM vs {fmt(ls, '.3f')} LS in PyBullet); "
                    f"this {verdict} the paper, where {paper_winner} is better.")
     lipm, ls = (_get(runs, label, sim, "rough", "mean_success_rate") for label in ("LIPM", "LS"))
     if lipm is not None and ls is not None:
@@ -175,14 +171,13 @@ def _reading(runs) -> list[str]:
         reg = _get(runs, label, sim, "velocity", "mae_mps")
         if reg is not None and plain is not None:
             effect = "improves" if reg < plain else "worsens"
-            out.append(f"- **the Raibert-type regulator**: {how} {effect} LS's velocity MAE ({_f(plain)} without, "
-                       f"{_f(reg)} with, PyBullet). The paper credits LS's tracking to it.")
+            out.append(f"- **the Raibert-type regulator**: {how} {effect} LS's velocity MAE ({fmt(plain)} without, "
+                       f"{fmt(reg)} with, PyBullet). The paper credits LS's tracking to it.")
     return out
 
 
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".") -> str:
     any_run = next(iter(runs.values()))
-    push_keys = [f"{i:g}" for i in push.Config().max_impulses_ns]
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
         "",
@@ -211,113 +206,25 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "  than about 0.17 m cannot be crossed in one step, and the nearest-solid-ground rule (the",
         "  paper's) then stops the robot at the edge.",
         "",
-        "## Velocity tracking (table 2, figure 4)",
-        f"Protocol: {_protocol(velocity.Config(**(QUICK['velocity'] if quick else {})))}.",
-        "",
-        _table(runs, "velocity", [
-            ("MAE [m/s]", lambda s: _f(s["mae_mps"]), lambda p: _f(p.get("mae_mps"))),
-            ("std [m/s]", lambda s: _f(s["std_mps"]), lambda p: _f(p.get("std_mps"))),
-            ("mean v_x [m/s]", lambda s: _f(s["mean_mps"], ".3f"), None),
-            ("fell", lambda s: "yes" if s["fell"] else "no", None),
-        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator", "LS trained on rough ground")),
-        "",
-        _images(runs, "velocity"),
-        "",
-        "## Footstep tracking (table 3)",
-        f"Protocol: {_protocol(steps.Config())}.",
-        "",
-        _table(runs, "steps", [
-            ("footstep MAE [m]", lambda s: _f(s["mae_m"]), lambda p: _f(p.get("mae_m"), ".3f")),
-            ("largest error [m]", lambda s: _f(s["max_m"]), None),
-        ], labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
-        "",
-        _images(runs, "steps"),
-        "",
-        "## Step duration",
-        f"Protocol: {_protocol(duration.Config(**(QUICK['duration'] if quick else {})))}.",
-        "",
-        _table(runs, "duration", [
-            ("falls", lambda s: str(s["falls"]), lambda p: str(p.get("falls", "-"))),
-            ("worst velocity MAE [m/s]", lambda s: _f(s["worst_mae_mps"]), None),
-        ] + [(f"MAE at T_d = {t:.2f} s", _duration_mae(t), None) for t in duration.Config().step_durations_s],
-            labels=("LIPM", "LS", "LS + regulator", "LS trained with regulator")),
-        "",
-        _images(runs, "duration"),
-        "",
-        "## Cost of transport (table 4)",
-        f"Protocol: {_protocol(cot.Config(**(QUICK['cot'] if quick else {})))}. The winding resistance is "
-        "assumed (BEAR's is not published); the mechanical figure does not depend on it.",
-        "",
-        _table(runs, "cot", [
-            ("electrical [J/(kg m)]", lambda s: _f(s["electrical_j_per_kg_m"], ".3f"),
-             lambda p: _f(p.get("electrical_j_per_kg_m"), ".2f")),
-            ("mechanical [J/(kg m)]", lambda s: _f(s["mechanical_j_per_kg_m"], ".3f"),
-             lambda p: _f(p.get("mechanical_j_per_kg_m"), ".2f")),
-            ("electrical, dimensionless E / (m g d)", lambda s: _f(s["electrical_dimensionless"], ".3f"), None),
-            ("mechanical, dimensionless E / (m g d)", lambda s: _f(s["mechanical_dimensionless"], ".3f"), None),
-            ("mean speed [m/s]", lambda s: _f(s["mean_speed_mps"], ".3f"), None),
-        ]),
-        "",
-        "## Push recovery (table 5, figure 5)",
-        f"Protocol: {_protocol(push.Config(**(QUICK['push'] if quick else {})))}.",
-        "",
-        _table(runs, "push", [(f"success at {k} N s", *_push_rate(k)) for k in push_keys]),
-        "",
-        _images(runs, "push"),
-        "",
-        "## Rough terrain, blind (figure 7)",
-        f"Protocol: {_protocol(rough.Config(**(QUICK['rough'] if quick else {})))}.",
-        "The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
-        "",
-        _table(runs, "rough", [(f"success at +-{100 * a:g} cm", _level_rate(a), None)
-                               for a in rough.Config(**(QUICK["rough"] if quick else {})).amplitudes_m]
-               + [("mean success", lambda s: _f(s["mean_success_rate"], ".2f"), None)],
-               labels=("LIPM", "LS", "LS trained on rough ground")),
-        "",
-        "`LS trained on rough ground` is the LS policy fine-tuned with `--terrain.levels` (lanes of rough "
-        "blocks up to +-4 cm, a curriculum): beyond the paper, whose policies only saw flat ground.",
-        "",
-        "![rough terrain](rough_comparison.png)" if (Path(out_dir) / "rough_comparison.png").exists() else "",
-        "",
-        "## Gaps, with the height map (figure 8)",
-        f"Protocol: {_protocol(gaps.Config(**(QUICK['gaps'] if quick else {})))}. Success: no fall and the "
-        "base past the gap. `map`: height map and gap-aware footsteps; `blind`: neither.",
-        "The paper: LS crosses gaps up to the maximum step length, 30 cm.",
-        "",
-        _table(runs, "gaps", [(f"{100 * w:g} cm, {mode}", _gap_rate(w, mode), None)
-                              for w in gaps.Config(**(QUICK['gaps'] if quick else {})).widths_m
-                              for mode in ("map", "blind")]),
-        "",
-        _images(runs, "gaps"),
-        "",
-        "## Motion tiles (figure 3)",
-        f"Protocol: {_protocol(tiles.Config())}. Right targets red, left blue.",
-        "",
-        *[f"{label} in {sim}:\n\n![tiles]({_dir_name(key, reg, sim)}/tiles.png)\n"
-          for label, key, reg, exps in ENTRIES if "tiles" in exps for sim in SIMS],
     ]
+    for name, module in EXPERIMENTS.items():
+        cfg = module.Config(**(QUICK[name] if quick else {}))
+        parts += _section(runs, name, module.report_section(cfg), cfg)
     return "\n".join(parts) + "\n"
 
 
-def _duration_mae(t_d: float):
-    def cell(summary):
-        rows = [r for r in summary["per_duration"] if abs(r["step_duration_s"] - t_d) < 1e-9]
-        return _f(rows[0]["mae_mps"]) if rows else "-"
-    return cell
-
-
-def _level_rate(amplitude: float):
-    def cell(summary):
-        rows = [r for r in summary["per_level"] if abs(r["amplitude_m"] - amplitude) < 1e-9]
-        return _f(rows[0]["success_rate"], ".2f") if rows else "-"
-    return cell
-
-
-def _gap_rate(width: float, mode: str):
-    def cell(summary):
-        rows = [r for r in summary["per_width"] if abs(r["width_m"] - width) < 1e-9]
-        return _f(rows[0].get(f"success_{mode}"), ".2f") if rows else "-"
-    return cell
+def _section(runs, name: str, section: Section, cfg) -> list[str]:
+    lines = [f"## {section.title}", f"Protocol: {_protocol(cfg)}." + (f" {section.note}" if section.note else ""), ""]
+    if section.rows:
+        lines += [_table(runs, name, section.rows, section.columns), ""]
+    if section.figures == "pair":
+        lines += [_images(runs, name), ""]
+    elif section.figures == "every":
+        lines += [f"{label} in {sim}:\n\n![{name}]({_dir_name(key, reg, sim)}/{name}.png)\n"
+                  for label, key, reg, exps in ENTRIES if name in exps for sim in SIMS]
+    if section.extra:
+        lines += [section.extra, ""]
+    return lines
 
 
 def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
@@ -346,11 +253,6 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def _push_rate(key: str):
-    """(ours, paper) cell functions for the success rate at one maximum impulse."""
-    return (lambda s: _f(s["per_impulse"][key]["success_rate"], ".2f"), lambda p: _f(p.get(key), ".2f"))
 
 
 def _protocol(cfg) -> str:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import success_rate
 from footfall.experiments.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, rough
@@ -62,3 +63,19 @@ def plot(data: dict, axes) -> None:
     ax.bar([f"{100 * r['amplitude_m']:g}" for r in rows], [r["success_rate"] for r in rows], color="tab:green")
     ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate (5 s, no fall)", ylim=(0, 1.05),
            title=f"blind, {data['protocol']['vx_mps']} m/s")
+
+
+def report_section(cfg: Config) -> Section:
+    def rate(amplitude):
+        def cell(summary):
+            rows = [r for r in summary["per_level"] if abs(r["amplitude_m"] - amplitude) < 1e-9]
+            return fmt(rows[0]["success_rate"], ".2f") if rows else "-"
+        return Row(f"success at +-{100 * amplitude:g} cm", cell)
+    return Section("Rough terrain, blind (figure 7)",
+                   [rate(a) for a in cfg.amplitudes_m] + [Row("mean success", lambda s: fmt(s["mean_success_rate"], ".2f"))],
+                   columns=("LIPM", "LS", "LS trained on rough ground"),
+                   note="The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
+                   figures="",
+                   extra="`LS trained on rough ground` is the LS policy fine-tuned with `--terrain.levels` (lanes of "
+                         "rough blocks up to +-4 cm, a curriculum): beyond the paper, whose policies only saw flat "
+                         "ground.\n\n![rough terrain](rough_comparison.png)")

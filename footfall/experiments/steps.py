@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.trials import RunSpec, Trial
 
 NAME = "steps"
@@ -53,3 +54,10 @@ def plot(data: dict, axes) -> None:
            f"MAE {s['mae_m']:.4f} m" if s.get("mae_m") is not None else "footsteps")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=7, ncol=2)
+
+
+def report_section(cfg: Config) -> Section:
+    return Section("Footstep tracking (table 3)", [
+        Row("footstep MAE [m]", lambda s: fmt(s["mae_m"]), lambda p: fmt(p.get("mae_m"), ".3f")),
+        Row("largest error [m]", lambda s: fmt(s["max_m"])),
+    ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from footfall.experiments.section import Section
 from footfall.controller.policy import load_policy
 from footfall.experiments.rollout import make_sim, rollout
 from footfall.experiments.trials import RunSpec, Trial
@@ -62,3 +63,7 @@ def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | N
     blank = np.full((cfg.height_px, cfg.width_px, 3), 255, np.uint8)
     strip = np.concatenate([f if f is not None else blank for f in frames], axis=1)
     return {"tile_times_s": times, "fell": bool(log.fell[0])}, strip
+
+
+def report_section(cfg: Config) -> Section:
+    return Section("Motion tiles (figure 3)", note="Right targets red, left blue.", figures="every")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.experiments.section import Row, Section, fmt
 from footfall.experiments.metrics import velocity_tracking
 from footfall.experiments.trials import RunSpec, Trial
 
@@ -71,3 +72,12 @@ def plot(data: dict, ax_pair) -> None:
 
 
 PANELS = 2
+
+
+def report_section(cfg: Config) -> Section:
+    return Section("Velocity tracking (table 2, figure 4)", [
+        Row("MAE [m/s]", lambda s: fmt(s["mae_mps"]), lambda p: fmt(p.get("mae_mps"))),
+        Row("std [m/s]", lambda s: fmt(s["std_mps"]), lambda p: fmt(p.get("std_mps"))),
+        Row("mean v_x [m/s]", lambda s: fmt(s["mean_mps"], ".3f")),
+        Row("fell", lambda s: "yes" if s["fell"] else "no"),
+    ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator", "LS trained on rough ground"))
