@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
-from footfall.experiments import trials as trials_module
-from footfall.experiments.eval import EXPERIMENTS, run_experiment
-from footfall.experiments.metrics import (cost_of_transport, footstep_errors, impulses_in_disk, joint_energy,
+from footfall.evaluation import trials as trials_module
+from footfall.experiments import EXPERIMENTS
+from footfall.experiments.run import run_experiment
+from footfall.evaluation.metrics import (cost_of_transport, footstep_errors, impulses_in_disk, joint_energy,
                                           success_rate, velocity_tracking)
 
 
@@ -133,7 +134,7 @@ def test_ctrl_c_keeps_the_finished_trials(tmp_path, monkeypatch):
     cfg = push.Config(pushes=4, max_impulses_ns=(1.0,), recover_s=1.0, settle_s=0.5)
     monkeypatch.setattr(trials_module, "default_workers", lambda: 1)
     real_run_trials = trials_module.run_trials
-    monkeypatch.setattr("footfall.experiments.eval.run_trials",
+    monkeypatch.setattr("footfall.experiments.run.run_trials",
                         lambda *a, **k: real_run_trials(*a, **{**k, "chunk_size": 2}))
     data = run_experiment("push", "ls", "mujoco", cfg, tmp_path, show_progress=False)
     written = json.loads((tmp_path / "push.json").read_text())
@@ -144,7 +145,7 @@ def test_ctrl_c_keeps_the_finished_trials(tmp_path, monkeypatch):
 
 
 def test_ctrl_c_in_the_worker_pool_keeps_the_finished_chunks_and_drops_the_pool(monkeypatch):
-    from footfall.experiments.trials import RunSpec, Trial, run_trials
+    from footfall.evaluation.trials import RunSpec, Trial, run_trials
 
     real_wait, calls = trials_module.wait, []
 
@@ -182,7 +183,7 @@ def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
     import torch
 
     from footfall.controller.policy import load_policy
-    from footfall.experiments.rollout import make_sim, rollout
+    from footfall.evaluation.rollout import make_sim, rollout
     from footfall.policies import resolve
 
     policy = load_policy(resolve("ls"))

@@ -6,7 +6,7 @@ import torch
 
 from footfall.controller.observations import LAYOUT_ID
 from footfall.controller.policy import load_policy, training_cost
-from footfall.experiments.rollout import make_sim, rollout
+from footfall.evaluation.rollout import make_sim, rollout
 from footfall.policies import SHIPPED, resolve
 
 

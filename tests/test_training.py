@@ -113,7 +113,7 @@ def test_ctrl_c_saves_a_checkpoint_before_leaving(tmp_path):
 def test_a_kill_during_the_bookkeeping_is_delivered_after_it(tmp_path):
     """A SIGTERM that lands while an iteration's row, TensorBoard scalars and checkpoint are written
     waits for them (raised inside TensorBoard's queue lock it made the writer's close hang)."""
-    from footfall.cli import _interrupt
+    from footfall.commands.train import _interrupt
 
     trainer = Trainer(_task(), TINY, tmp_path / "run")
     sent = []
@@ -144,7 +144,7 @@ def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():
-    from footfall.experiments.check import COMMANDS, walking_bar
+    from footfall.experiments.walking_bar import COMMANDS, walking_bar
 
     def row(name, **kw):
         base = {"command": name, "fell": False, "fall_time_s": None, "step_vx_mae_mps": 0.01,
@@ -220,8 +220,8 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
     out of the training time."""
     import json
 
-    import footfall.experiments.check as check
-    from footfall.experiments.curves import first_bar_pass, read_progress, time_to_walk_table
+    import footfall.experiments.walking_bar as check
+    from footfall.training.curves import first_bar_pass, read_progress, time_to_walk_table
     from footfall.training.train import BAR_CHECKPOINT
 
     verdicts = iter([False, True, True])

@@ -5,12 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
+from footfall.evaluation.trials import RunSpec, Trial
 from footfall.robot import constants as C
 
 GRAVITY = 9.81  # m/s^2
 NAME = "cot"
+QUICK = {"steps": 30}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"electrical_j_per_kg_m": 0.41, "mechanical_j_per_kg_m": 0.20},
          "ls": {"electrical_j_per_kg_m": 0.35, "mechanical_j_per_kg_m": 0.19}}
 PANELS = 1

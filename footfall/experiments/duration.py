@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import velocity_tracking
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import velocity_tracking
+from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "duration"
+QUICK = {"seconds": 6.0}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"falls": 0}, "ls": {"falls": 0}}  # "walks without falls over [0.2, 0.4] s"
 PANELS = 1
 

@@ -7,12 +7,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import success_rate
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import success_rate
+from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, gaps
 from footfall.terrain.heightmap import HeightMapConfig
 
 NAME = "gaps"
+QUICK = {"trials": 2, "widths_m": (0.05, 0.2)}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {}, "ls": {"max_width_m": 0.30}}  # "crosses gaps up to 30 cm" (LS)
 PANELS = 2
 

@@ -7,10 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import impulses_in_disk, success_rate
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import impulses_in_disk, success_rate
+from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "push"
+QUICK = {"pushes": 30}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"7": 0.43, "5": 0.68}, "ls": {"7": 0.55, "5": 0.81}}  # success rate per max impulse, N s
 PARTIAL = True  # summarize() copes with trials missing after Ctrl-C
 

@@ -9,19 +9,18 @@ velocity tracking to it, and the LS policies trained with the regulator and on r
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import time
 from pathlib import Path
 
 from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError
-from footfall.experiments import push
-from footfall.experiments.eval import EXPERIMENTS, run_experiment
+from footfall.experiments import EXPERIMENTS, push
+from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, Section, fmt
 from footfall.policies import resolve
-from footfall.validation import check_output_dir, int_at_least
+from footfall.validation import check_output_dir
+
 
 # (column label, policy, LS regulator switched on at test time, experiments)
 ENTRIES = (
@@ -33,17 +32,6 @@ ENTRIES = (
 )
 SIMS = ("pybullet", "mujoco")
 
-# --quick: the same experiments, smaller (a first look in a few minutes)
-QUICK = {
-    "velocity": {"steps": 30, "profile_seconds": 8.0},
-    "steps": {},
-    "duration": {"seconds": 6.0},
-    "cot": {"steps": 30},
-    "push": {"pushes": 30},
-    "tiles": {},
-    "rough": {"amplitudes_m": (0.0, 0.02, 0.04), "trials": 4},
-    "gaps": {"trials": 2, "widths_m": (0.05, 0.2)},
-}
 
 
 def _dir_name(policy: str, regulator: bool, sim: str) -> str:
@@ -66,7 +54,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
         for sim in SIMS:
             for name in experiments:
                 module = EXPERIMENTS[name]
-                cfg = module.Config(**(QUICK[name] if quick else {}))
+                cfg = module.Config(**(module.QUICK if quick else {}))
                 data = run_experiment(name, policies[key], sim, cfg, out / _dir_name(key, regulator, sim), workers,
                                       planner_overrides={"ls": {"regulator": True}} if regulator else None)
                 if data["interrupted"]:
@@ -208,7 +196,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "",
     ]
     for name, module in EXPERIMENTS.items():
-        cfg = module.Config(**(QUICK[name] if quick else {}))
+        cfg = module.Config(**(module.QUICK if quick else {}))
         parts += _section(runs, name, module.report_section(cfg), cfg)
     return "\n".join(parts) + "\n"
 
@@ -264,32 +252,3 @@ def _images(runs, name: str) -> str:
              for label, key, reg, exps in ENTRIES if label in ("LIPM", "LS") and name in exps
              for sim in ("pybullet",) if (label, sim, name) in runs]
     return " ".join(cells)
-
-
-def _main(args: argparse.Namespace) -> int:
-    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator, "ls_rough": args.ls_rough}
-    try:
-        path = run_report(args.out, args.quick, args.workers, policies=policies)
-    except KeyboardInterrupt:
-        print("interrupted: experiments finished so far are in their JSON files")
-        return 130
-    print(json.dumps({"report": str(path)}))
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("report", help="run every experiment for both policies in both simulators; write a README",
-                       description="Runs every experiment (velocity, steps, duration, cot, push, tiles, rough, gaps) "
-                                   "for the LIPM and LS policies in PyBullet and MuJoCo (and the LS comparisons), "
-                                   "and writes OUT/README.md.")
-    p.add_argument("--out", default="report", help="output directory (default: report)")
-    p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
-    p.add_argument("--workers", type=int_at_least(1), default=None,
-                   help="worker processes for PyBullet (default: all cores)")
-    p.add_argument("--ls", default="ls", help="LS policy (default: the shipped one)")
-    p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
-    p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",
-                   help="LS policy trained with its regulator on (default: the shipped one)")
-    p.add_argument("--ls-rough", dest="ls_rough", default="ls_rough",
-                   help="LS policy trained on rough ground (default: the shipped one)")
-    p.set_defaults(func=_main)

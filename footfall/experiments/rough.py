@@ -7,11 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import success_rate
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import success_rate
+from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, rough
 
 NAME = "rough"
+QUICK = {"amplitudes_m": (0.0, 0.02, 0.04), "trials": 4}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {}, "ls": {}}  # "LS about 60 % more successes than LIPM" (no per-level numbers)
 PANELS = 1
 

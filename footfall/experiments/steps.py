@@ -7,9 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "steps"
+QUICK = {}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"mae_m": 0.003}, "ls": {"mae_m": 0.002}}
 PANELS = 1
 

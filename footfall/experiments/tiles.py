@@ -5,15 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
 from footfall.experiments.section import Section
 from footfall.controller.policy import load_policy
-from footfall.experiments.rollout import make_sim, rollout
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.trials import RunSpec, Trial
 from footfall.policies import resolve
 
 NAME = "tiles"
+QUICK = {}  # footfall report --quick: a first look in a few minutes
 PAPER: dict = {}
 PANELS = 0
 
@@ -41,28 +40,18 @@ def trials(cfg: Config) -> dict:
 
 def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | None = None) -> tuple[dict, np.ndarray]:
     """Returns (record, strip image (H, W * tiles, 3) uint8)."""
-    from footfall.experiments.render import Viewer
+    from footfall.evaluation.render import filmed_rollout
 
     policy = load_policy(resolve(policy_ref))
     dt = policy.meta["control_dt_s"]
-    at = {int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1: i for i in range(cfg.tiles)}
-    viewer = Viewer(cfg.width_px, cfg.height_px, distance_m=1.0, yaw_deg=0.0, pitch_deg=-10.0)
-    frames, times = [None] * cfg.tiles, []
-
-    def on_step(k, state, ctrl):
-        if k in at:
-            frames[at[k]] = viewer.frame(state, ctrl.targets[0].numpy())
-            times.append((k + 1) * dt)
-
-    try:
-        log = rollout(policy, make_sim(sim_name, 1, policy), torch.tensor([[cfg.vx_mps, 0.0]]),
-                      torch.tensor([cfg.step_duration_s]), cfg.start_s + cfg.tiles * cfg.interval_s, 0.0, on_step=on_step,
-                      planner_overrides=planner_overrides)
-    finally:
-        viewer.close()
+    at = [int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1 for i in range(cfg.tiles)]
+    camera = {"width": cfg.width_px, "height": cfg.height_px, "distance_m": 1.0, "yaw_deg": 0.0, "pitch_deg": -10.0}
+    log, frames = filmed_rollout(policy, sim_name, (cfg.vx_mps, 0.0), cfg.step_duration_s,
+                                 cfg.start_s + cfg.tiles * cfg.interval_s, 0.0, lambda k: k in at, camera,
+                                 planner_overrides=planner_overrides)
     blank = np.full((cfg.height_px, cfg.width_px, 3), 255, np.uint8)
-    strip = np.concatenate([f if f is not None else blank for f in frames], axis=1)
-    return {"tile_times_s": times, "fell": bool(log.fell[0])}, strip
+    strip = np.concatenate([frames.get(k, blank) for k in at], axis=1)
+    return {"tile_times_s": [(k + 1) * dt for k in at if k in frames], "fell": bool(log.fell[0])}, strip
 
 
 def report_section(cfg: Config) -> Section:

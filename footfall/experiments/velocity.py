@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from footfall.experiments.section import Row, Section, fmt
-from footfall.experiments.metrics import velocity_tracking
-from footfall.experiments.trials import RunSpec, Trial
+from footfall.evaluation.metrics import velocity_tracking
+from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "velocity"
+QUICK = {"steps": 30, "profile_seconds": 8.0}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"mae_mps": 0.0767, "std_mps": 0.0540}, "ls": {"mae_mps": 0.0136, "std_mps": 0.0141}}
 
 

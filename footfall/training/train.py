@@ -291,7 +291,7 @@ class Trainer:
     def _check(self, row: dict, log) -> bool:
         """Walk the walking bar with the current policy; add its figures to the progress row and
         record the first pass. Returns whether it passed."""
-        from footfall.experiments.check import bar_figures, run_check, walking_bar
+        from footfall.experiments.walking_bar import bar_figures, run_check, walking_bar
 
         t0 = time.perf_counter()
         ckpt = self.checkpoint()

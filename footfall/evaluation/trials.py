@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from footfall.controller.policy import Policy, load_policy
-from footfall.experiments.rollout import check_commands, make_sim, rollout
+from footfall.evaluation.rollout import check_commands, make_sim, rollout
 from footfall.policies import resolve
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig

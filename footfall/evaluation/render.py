@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as pb
+import torch
 
+from footfall.evaluation.rollout import RolloutLog, make_sim, rollout
 from footfall.robot import constants as C
 from footfall.sim.pybullet_backend import inertial_offset, reset_base_pose
 from footfall.sim.state import LEFT, RIGHT, RobotState
@@ -63,3 +65,27 @@ class Viewer:
         _, _, rgb, _, _ = pb.getCameraImage(self.width, self.height, view, proj, renderer=pb.ER_TINY_RENDERER,
                                             physicsClientId=c)
         return np.reshape(np.asarray(rgb, dtype=np.uint8), (self.height, self.width, 4))[:, :, :3]
+
+
+def filmed_rollout(policy, sim_name: str, vel_xy: tuple[float, float], step_duration_s: float, seconds: float,
+                   settle_s: float, film, viewer: dict | None = None, on_step=None,
+                   planner_overrides: dict | None = None) -> tuple[RolloutLog, dict[int, np.ndarray]]:
+    """One robot walking a command in `sim_name`, filmed: a frame (H, W, 3) uint8 after every control
+    step k with film(k) true, the footstep targets drawn (right red, left blue). Returns the
+    rollout's record and {k: frame}. `viewer` holds Viewer's camera settings; `on_step(k, state,
+    ctrl)` is called after every step as in `rollout`."""
+    frames = {}
+    cam = Viewer(**(viewer or {}))
+
+    def step(k, state, ctrl):
+        if film(k):
+            frames[k] = cam.frame(state, ctrl.targets[0].numpy())
+        if on_step is not None:
+            on_step(k, state, ctrl)
+    try:
+        log = rollout(policy, make_sim(sim_name, 1, policy), torch.tensor([list(vel_xy)], dtype=torch.float32),
+                      torch.tensor([step_duration_s]), seconds, settle_s, on_step=step,
+                      planner_overrides=planner_overrides)
+    finally:
+        cam.close()
+    return log, frames

@@ -10,7 +10,7 @@ import torch
 
 from footfall.validation import number_at_least, check_output_file, finite
 from footfall.controller.policy import load_policy
-from footfall.experiments.rollout import SIMULATORS, check_commands, make_sim, rollout
+from footfall.evaluation.rollout import SIMULATORS, check_commands, make_sim, rollout
 from footfall.policies import resolve
 
 MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch to measure
@@ -21,31 +21,29 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
     policy = load_policy(resolve(policy_name))
     vel, step_duration = torch.tensor([[vx, vy]]), torch.tensor([step_duration_s])
     check_commands(policy, vel, step_duration)  # before the simulator is built
-    sim = make_sim(sim_name, 1, policy)
-    frames, viewer = [], None
     every = max(1, round(1.0 / (fps * policy.meta["control_dt_s"])))
-    if gif:
-        from footfall.experiments.render import Viewer
-        viewer = Viewer()
 
     def on_step(k, state, ctrl):
-        if viewer is not None and k % every == 0:
-            frames.append(viewer.frame(state, ctrl.targets[0].numpy()))
         t = (k + 1) * policy.meta["control_dt_s"]
         if abs(t - round(t)) < 1e-9:
             log(f"t = {t:4.1f} s  base x = {float(state.base_pos[0, 0]):6.2f} m  y = {float(state.base_pos[0, 1]):6.2f} m")
 
-    out = rollout(policy, sim, vel, step_duration, seconds,
-                  settle_s=min(1.0, seconds / 2), on_step=on_step)
+    settle_s = min(1.0, seconds / 2)
+    if gif:
+        from footfall.evaluation.render import filmed_rollout
+        out, frames = filmed_rollout(policy, sim_name, (vx, vy), step_duration_s, seconds, settle_s,
+                                     lambda k: k % every == 0, on_step=on_step)
+    else:
+        out = rollout(policy, make_sim(sim_name, 1, policy), vel, step_duration, seconds, settle_s, on_step=on_step)
     v = np.array(out.step_velocity[0]).reshape(-1, 2)
     summary = {"fell": bool(out.fell[0]), "fall_time_s": float(out.fall_time_s[0]),
                "mean_step_velocity_mps": v.mean(0).tolist() if len(v) else None,
                "footstep_error_mean_m": float(np.mean(out.footstep_error_m[0])) if out.footstep_error_m[0] else None}
-    if viewer is not None:
+    if gif:
         import imageio.v2 as imageio
         Path(gif).parent.mkdir(parents=True, exist_ok=True)
-        imageio.mimsave(gif, frames, duration=1000.0 * every * policy.meta["control_dt_s"], loop=0)  # ms per frame
-        viewer.close()
+        imageio.mimsave(gif, [frames[k] for k in sorted(frames)], duration=1000.0 * every * policy.meta["control_dt_s"],
+                        loop=0)  # ms per frame
         summary["gif"] = gif
     return summary
 

@@ -17,7 +17,7 @@ from footfall.controller.controller import FootstepController
 from footfall.controller.loop import ControlLoop, Terminations
 from footfall.controller.policy import Policy
 from footfall.errors import CommandError
-from footfall.experiments.metrics import joint_energy
+from footfall.evaluation.metrics import joint_energy
 from footfall.planners import make_planner
 from footfall.planners.gap_aware import GapAwarePlanner
 from footfall.geometry import to_heading_frame

@@ -5,14 +5,13 @@ A dotted vertical line in a run's colour marks the first walking-bar check it pa
 
 from __future__ import annotations
 
-import argparse
 import statistics
 from pathlib import Path
 
 from footfall.errors import UsageError
+from footfall.experiments.walking_bar import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
 from footfall.io import read_jsonl
-from footfall.validation import check_output_file
-from footfall.experiments.check import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
+
 
 PANELS = (
     ("mean_reward", "mean episode reward"),
@@ -111,21 +110,3 @@ def time_to_walk_table(runs: dict[str, list[dict]]) -> str:
         lines.append(f"median of the {len(passed)} run(s) that passed: {med('samples') / 1e6:.2f} M samples, "
                      f"{med('wall_clock_s') / 60:.1f} training minutes")
     return "\n".join(lines)
-
-
-def _main(args: argparse.Namespace) -> int:
-    check_output_file(args.out, "--out")
-    runs = {Path(d).name: read_progress(d) for d in args.run_dirs}
-    print(time_to_walk_table(runs))
-    print(f"wrote {plot_curves(runs, args.out)}")
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("curves", help="plot training curves of one or more runs",
-                       description="Mean reward, episode length, velocity and footstep errors against samples "
-                                   "and wall-clock time, from each run's progress.jsonl; prints each run's time to "
-                                   "the walking bar (footfall train --check-every) and the median.")
-    p.add_argument("run_dirs", nargs="+", help="run directories written by `footfall train`")
-    p.add_argument("--out", default="training_curves.png", help="PNG to write (default: training_curves.png)")
-    p.set_defaults(func=_main)

@@ -1,32 +1,21 @@
-"""`footfall eval EXPERIMENT`: one of the paper's experiments for one policy in one simulator.
-
-Each experiment module (velocity, steps, duration, cot, push, tiles, rough, gaps) holds its protocol as a
-`Config` dataclass with the paper's values as defaults, the trials it needs, the summary metrics
-and its figure. This module runs them and writes `OUT/EXPERIMENT.json` (protocol, seeds, per-trial
-raw data, summary, git commit) and `OUT/EXPERIMENT.png`.
-"""
+"""Run one declared experiment (footfall.experiments) for one policy in one simulator: its trials
+on the evaluation engine, then `OUT/EXPERIMENT.json` (protocol, seeds, per-trial raw data, summary,
+git commit) and `OUT/EXPERIMENT.png`. `footfall eval` and `footfall report` call this."""
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import time
 from pathlib import Path
 
-from footfall.cli_config import add_fields, apply_fields, given_fields
 from footfall.controller.policy import load_policy
-from footfall.errors import CommandError, UsageError
-from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
-from footfall.experiments.rollout import SIMULATORS
-from footfall.experiments.trials import check_trial_commands, run_trials, trial_dicts
+from footfall.errors import CommandError
+from footfall.evaluation.rollout import SIMULATORS
+from footfall.evaluation.trials import check_trial_commands, run_trials, trial_dicts
+from footfall.experiments import EXPERIMENTS
 from footfall.io import git_commit, save_json_atomic
-from footfall.planners import LIPMConfig, LSConfig
 from footfall.policies import resolve
-from footfall.validation import check_config, check_output_dir, int_at_least
-
-
-EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, rough, gaps, tiles)}
+from footfall.validation import check_config, check_output_dir
 
 
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
@@ -106,42 +95,3 @@ def plot_experiment(module, data: dict, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def _main(args: argparse.Namespace) -> int:
-    module = EXPERIMENTS[args.experiment]
-    try:
-        cfg = apply_fields(args, module.Config(), "")
-        overrides = {"ls": given_fields(args, LSConfig(), "ls."), "lipm": given_fields(args, LIPMConfig(), "lipm.")}
-        data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, overrides)
-    except ValueError as err:  # impossible protocol or terrain values
-        if isinstance(err, CommandError):
-            raise
-        raise UsageError(str(err)) from None
-    path = Path(args.out) / f"{args.experiment}.json"
-    if data["interrupted"]:
-        print(f"interrupted: wrote the finished trials to {path}")
-        return 130
-    print(json.dumps(data["summary"], indent=1))
-    print(f"wrote {path}" + (f" and {path.with_suffix('.png')}" if path.with_suffix(".png").exists() else ""))
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("eval", help="run one of the paper's experiments: " + ", ".join(EXPERIMENTS),
-                       description="Run one experiment with the paper's protocol as defaults; every number is "
-                                   "an option (see footfall eval EXPERIMENT --help). Writes OUT/EXPERIMENT.json and .png.")
-    exp = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
-    for name, module in EXPERIMENTS.items():
-        e = exp.add_parser(name, help=(module.__doc__ or "").split(":", 1)[-1].strip().split("\n")[0],
-                           description=(module.__doc__ or "").strip())
-        e.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
-        e.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
-        e.add_argument("--out", default="eval", help="output directory (default: eval)")
-        e.add_argument("--workers", type=int_at_least(1), default=None,
-                       help="worker processes for PyBullet (default: all cores)")
-        add_fields(e, module.Config(), "")
-        # the policy's planner as trained, any field changed explicitly (e.g. --ls.regulator true)
-        add_fields(e, LSConfig(), "ls.", default_text="an LS policy's planner field; default: as trained")
-        add_fields(e, LIPMConfig(), "lipm.", default_text="a LIPM policy's planner field; default: as trained")
-        e.set_defaults(func=_main)

@@ -9,7 +9,6 @@
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import tempfile
@@ -18,7 +17,6 @@ from pathlib import Path
 
 import torch
 
-from footfall.errors import UsageError
 from footfall.robot import constants as C
 
 
@@ -86,44 +84,3 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "ppo_update_fraction": update_fraction,  # of the last iteration's wall-clock
         "training_samples_per_s_by_procs": {str(p): r["samples_per_s"] for p, r in training.items()},
     }
-
-
-def _main(args: argparse.Namespace) -> int:
-    if args.num_envs < 1 or args.steps < 1 or args.iterations < 1 or min(args.procs) < 1:
-        raise UsageError("--num-envs, --steps, --iterations and --procs must be positive")
-    if any(args.num_envs % p for p in args.procs):
-        raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
-    print(f"benchmarking {args.num_envs} environments ...", flush=True)
-    from footfall.cli_config import apply_fields
-    from footfall.training.ppo_config import PPOConfig
-
-    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, apply_fields(args, PPOConfig(), "ppo."),
-                  tuple(args.procs))
-    print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
-    print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
-          f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")
-    print(f"training (PPO)    {r['training_samples_per_s'] / 1e3:8.1f}k samples/s, "
-          f"{100 * r['ppo_update_fraction']:.0f} % of it in the PPO update")
-    base = r["training_samples_per_s_by_procs"][str(args.procs[0])]
-    for p, sps in r["training_samples_per_s_by_procs"].items():
-        print(f"training, {p} process(es) {sps / 1e3:6.1f}k samples/s  ({sps / base:.2f}x)")
-    print(f"ratios: task / physics {r['task_over_physics']:.2f}, "
-          f"training samples / task env steps {r['training_over_task_env_steps']:.2f}")
-    print(json.dumps(r))
-    return 0
-
-
-def add_parser(sub) -> None:
-    p = sub.add_parser("bench", help="measure physics, task and training throughput on this machine",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--num-envs", type=int, default=1024)
-    p.add_argument("--steps", type=int, default=50, help="control steps timed per rate (default: 50)")
-    p.add_argument("--iterations", type=int, default=3, help="PPO iterations timed (default: 3)")
-    p.add_argument("--threads", type=int, default=0, help="physics threads, 0 = all cores")
-    p.add_argument("--procs", type=int, nargs="+", default=[1, 2],
-                   help="training process counts to time (default: 1 2; the first is the reference)")
-    from footfall.cli_config import add_fields
-    from footfall.training.ppo_config import PPOConfig
-
-    add_fields(p, PPOConfig(), "ppo.")  # time the training rate under other PPO settings
-    p.set_defaults(func=_main)

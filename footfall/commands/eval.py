@@ -1,0 +1,54 @@
+"""`footfall eval EXPERIMENT`: one of the paper's experiments for one policy in one simulator."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from footfall.cli_config import add_fields, apply_fields, given_fields
+from footfall.errors import CommandError, UsageError
+from footfall.evaluation.rollout import SIMULATORS
+from footfall.experiments import EXPERIMENTS
+from footfall.experiments.run import run_experiment
+from footfall.planners import LIPMConfig, LSConfig
+from footfall.validation import int_at_least
+
+
+def _main(args: argparse.Namespace) -> int:
+    module = EXPERIMENTS[args.experiment]
+    try:
+        cfg = apply_fields(args, module.Config(), "")
+        overrides = {"ls": given_fields(args, LSConfig(), "ls."), "lipm": given_fields(args, LIPMConfig(), "lipm.")}
+        data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, overrides)
+    except ValueError as err:  # impossible protocol or terrain values
+        if isinstance(err, CommandError):
+            raise
+        raise UsageError(str(err)) from None
+    path = Path(args.out) / f"{args.experiment}.json"
+    if data["interrupted"]:
+        print(f"interrupted: wrote the finished trials to {path}")
+        return 130
+    print(json.dumps(data["summary"], indent=1))
+    print(f"wrote {path}" + (f" and {path.with_suffix('.png')}" if path.with_suffix(".png").exists() else ""))
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("eval", help="run one of the paper's experiments: " + ", ".join(EXPERIMENTS),
+                       description="Run one experiment with the paper's protocol as defaults; every number is "
+                                   "an option (see footfall eval EXPERIMENT --help). Writes OUT/EXPERIMENT.json and .png.")
+    exp = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
+    for name, module in EXPERIMENTS.items():
+        e = exp.add_parser(name, help=(module.__doc__ or "").split(":", 1)[-1].strip().split("\n")[0],
+                           description=(module.__doc__ or "").strip())
+        e.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
+        e.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
+        e.add_argument("--out", default="eval", help="output directory (default: eval)")
+        e.add_argument("--workers", type=int_at_least(1), default=None,
+                       help="worker processes for PyBullet (default: all cores)")
+        add_fields(e, module.Config(), "")
+        # the policy's planner as trained, any field changed explicitly (e.g. --ls.regulator true)
+        add_fields(e, LSConfig(), "ls.", default_text="an LS policy's planner field; default: as trained")
+        add_fields(e, LIPMConfig(), "lipm.", default_text="a LIPM policy's planner field; default: as trained")
+        e.set_defaults(func=_main)

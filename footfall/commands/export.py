@@ -1,0 +1,27 @@
+"""`footfall export CHECKPOINT --out DIR`: what inference needs, for shipping (and ONNX)."""
+
+from __future__ import annotations
+
+import argparse
+
+from footfall.validation import check_output_dir
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.controller.policy import export_policy
+
+    paths = export_policy(args.checkpoint, check_output_dir(args.out, "--out"), onnx=args.onnx)
+    print("wrote " + ", ".join(map(str, paths)))
+    return 0
+
+
+def add_parser(sub) -> None:
+    export = sub.add_parser("export", help="write a checkpoint's policy (weights, normaliser, metadata) for shipping",
+                            description="Writes OUT/policy.pt (actor and normaliser only) and OUT/policy.json; "
+                                        "with --onnx also OUT/policy.onnx for a robot's own controller.")
+    export.add_argument("checkpoint")
+    export.add_argument("--out", required=True, help="directory, e.g. footfall/policies/ls")
+    export.add_argument("--onnx", action="store_true",
+                        help="also write policy.onnx: obs (B, OBS_DIM) -> actions (B, 10), normaliser folded in "
+                             "(needs the onnx package: pip install -e \".[onnx]\")")
+    export.set_defaults(func=_main)

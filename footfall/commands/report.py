@@ -1,0 +1,38 @@
+"""`footfall report`: every experiment for the shipped policies in both simulators, as one README."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from footfall.experiments.report import run_report
+from footfall.validation import int_at_least
+
+
+def _main(args: argparse.Namespace) -> int:
+    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator, "ls_rough": args.ls_rough}
+    try:
+        path = run_report(args.out, args.quick, args.workers, policies=policies)
+    except KeyboardInterrupt:
+        print("interrupted: experiments finished so far are in their JSON files")
+        return 130
+    print(json.dumps({"report": str(path)}))
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("report", help="run every experiment for both policies in both simulators; write a README",
+                       description="Runs every experiment (velocity, steps, duration, cot, push, tiles, rough, gaps) "
+                                   "for the LIPM and LS policies in PyBullet and MuJoCo (and the LS comparisons), "
+                                   "and writes OUT/README.md.")
+    p.add_argument("--out", default="report", help="output directory (default: report)")
+    p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
+    p.add_argument("--workers", type=int_at_least(1), default=None,
+                   help="worker processes for PyBullet (default: all cores)")
+    p.add_argument("--ls", default="ls", help="LS policy (default: the shipped one)")
+    p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
+    p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",
+                   help="LS policy trained with its regulator on (default: the shipped one)")
+    p.add_argument("--ls-rough", dest="ls_rough", default="ls_rough",
+                   help="LS policy trained on rough ground (default: the shipped one)")
+    p.set_defaults(func=_main)
