@@ -8,13 +8,10 @@ from pathlib import Path
 
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
+from footfall.experiments.section import fmt
 from footfall.experiments.walking_bar import run_check, walking_bar
 from footfall.io import write_atomic
 from footfall.validation import check_output_file, finite
-
-
-def _fmt(x, spec: str) -> str:
-    return "-" if x is None else format(x, spec)
 
 
 def format_table(report: dict) -> str:
@@ -23,9 +20,9 @@ def format_table(report: dict) -> str:
              f"{'vy MAE':>7} {'step err':>8} {'drift':>6}"]
     for r in report["results"]:
         fell = f"{r['fall_time_s']:.1f}s" if r["fell"] else "no"
-        lines.append(f"{r['command']:<12} {fell:>5} {r['steps']:>5} {_fmt(r['mean_vx_mps'], '8.3f')} "
-                     f"{_fmt(r['step_vx_mae_mps'], '7.3f')} {_fmt(r['mean_vy_mps'], '8.3f')} "
-                     f"{_fmt(r['step_vy_mae_mps'], '7.3f')} {_fmt(r['footstep_error_mean_m'], '8.3f')} {r['drift_m']:6.2f}")
+        lines.append(f"{r['command']:<12} {fell:>5} {r['steps']:>5} {fmt(r['mean_vx_mps'], '8.3f')} "
+                     f"{fmt(r['step_vx_mae_mps'], '7.3f')} {fmt(r['mean_vy_mps'], '8.3f')} "
+                     f"{fmt(r['step_vy_mae_mps'], '7.3f')} {fmt(r['footstep_error_mean_m'], '8.3f')} {r['drift_m']:6.2f}")
     return "\n".join(lines)
 
 
