@@ -224,3 +224,19 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
     velocity_rows = text[positions[0]:positions[1]]
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
+
+
+def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():
+    """Copper loss is R (tau / k_t)^2: at R = 0 the electrical cost is the mechanical one, and each
+    ohm adds integral tau^2 dt / k_t^2 / (m g d); power is energy over the walk's duration."""
+    from footfall.robot import constants as C
+
+    cfg = cot.Config(steps=40, step_duration_s=0.25, winding_resistance_sweep_ohm=(0.0, 0.5, 1.0))
+    s = cot.summarize(cfg, {"walk": [{"mech_work_j": 30.0, "torque_sq_integral": 8.0, "distance_m": 6.0,
+                                      "fell": False}]})
+    rows = s["electrical_by_winding_resistance"]
+    mgd = C.TOTAL_MASS_KG * cot.GRAVITY * 6.0
+    assert rows[0]["electrical_dimensionless"] == pytest.approx(s["mechanical_dimensionless"])
+    per_ohm = 8.0 / cfg.torque_constant_nm_per_a ** 2 / mgd
+    assert rows[2]["electrical_dimensionless"] - rows[1]["electrical_dimensionless"] == pytest.approx(0.5 * per_ohm)
+    assert s["mechanical_power_w"] == pytest.approx(30.0 / 10.0)

@@ -1,4 +1,11 @@
-"""`cot`: mechanical and electrical cost of transport at 0.6 m/s over 100 steps (table 4)."""
+"""`cot`: mechanical and electrical cost of transport at 0.6 m/s over 100 steps (table 4).
+
+Which of ours compares with the paper's: its figures (0.19-0.41, labelled J/(kg m), from Torricelli
+et al.) fit the dimensionless E / (m g d). Read as J/(kg m), 0.35 at 0.6 m/s would be
+0.35 x 4.65 kg x 0.6 m/s = 1 W for BRUCE, less than a tenth of what its joints do mechanically
+(`mechanical_power_w`). The electrical figure adds the copper loss R (tau / k_t)^2 of every
+actuator, linear in a winding resistance R that BEAR's data sheet does not give: the summary
+holds it for a range of R."""
 
 from __future__ import annotations
 
@@ -12,9 +19,10 @@ from footfall.robot import constants as C
 GRAVITY = 9.81  # m/s^2
 NAME = "cot"
 QUICK = {"steps": 30}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {"electrical_j_per_kg_m": 0.41, "mechanical_j_per_kg_m": 0.20},
-         "ls": {"electrical_j_per_kg_m": 0.35, "mechanical_j_per_kg_m": 0.19}}
-PANELS = 1
+# The paper's table 4, labelled J/(kg m); the figures fit E / (m g d) (module docstring).
+PAPER = {"lipm": {"electrical_dimensionless": 0.41, "mechanical_dimensionless": 0.20},
+         "ls": {"electrical_dimensionless": 0.35, "mechanical_dimensionless": 0.19}}
+PANELS = 2
 
 
 @dataclass
@@ -26,11 +34,15 @@ class Config:
     winding_resistance_ohm: float = 0.2
     """Per actuator, assumed: BEAR's winding resistance is not in the BRUCE data sheet."""
     torque_constant_nm_per_a: float = TORQUE_CONSTANT_NM_PER_A
+    winding_resistance_sweep_ohm: tuple[float, ...] = (0.0, 0.1, 0.2, 0.4, 0.8)
+    """The electrical figure at each of these resistances too (the same walk: copper loss is linear in R)."""
 
 
 def validate(cfg: Config) -> None:
     if cfg.steps < 1 or cfg.winding_resistance_ohm < 0 or cfg.torque_constant_nm_per_a <= 0:
         raise ValueError("need --steps >= 1, --winding-resistance-ohm >= 0 and --torque-constant-nm-per-a > 0")
+    if min(cfg.winding_resistance_sweep_ohm, default=0.0) < 0:
+        raise ValueError("--winding-resistance-sweep-ohm values must be >= 0")
 
 
 def trials(cfg: Config) -> dict:
@@ -45,27 +57,55 @@ def summarize(cfg: Config, results: dict) -> dict:
     # Torricelli et al. (the paper's reference) divide by m g d as well: the same figures without units
     dimensionless = {k.replace("_j_per_kg_m", "_dimensionless"): (v / GRAVITY if v is not None else None)
                      for k, v in out.items() if k.endswith("_j_per_kg_m")}
-    return {**out, **dimensionless, "distance_m": run["distance_m"], "mean_speed_mps": run["distance_m"] / seconds,
-            "fell": run["fell"]}
+    sweep = []
+    for r_ohm in cfg.winding_resistance_sweep_ohm:
+        e = cost_of_transport(run["mech_work_j"], run["torque_sq_integral"], C.TOTAL_MASS_KG, run["distance_m"],
+                              r_ohm, cfg.torque_constant_nm_per_a)["electrical_j_per_kg_m"]
+        sweep.append({"winding_resistance_ohm": r_ohm, "electrical_j_per_kg_m": e,
+                      "electrical_dimensionless": None if e is None else e / GRAVITY})
+    return {**out, **dimensionless, "electrical_by_winding_resistance": sweep,
+            "mechanical_power_w": out["mechanical_work_j"] / seconds,
+            "electrical_power_w": (out["mechanical_work_j"] + out["copper_loss_j"]) / seconds,
+            "distance_m": run["distance_m"], "mean_speed_mps": run["distance_m"] / seconds, "fell": run["fell"]}
 
 
 def plot(data: dict, axes) -> None:
-    (ax,) = axes
+    bars, sweep = axes
     s = data["summary"]
-    values = [s.get("mechanical_j_per_kg_m") or 0.0, s.get("electrical_j_per_kg_m") or 0.0]
-    ax.bar(["mechanical", "electrical"], values, color=["tab:gray", "tab:orange"])
-    ax.set(ylabel="cost of transport [J/(kg m)]",
-           title=f"{data['protocol']['vx_mps']} m/s, R = {data['protocol']['winding_resistance_ohm']} ohm")
+    values = [s.get("mechanical_dimensionless") or 0.0, s.get("electrical_dimensionless") or 0.0]
+    bars.bar(["mechanical", "electrical"], values, color=["tab:gray", "tab:orange"])
+    bars.set(ylabel="cost of transport E / (m g d)",
+             title=f"{data['protocol']['vx_mps']} m/s, R = {data['protocol']['winding_resistance_ohm']} ohm")
+    rows = s.get("electrical_by_winding_resistance") or []
+    sweep.plot([r["winding_resistance_ohm"] for r in rows], [r["electrical_dimensionless"] for r in rows], "o-",
+               color="tab:orange", label="electrical (ours)")
+    sweep.axhline(s.get("mechanical_dimensionless") or 0.0, color="tab:gray", label="mechanical (ours)")
+    paper = PAPER.get(data["planner"], {})
+    if paper:
+        sweep.axhline(paper["electrical_dimensionless"], color="k", ls="--", label="the paper's electrical")
+    sweep.set(xlabel="assumed winding resistance [ohm]", ylabel="E / (m g d)", title="electrical cost vs R")
+    sweep.legend(fontsize=8)
 
 
 def report_section(cfg: Config) -> Section:
+    def at_resistance(r_ohm):
+        def cell(summary):
+            rows = [r for r in summary.get("electrical_by_winding_resistance", [])
+                    if abs(r["winding_resistance_ohm"] - r_ohm) < 1e-12]
+            return fmt(rows[0]["electrical_dimensionless"], ".3f") if rows else "-"
+        return Row(f"electrical E / (m g d), R = {r_ohm:g} ohm", cell)
     return Section("Cost of transport (table 4)", [
-        Row("electrical [J/(kg m)]", lambda s: fmt(s["electrical_j_per_kg_m"], ".3f"),
-            lambda p: fmt(p.get("electrical_j_per_kg_m"), ".2f")),
-        Row("mechanical [J/(kg m)]", lambda s: fmt(s["mechanical_j_per_kg_m"], ".3f"),
-            lambda p: fmt(p.get("mechanical_j_per_kg_m"), ".2f")),
-        Row("electrical, dimensionless E / (m g d)", lambda s: fmt(s["electrical_dimensionless"], ".3f")),
-        Row("mechanical, dimensionless E / (m g d)", lambda s: fmt(s["mechanical_dimensionless"], ".3f")),
+        Row("mechanical E / (m g d)", lambda s: fmt(s["mechanical_dimensionless"], ".3f"),
+            lambda p: fmt(p.get("mechanical_dimensionless"), ".2f")),
+        Row(f"electrical E / (m g d), R = {cfg.winding_resistance_ohm:g} ohm",
+            lambda s: fmt(s["electrical_dimensionless"], ".3f"), lambda p: fmt(p.get("electrical_dimensionless"), ".2f")),
+        *[at_resistance(r) for r in cfg.winding_resistance_sweep_ohm if r != cfg.winding_resistance_ohm],
+        Row("mechanical [J/(kg m)]", lambda s: fmt(s["mechanical_j_per_kg_m"], ".3f")),
+        Row("electrical [J/(kg m)]", lambda s: fmt(s["electrical_j_per_kg_m"], ".3f")),
+        Row("mechanical power [W]", lambda s: fmt(s.get("mechanical_power_w"), ".1f")),
         Row("mean speed [m/s]", lambda s: fmt(s["mean_speed_mps"], ".3f")),
-    ], note="The winding resistance is assumed (BEAR's is not published); the mechanical figure does not "
-            "depend on it.", figures="")
+    ], note="The paper's figures (labelled J/(kg m)) compare with our dimensionless rows: read as J/(kg m), "
+            "its 0.35 at 0.6 m/s would be 0.35 x 4.65 kg x 0.6 m/s = 1 W for BRUCE, a tenth of the mechanical "
+            "power its joints deliver. The electrical figure adds each actuator's copper loss R (tau / k_t)^2, "
+            "linear in the winding resistance R, which BEAR's data sheet does not give: the rows show it for a "
+            "range of R; the mechanical figure does not depend on it.", figures="pair")
