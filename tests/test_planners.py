@@ -450,3 +450,22 @@ def test_stationary_symmetric_stance():
     y = 0.15793152698393248
     torch.testing.assert_close(target[:, :2], t([0.0, y], [0.0, -y]))
     torch.testing.assert_close((target[:, 1] - stance[:, 1]).abs(), t(0.2279315269839325).expand(2))
+
+
+@pytest.mark.parametrize("heading", [0.0, 1.0])
+def test_lipm_width_along_heading_keeps_each_foot_on_its_own_side_walking_backwards(heading):
+    """Walking backwards (v = -0.4 m/s) with a left swing: b_x points against the velocity, so
+    forward in the heading frame. The width offset b_y is to the robot's left when it is taken
+    across the heading, and to its right (the feet would cross) with the baseline's rotation."""
+    yaw = t(heading)
+    cmd = t([[-0.4, 0.0]])
+    com = torch.tensor([[0.0, 0.0, OMEGA_4_COM_Z]], dtype=F64)
+    inp = make_input(1, com_pos=com, cmd_vel=cmd, heading=yaw, swing_is_left=torch.tensor([True]),
+                     stance_foot_pos=t([[0.0, -0.5, 0.0]]))  # far away: the min-distance rule stays out
+    at_rest = torch.zeros(1, 2, dtype=F64)
+    xi = capture_point_end_of_step(com[:, :2], at_rest, t([[0.0, -0.5]]), t(4.0), t(0.25))
+    b_x, b_y = 0.1 / (E - 1), 0.14 / (E + 1)
+    across_heading = LIPMPlanner(LIPMConfig(width_along_heading=True)).plan(inp)
+    literal = LIPMPlanner().plan(inp)
+    torch.testing.assert_close(to_heading_frame(across_heading[:, :2] - xi, yaw), t([[b_x, b_y]]))
+    torch.testing.assert_close(to_heading_frame(literal[:, :2] - xi, yaw), t([[b_x, -b_y]]))

@@ -35,6 +35,12 @@ class LIPMConfig:
     step_width_m: float = 0.14  # W; MIT Humanoid 0.3 m, BRUCE's feet at +-0.07 m
     min_foot_distance_m: float = 0.09  # MIT Humanoid 0.2 m scaled by the width ratio (~0.47)
     min_com_height_m: float = 0.05  # floor on com_z so omega stays finite
+    width_along_heading: bool = False
+    """Where the step-width offset b_y points. False, the baseline's formula as written: rotated with
+    b_x by theta, i.e. across the commanded velocity. The baseline's robot turns to face its
+    velocity, so that is across its heading; ours keeps its heading, so walking backwards puts a
+    left foot's width offset on its right, and walking sideways puts it along x. True: across the
+    heading, on the swing foot's own side, with b_x along the velocity."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,)}
 
@@ -94,7 +100,13 @@ class LIPMPlanner(StepPlanner):
         b_x, b_y = lipm_step_offsets(inp.cmd_vel.norm(dim=-1) * t_d, cfg.step_width_m, omega, t_d)
         side = swing_side(inp.swing_is_left, inp.com_pos)
         theta = yaw + torch.atan2(inp.cmd_vel[:, 1], inp.cmd_vel[:, 0])  # atan2(0, 0) = 0
-        target = xi_end + from_heading_frame(torch.stack([-b_x, side * b_y], -1), theta)
+        zero = torch.zeros_like(b_x)
+        if cfg.width_along_heading:
+            offset = (from_heading_frame(torch.stack([-b_x, zero], -1), theta)
+                      + from_heading_frame(torch.stack([zero, side * b_y], -1), yaw))
+        else:
+            offset = from_heading_frame(torch.stack([-b_x, side * b_y], -1), theta)
+        target = xi_end + offset
         lateral = from_heading_frame(torch.stack([torch.zeros_like(side), side], -1), yaw)
         target = push_out_min_distance(target, stance_xy, lateral, cfg.min_foot_distance_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)
