@@ -1,7 +1,7 @@
 """Domains of config fields, checked before any work starts.
 
 A config dataclass declares `DOMAINS: ClassVar[dict[str, tuple[Rule, ...]]]`, field name (or "*"
-for every field without its own entry) to rules. `check_config` walks a config and its nested
+for every numeric field without its own entry) to rules. `check_config` walks a config and its nested
 configs: every float must be finite (NaN passes every `<`), then each rule must hold. The error
 names the field as its command-line flag (`--physics.timestep-s`), so a config built from flags,
 from a policy file or in code is refused with the same line.
@@ -76,7 +76,8 @@ def check_config(cfg, prefix: str = "") -> None:
         flag = flag_name(prefix, f.name)
         if not all(math.isfinite(v) for v in _numbers(value)):
             raise ConfigError(flag, value, "must be finite")
-        for rule in domains.get(f.name, domains.get("*", ())):
+        wildcard = () if isinstance(value, bool) else domains.get("*", ())  # "*" holds numbers' rules
+        for rule in domains.get(f.name, wildcard):
             if not rule.holds(value):
                 raise ConfigError(flag, value, rule.text)
 
