@@ -90,3 +90,18 @@ def test_random_episode_starts_spread_the_first_resets():
     starts = env.episode_length_buf
     assert starts.min() >= 0 and starts.max() < env.max_episode_length
     assert len(starts.unique()) > 32
+
+
+@pytest.mark.parametrize("start_at_command", [False, True])
+def test_episodes_start_at_rest_or_moving_at_the_command(start_at_command):
+    """--start-at-command: the whole robot starts at its commanded velocity (world frame), legs
+    included; by default it starts at rest."""
+    from footfall.geometry import from_heading_frame
+
+    env = WalkingEnv(TaskConfig(num_envs=6, num_threads=1, start_at_command=start_at_command, zero_command_prob=0.0))
+    s = env.sim.state()
+    expected = from_heading_frame(env.ctrl.cmd_vel, env.ctrl.heading) if start_at_command else torch.zeros(6, 2)
+    torch.testing.assert_close(s.base_lin_vel[:, :2], expected, atol=1e-5, rtol=0)
+    assert float(s.joint_vel.abs().max()) < 1e-6  # the legs move with the base, not about it
+    if start_at_command:
+        assert float(expected.norm(dim=-1).min()) > 0.0
