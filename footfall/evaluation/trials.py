@@ -55,8 +55,10 @@ class RunSpec:
 class Progress:
     """A one-line progress bar on stderr: label, bar, done/total, elapsed and ETA."""
 
-    def __init__(self, label: str, total: float, stream=sys.stderr):
-        self.label, self.total, self.stream, self.t0 = label, max(total, 1e-9), stream, time.perf_counter()
+    def __init__(self, label: str, total: float, stream=None):
+        # sys.stderr looked up now, not at import: it may have been replaced since (pytest, a notebook)
+        self.label, self.total, self.t0 = label, max(total, 1e-9), time.perf_counter()
+        self.stream = stream or sys.stderr
         self._last, self._shown = -1.0, -1.0
 
     def update(self, done: float) -> None:
