@@ -6,12 +6,11 @@ import argparse
 import json
 
 from footfall.errors import UsageError
+from footfall.validation import int_at_least
 from footfall.training.bench import run_bench
 
 
 def _main(args: argparse.Namespace) -> int:
-    if args.num_envs < 1 or args.steps < 1 or args.iterations < 1 or min(args.procs) < 1:
-        raise UsageError("--num-envs, --steps, --iterations and --procs must be positive")
     if any(args.num_envs % p for p in args.procs):
         raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
     print(f"benchmarking {args.num_envs} environments ...", flush=True)
@@ -37,11 +36,11 @@ def _main(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help="measure physics, task and training throughput on this machine",
                        description=__doc__.split("\n\n")[0])
-    p.add_argument("--num-envs", type=int, default=1024)
-    p.add_argument("--steps", type=int, default=50, help="control steps timed per rate (default: 50)")
-    p.add_argument("--iterations", type=int, default=3, help="PPO iterations timed (default: 3)")
+    p.add_argument("--num-envs", type=int_at_least(1), default=1024)
+    p.add_argument("--steps", type=int_at_least(1), default=50, help="control steps timed per rate (default: 50)")
+    p.add_argument("--iterations", type=int_at_least(1), default=3, help="PPO iterations timed (default: 3)")
     p.add_argument("--threads", type=int, default=0, help="physics threads, 0 = all cores")
-    p.add_argument("--procs", type=int, nargs="+", default=[1, 2],
+    p.add_argument("--procs", type=int_at_least(1), nargs="+", default=[1, 2],
                    help="training process counts to time (default: 1 2; the first is the reference)")
     from footfall.cli_config import add_fields
     from footfall.training.ppo_config import PPOConfig

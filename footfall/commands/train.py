@@ -10,7 +10,7 @@ import sys
 from footfall.cli_config import add_fields, apply_fields
 from footfall.errors import UsageError
 from footfall.planners import PLANNERS
-from footfall.validation import check_config, check_output_dir
+from footfall.validation import check_config, check_output_dir, int_at_least
 
 
 def _interrupt(signum, frame):
@@ -27,10 +27,6 @@ def _main(args: argparse.Namespace) -> int:
     task.validate()
     check_config(ppo, "ppo.")
     iterations = args.iterations if args.iterations is not None else ppo.max_iterations
-    for flag, value, low in (("--iterations", iterations, 1), ("--check-every", args.check_every, 0),
-                             ("--procs", args.procs, 1), ("--keep-every", args.keep_every, 0)):
-        if value < low:
-            raise UsageError(f"{flag} {value}: must be >= {low}")
     if args.until_bar and not args.check_every:
         raise UsageError("--until-bar needs --check-every N > 0")
     if task.num_envs * ppo.num_steps_per_env < ppo.num_mini_batches:
@@ -85,19 +81,19 @@ def add_parser(sub) -> None:
     train = sub.add_parser("train", help="train a walking policy with PPO in batched MuJoCo",
                            description="Train a policy with rsl_rl PPO. Every config field is a flag below.")
     train.add_argument("--planner", choices=PLANNERS, default="ls", help="step planner (default: ls)")
-    train.add_argument("--iterations", type=int, default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
+    train.add_argument("--iterations", type=int_at_least(1), default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
     train.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER)")
     train.add_argument("--resume", action="store_true", help="continue the checkpoint in --run-dir")
     train.add_argument("--init-from", metavar="CHECKPOINT", default=None,
                        help="start from another run's networks (fine-tuning); its cost is kept in the metadata")
     train.add_argument("--seed", type=int, default=1)
-    train.add_argument("--keep-every", type=int, default=0,
+    train.add_argument("--keep-every", type=int_at_least(0), default=0,
                        help="also keep checkpoint_NNNNN.pt every N iterations (default: 0, latest only)")
-    train.add_argument("--check-every", type=int, default=25, metavar="N",
+    train.add_argument("--check-every", type=int_at_least(0), default=25, metavar="N",
                        help="walk the walking bar (footfall check) every N iterations, its figures in the progress "
                             "log; the first pass is kept as checkpoint_bar.pt (default: 25, 0 = never)")
     train.add_argument("--until-bar", action="store_true", help="stop the run when the walking bar is first passed")
-    train.add_argument("--procs", type=int, default=1,
+    train.add_argument("--procs", type=int_at_least(1), default=1,
                        help="data-parallel training processes on this machine, sharing --num-envs and the cores "
                             "(default: 1; across machines use torchrun, see README)")
     add_fields(train, TaskConfig(), "", skip=("planner", "seed"))
