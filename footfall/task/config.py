@@ -90,9 +90,10 @@ class Randomization:
     kp_scale: tuple[float, float] = (0.85, 1.15)
     kd_scale: tuple[float, float] = (0.85, 1.15)
     motor_strength: tuple[float, float] = (0.9, 1.1)
-    push_interval_s: float = 3.0
-    push_velocity_mps: float = 0.3
-    """Every push_interval_s the base's xy velocity gets U[-v, v] added (baseline: 0.5 m/s, 2.5 s)."""
+    push_interval_s: float = 2.5
+    push_velocity_mps: float = 0.5
+    """Every push_interval_s the base's xy velocity gets U[-v, v] added (the baseline's figures; with
+    0.3 m/s every 3 s LIPM never learnt to walk from scratch, README "Time to walk")."""
     observation_noise: bool = True
 
     DOMAINS: ClassVar = {"friction": (POSITIVE, ORDERED), "added_base_mass_kg": (ORDERED,),
@@ -147,7 +148,7 @@ class TaskConfig:
     planner: str = "ls"
     num_envs: int = 1024
     episode_length_s: float = 10.0
-    start_at_command: bool = False
+    start_at_command: bool = True
     """Start every episode with the whole robot moving at its commanded velocity (reference-state
     initialisation): a robot that walks from its first step sees the footsteps of walking. For
     LIPM they are capture points of a moving CoM, which standing still never shows."""

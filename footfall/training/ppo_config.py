@@ -36,8 +36,9 @@ class PPOConfig:
     with AVX512-BF16, learning per sample unchanged within seed noise (README, "Time to walk")."""
     compile_mode: str = ""
     """torch.compile mode for actor and critic ("default", ...); empty: not compiled."""
-    symmetry_augmentation: bool = False
-    """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it."""
+    symmetry_augmentation: bool = True
+    """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it: the update costs
+    2x, the samples to the walking bar fall by more (README, "Time to walk")."""
     symmetry_loss_coef: float = 0.0
     """Weight of rsl_rl's mirror loss (the policy disagreeing with its mirror image); 0: off."""
 
