@@ -160,7 +160,7 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
     still = Randomization(friction=(1.0, 1.0), added_base_mass_kg=(0.0, 0.0), kp_scale=(1.0, 1.0),
                           kd_scale=(1.0, 1.0), motor_strength=(1.0, 1.0), push_velocity_mps=0.0,
                           observation_noise=False)
-    cfg = TaskConfig(num_envs=2, num_threads=1, randomization=still)
+    cfg = TaskConfig(num_envs=2, num_threads=1, randomization=still, start_at_command=False)  # set_state: at rest
     env = WalkingEnv(cfg)
     s = env.sim.state()
     sim = MujocoBatch(2, cfg.controller.control_dt_s, cfg.physics, num_threads=1)

@@ -181,7 +181,7 @@ class TaskConfig:
     terrain: TerrainCurriculum = field(default_factory=TerrainCurriculum)
     command_curriculum: CommandCurriculum = field(default_factory=CommandCurriculum)
     num_threads: int = 0
-    """Physics threads; 0 = every core."""
+    """Threads of the physics and of the PPO update; 0 = every core."""
     seed: int = 1
 
     DOMAINS: ClassVar = {

@@ -148,9 +148,12 @@ class Trainer:
             raise PolicyError(f"{ckpt_path} exists: pass --resume to continue it or choose another --run-dir")
         torch.manual_seed(task.seed)  # the same initial networks in every process
         local = task
-        if rank.world_size > 1:
-            threads = task.num_threads or threads_per_process(rank)
+        threads = task.num_threads or (threads_per_process(rank) if rank.world_size > 1 else 0)
+        if threads:
+            # torch's update threads too: runs side by side with one physics thread each and torch's
+            # default pool of every core spin on each other's cores (0.8k instead of 5.6k samples/s).
             torch.set_num_threads(threads)
+        if rank.world_size > 1:
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank)
         self.env = WalkingEnv(local)
