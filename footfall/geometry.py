@@ -20,6 +20,12 @@ def quat_rotate_inverse(q: Tensor, v: Tensor) -> Tensor:
     return v - w * t + torch.cross(u, t, dim=-1)
 
 
+def quat_rotate(q: Tensor, v: Tensor) -> Tensor:
+    """Rotate vectors v (N, 3) given in the frame of q (N, 4) into the world."""
+    conj = torch.cat([q[:, :1], -q[:, 1:]], -1)
+    return quat_rotate_inverse(conj, v)
+
+
 def yaw_of(q: Tensor) -> Tensor:
     """Heading (yaw about world z) of q (N, 4), rad."""
     w, x, y, z = q.unbind(-1)

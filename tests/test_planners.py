@@ -469,3 +469,73 @@ def test_lipm_width_along_heading_keeps_each_foot_on_its_own_side_walking_backwa
     literal = LIPMPlanner().plan(inp)
     torch.testing.assert_close(to_heading_frame(across_heading[:, :2] - xi, yaw), t([[b_x, b_y]]))
     torch.testing.assert_close(to_heading_frame(literal[:, :2] - xi, yaw), t([[b_x, -b_y]]))
+
+
+def test_a_pendulum_whose_footsteps_ignore_its_com_runs_away_by_e_to_the_omega_t_per_step():
+    """LIPM physics: with footsteps fixed relative to the stance foot (LS, no regulator) a speed
+    error grows as the pendulum's unstable eigenvalue e^(w T_d), w = sqrt(g / h)."""
+    from footfall.planners.stability import COM_HEIGHT_M, GRAVITY_MPS2, step_contraction, walk
+
+    t = torch.tensor([0.2, 0.3, 0.4])
+    vx = walk(make_planner("ls", LSConfig(regulator=False)), "lipm", t, 0.5, steps=30, vx_error_mps=1e-6)
+    expected = torch.exp(math.sqrt(GRAVITY_MPS2 / COM_HEIGHT_M) * t)
+    torch.testing.assert_close(step_contraction(vx), expected, rtol=1e-3, atol=0)
+
+
+def test_on_a_walker_that_lands_on_its_targets_the_stance_regulator_converges_to_the_command():
+    """Kinematic walker: the stance-referenced regulator feeds a speed error back through the step
+    length, slowly but convergently with the capped Kp; without it the first step already walks at
+    the command. The hip-referenced reading has no step length of its own and runs away."""
+    from footfall.planners.stability import step_contraction, walk
+
+    t = torch.tensor([0.25, 0.4])
+    plain = walk(make_planner("ls", LSConfig(regulator=False)), "kinematic", t, 0.5, steps=40)
+    torch.testing.assert_close(plain[:, 1:], torch.full_like(plain[:, 1:], 0.5))
+    regulated = walk(make_planner("ls", LSConfig(regulator=True)), "kinematic", t, 0.5, steps=60)
+    assert (regulated[:, 0] - 0.5 > 0.01).all() and torch.allclose(regulated[:, -1], torch.tensor(0.5), atol=1e-3)
+    hip = walk(make_planner("ls", LSConfig(regulator=True, regulator_reading="hip")), "kinematic", t, 0.5, steps=40)
+    assert (hip[:, -1] > 2.0).all() and (step_contraction(hip) > 0.99).all()
+
+
+def test_the_hip_reading_is_raiberts_placement_from_the_hip_predicted_at_touchdown():
+    """(hip + v T_d) + 0.5 T_d v + sqrt(h / g) (v - v^d), the baseline's _calculate_raibert_heuristic
+    with the hip moved to touchdown; rotated with the heading like every LS target."""
+    yaw = torch.tensor([0.0, math.pi / 2], dtype=F64)
+    v_h = torch.tensor([0.4, 0.05], dtype=F64)  # heading frame
+    v_world = torch.stack([from_heading_frame(v_h[None], y[None])[0] for y in yaw])
+    hip_h = torch.tensor([0.01, 0.08], dtype=F64)
+    hip_world = torch.stack([from_heading_frame(hip_h[None], y[None])[0] for y in yaw])
+    inp = make_input(2, heading=yaw, base_lin_vel=torch.cat([v_world, torch.zeros(2, 1, dtype=F64)], -1),
+                     cmd_vel=torch.tensor([[0.5, 0.0]] * 2, dtype=F64),
+                     swing_hip_pos=torch.cat([hip_world, torch.full((2, 1), 0.45, dtype=F64)], -1))
+    cfg = LSConfig(regulator=True, regulator_reading="hip", w_min_m=0.0)
+    target = LinearStepPlanner(cfg).plan(inp)
+    k = math.sqrt(0.5 / 9.81)  # CoM 0.5 m above the stance foot
+    expected_h = hip_h + 1.5 * 0.25 * v_h + k * (v_h - torch.tensor([0.5, 0.0], dtype=F64))
+    for i in range(2):
+        torch.testing.assert_close(to_heading_frame(target[i:i + 1, :2], yaw[i:i + 1])[0], expected_h)
+
+
+def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it():
+    """Hip yaw joint origin (0.029216, +-0.075856, -0.039765) in the base frame, rotated with the base."""
+    from footfall.controller.controller import ControllerConfig, FootstepController
+    from footfall.robot import constants as C
+    from footfall.sim.state import RobotState
+
+    seen = {}
+
+    class Spy(LinearStepPlanner):
+        def plan(self, inp):
+            seen["hip"], seen["left"] = inp.swing_hip_pos.clone(), inp.swing_is_left.clone()
+            return super().plan(inp)
+
+    ctrl = FootstepController(1, Spy(), ControllerConfig())
+    z = torch.zeros
+    quat = torch.tensor([[math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)]])  # yaw 90 degrees
+    state = RobotState(base_pos=torch.tensor([[1.0, 2.0, 0.4]]), base_quat=quat, base_lin_vel=z(1, 3),
+                       base_ang_vel=z(1, 3), joint_pos=z(1, 10), joint_vel=z(1, 10), joint_torque=z(1, 10),
+                       foot_pos=z(1, 2, 3), foot_yaw=z(1, 2), foot_force_z=z(1, 2), com_pos=z(1, 3),
+                       knee_height=z(1, 2))
+    ctrl.reset(torch.arange(1), state)
+    x, y, zz = C.HIP_OFFSET_M["l" if bool(seen["left"][0]) else "r"]
+    torch.testing.assert_close(seen["hip"][0], torch.tensor([1.0 - y, 2.0 + x, 0.4 + zz]))

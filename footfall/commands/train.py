@@ -17,15 +17,22 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
-def _main(args: argparse.Namespace) -> int:
+def configs_from_args(args: argparse.Namespace):
+    """(TaskConfig, PPOConfig) from parsed `footfall train` arguments, checked against their domains."""
     from footfall.task.config import TaskConfig
-    from footfall.training.distributed import from_torchrun, spawn
     from footfall.training.ppo_config import PPOConfig
 
     task = apply_fields(args, TaskConfig(planner=args.planner, seed=args.seed), "")
     ppo = apply_fields(args, PPOConfig(), "ppo.")
     task.validate()
     check_config(ppo, "ppo.")
+    return task, ppo
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.training.distributed import from_torchrun, spawn
+
+    task, ppo = configs_from_args(args)
     iterations = args.iterations if args.iterations is not None else ppo.max_iterations
     if args.until_bar and not args.check_every:
         raise UsageError("--until-bar needs --check-every N > 0")

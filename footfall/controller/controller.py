@@ -23,7 +23,7 @@ import torch
 from torch import Tensor
 
 from footfall.planners import PlannerInput, StepPlanner
-from footfall.geometry import from_heading_frame
+from footfall.geometry import from_heading_frame, quat_rotate
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.validation import ORDERED, POSITIVE, within
@@ -73,6 +73,7 @@ class FootstepController:
         self.height_sensor = height_sensor
         n, dev = num_envs, device
         self.nominal_pose = torch.tensor(C.NOMINAL_POSE_RAD, device=dev)
+        self._hip_offset = torch.tensor([C.HIP_OFFSET_M["r"], C.HIP_OFFSET_M["l"]], device=dev)  # [RIGHT, LEFT]
         self.phase = torch.zeros(n, device=dev)
         self.cmd_vel = torch.zeros(n, 2, device=dev)  # heading frame, m/s
         self.heading = torch.zeros(n, device=dev)  # rad
@@ -139,8 +140,10 @@ class FootstepController:
     def _plan(self, ids: Tensor, state: RobotState) -> None:
         swing_left = self.swing_is_left[ids]
         stance = torch.where(swing_left, RIGHT, LEFT)
+        hip = torch.where(swing_left.unsqueeze(-1), self._hip_offset[LEFT], self._hip_offset[RIGHT])
         inp = PlannerInput(
             com_pos=state.com_pos[ids], base_lin_vel=state.base_lin_vel[ids],
+            swing_hip_pos=state.base_pos[ids] + quat_rotate(state.base_quat[ids], hip),
             stance_foot_pos=state.foot_pos[ids, stance], swing_is_left=swing_left,
             cmd_vel=self.cmd_vel[ids], heading=self.heading[ids], step_duration_s=self.step_duration_s[ids],
             step_vel=self.step_vel[ids], prev_step_vel=self.prev_step_vel[ids],

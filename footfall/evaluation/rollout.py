@@ -57,8 +57,9 @@ def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightM
         planner = GapAwarePlanner(planner)
         gen = torch.Generator().manual_seed(seed)
 
-        def sensor(ids, state, heading):
+        def sense_here(ids, state, heading):
             return sense(sim.ground_heights, ids, state.base_pos[ids, :2], heading, height_map, gen)
+        sensor = sense_here
     return FootstepController(num_envs, planner, policy.controller_config(), height_sensor=sensor)
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section, lookup
 from footfall.evaluation.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.robot import constants as C
@@ -89,21 +89,19 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     def at_resistance(r_ohm):
-        def cell(summary):
-            rows = [r for r in summary.get("electrical_by_winding_resistance", [])
-                    if abs(r["winding_resistance_ohm"] - r_ohm) < 1e-12]
-            return fmt(rows[0]["electrical_dimensionless"], ".3f") if rows else "-"
-        return Row(f"electrical E / (m g d), R = {r_ohm:g} ohm", cell)
+        return Row(f"electrical E / (m g d), R = {r_ohm:g} ohm",
+                   lambda s: lookup(s.get("electrical_by_winding_resistance", []), "winding_resistance_ohm", r_ohm,
+                                    "electrical_dimensionless"), ".3f")
     return Section("Cost of transport (table 4)", [
-        Row("mechanical E / (m g d)", lambda s: fmt(s["mechanical_dimensionless"], ".3f"),
-            lambda p: fmt(p.get("mechanical_dimensionless"), ".2f")),
-        Row(f"electrical E / (m g d), R = {cfg.winding_resistance_ohm:g} ohm",
-            lambda s: fmt(s["electrical_dimensionless"], ".3f"), lambda p: fmt(p.get("electrical_dimensionless"), ".2f")),
+        Row("mechanical E / (m g d)", lambda s: s["mechanical_dimensionless"], ".3f",
+            paper=lambda p: p.get("mechanical_dimensionless"), paper_spec=".2f", better="lower"),
+        Row(f"electrical E / (m g d), R = {cfg.winding_resistance_ohm:g} ohm", lambda s: s["electrical_dimensionless"],
+            ".3f", paper=lambda p: p.get("electrical_dimensionless"), paper_spec=".2f", better="lower"),
         *[at_resistance(r) for r in cfg.winding_resistance_sweep_ohm if r != cfg.winding_resistance_ohm],
-        Row("mechanical [J/(kg m)]", lambda s: fmt(s["mechanical_j_per_kg_m"], ".3f")),
-        Row("electrical [J/(kg m)]", lambda s: fmt(s["electrical_j_per_kg_m"], ".3f")),
-        Row("mechanical power [W]", lambda s: fmt(s.get("mechanical_power_w"), ".1f")),
-        Row("mean speed [m/s]", lambda s: fmt(s["mean_speed_mps"], ".3f")),
+        Row("mechanical [J/(kg m)]", lambda s: s["mechanical_j_per_kg_m"], ".3f"),
+        Row("electrical [J/(kg m)]", lambda s: s["electrical_j_per_kg_m"], ".3f"),
+        Row("mechanical power [W]", lambda s: s.get("mechanical_power_w"), ".1f"),
+        Row("mean speed [m/s]", lambda s: s["mean_speed_mps"], ".3f"),
     ], note="The paper's figures (labelled J/(kg m)) compare with our dimensionless rows: read as J/(kg m), "
             "its 0.35 at 0.6 m/s would be 0.35 x 4.65 kg x 0.6 m/s = 1 W for BRUCE, a tenth of the mechanical "
             "power its joints deliver. The electrical figure adds each actuator's copper loss R (tau / k_t)^2, "

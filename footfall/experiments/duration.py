@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section, lookup
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -53,12 +53,9 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     def mae_at(t_d):
-        def cell(summary):
-            rows = [r for r in summary["per_duration"] if abs(r["step_duration_s"] - t_d) < 1e-9]
-            return fmt(rows[0]["mae_mps"]) if rows else "-"
-        return cell
+        return Row(f"MAE at T_d = {t_d:.2f} s", lambda s: lookup(s["per_duration"], "step_duration_s", t_d, "mae_mps"))
     return Section("Step duration", [
-        Row("falls", lambda s: str(s["falls"]), lambda p: str(p.get("falls", "-"))),
-        Row("worst velocity MAE [m/s]", lambda s: fmt(s["worst_mae_mps"])),
-    ] + [Row(f"MAE at T_d = {t:.2f} s", mae_at(t)) for t in cfg.step_durations_s],
+        Row("falls", lambda s: s["falls"], "g", paper=lambda p: p.get("falls"), better="lower"),
+        Row("worst velocity MAE [m/s]", lambda s: s["worst_mae_mps"], better="lower"),
+    ] + [mae_at(t) for t in cfg.step_durations_s],
         columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, gaps
@@ -106,10 +106,8 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     def rate(width, mode):
-        def cell(summary):
-            rows = [r for r in summary["per_width"] if abs(r["width_m"] - width) < 1e-9]
-            return fmt(rows[0].get(f"success_{mode}"), ".2f") if rows else "-"
-        return Row(f"{100 * width:g} cm, {mode}", cell)
+        return Row(f"{100 * width:g} cm, {mode}", lambda s: lookup(s["per_width"], "width_m", width, f"success_{mode}"),
+                   ".2f", better="higher" if mode == "map" else "")
     return Section("Gaps, with the height map (figure 8)", [rate(w, m) for w in cfg.widths_m for m in ("map", "blind")],
                    note="Success: no fall and the base past the gap. `map`: height map and gap-aware footsteps; "
                         "`blind`: neither. The paper: LS crosses gaps up to the maximum step length, 30 cm.")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section
 from footfall.evaluation.metrics import impulses_in_disk, success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -78,6 +78,6 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     def rate(key):
-        return Row(f"success at {key} N s", lambda s: fmt(s["per_impulse"][key]["success_rate"], ".2f"),
-                   lambda p: fmt(p.get(key), ".2f"))
+        return Row(f"success at {key} N s", lambda s: s["per_impulse"][key]["success_rate"], ".2f",
+                   paper=lambda p: p.get(key), better="higher")
     return Section("Push recovery (table 5, figure 5)", [rate(_key(i)) for i in cfg.max_impulses_ns])

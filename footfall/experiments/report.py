@@ -88,10 +88,10 @@ def _table(runs, name: str, rows: list[Row], labels=("LIPM", "LS")) -> str:
         cells = []
         for label, sim, key in cols:
             if sim == "paper":
-                cells.append(row.paper(module.PAPER.get(key, {})) if row.paper else "-")
+                cells.append(row.paper_cell(module.PAPER.get(key, {})))
             else:
                 data = runs.get((label, sim, name))
-                cells.append(row.ours(data["summary"]) if data and data["summary"] else "-")
+                cells.append(row.cell([data["summary"]]) if data and data["summary"] else "-")
         lines.append(f"| {row.metric} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -164,6 +164,25 @@ def _reading(runs) -> list[str]:
     return out
 
 
+def _training_notes(runs) -> list[str]:
+    """How the two policies of the paper were trained, from their metadata."""
+    lines = ["- the LS policy is trained with its Raibert-type regulator off (in our reading it makes tracking",
+             "  worse); `LS + regulator` is that policy with the regulator switched on at test time;"]
+    meta = {label: next((d["policy_meta"] for (lab, _, _), d in runs.items() if lab == label), None)
+            for label in ("LIPM", "LS")}
+    if all(m and "from_scratch" in m for m in meta.values()):
+        how = "; ".join(f"{label} {'from scratch' if m['from_scratch'] else 'fine-tuned'}, "
+                        f"{m['lineage_samples'] / 1e6:.1f} M samples" for label, m in meta.items())
+        lines.append(f"- training: {how}; one seed each, so a difference smaller than seed-to-seed spread is "
+                     "no direction;")
+        m = meta["LS"]
+        if m.get("push_velocity_mps") is not None:
+            lines.append(f"- pushes: BRUCE weighs 4.6 kg, so 7 N s is a 1.5 m/s change of the whole robot's velocity; "
+                         f"training adds U[-{m['push_velocity_mps']:g}, {m['push_velocity_mps']:g}] m/s to the base "
+                         f"every {m['push_interval_s']:g} s;")
+    return lines
+
+
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".") -> str:
     any_run = next(iter(runs.values()))
     parts = [
@@ -181,12 +200,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "",
         "Read these with what differs from the paper's setup (see the project README):",
         "",
-        "- the LS policy is trained with its Raibert-type regulator off, which is what made it walk at",
-        "  the commanded speed; `LS + regulator` is that policy with the regulator switched on at test time;",
-        "- the LIPM policy is fine-tuned from the LS policy (from scratch it walked at 0.15 m/s whatever",
-        "  the command), so both share an initialisation;",
-        "- pushes: BRUCE weighs 4.6 kg, so 7 N s is a 1.5 m/s change of the whole robot's velocity; our",
-        "  training pushes are +-0.3 m/s;",
+        *_training_notes(runs),
         "- cost of transport: `J/(kg m)` is energy / (mass x distance); the paper's 0.2-0.4, from",
         "  Torricelli et al., match our dimensionless energy / (m g d) better, and the electrical figure",
         "  rests on an assumed winding resistance;",

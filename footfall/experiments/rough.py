@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, rough
@@ -68,12 +68,11 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     def rate(amplitude):
-        def cell(summary):
-            rows = [r for r in summary["per_level"] if abs(r["amplitude_m"] - amplitude) < 1e-9]
-            return fmt(rows[0]["success_rate"], ".2f") if rows else "-"
-        return Row(f"success at +-{100 * amplitude:g} cm", cell)
+        return Row(f"success at +-{100 * amplitude:g} cm",
+                   lambda s: lookup(s["per_level"], "amplitude_m", amplitude, "success_rate"), ".2f")
     return Section("Rough terrain, blind (figure 7)",
-                   [rate(a) for a in cfg.amplitudes_m] + [Row("mean success", lambda s: fmt(s["mean_success_rate"], ".2f"))],
+                   [rate(a) for a in cfg.amplitudes_m]
+                   + [Row("mean success", lambda s: s["mean_success_rate"], ".2f", better="higher")],
                    columns=("LIPM", "LS", "LS trained on rough ground"),
                    note="The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
                    figures="",

@@ -18,6 +18,21 @@ from footfall.policies import resolve
 from footfall.validation import check_config, check_output_dir
 
 
+def _training_record(meta: dict) -> dict:
+    """How the policy was trained, as the report states it: its own run's cost, the samples of its
+    whole lineage (fine-tuning parents included) and the training pushes."""
+    record = {k: meta.get(k) for k in ("iterations", "samples", "wall_clock_s", "git_commit")}
+    parent, lineage = meta.get("init_from"), meta.get("samples") or 0
+    record["from_scratch"] = parent is None
+    while parent:
+        lineage += parent.get("samples") or 0
+        parent = parent.get("init_from")
+    record["lineage_samples"] = lineage
+    pushes = meta.get("task", {}).get("randomization", {})
+    record["push_velocity_mps"], record["push_interval_s"] = pushes.get("push_velocity_mps"), pushes.get("push_interval_s")
+    return record
+
+
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
                    workers: int | None = None, planner_overrides: dict | None = None,
                    show_progress: bool = True) -> dict:
@@ -52,7 +67,7 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
         "experiment": name, "policy": policy_ref, "planner": policy.planner, "sim": sim_name,
         "planner_config": dataclasses.asdict(planner_cfg), "planner_overrides": overrides,
         "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.meta["control_dt_s"],
-        "policy_meta": {k: policy.meta.get(k) for k in ("iterations", "samples", "wall_clock_s", "git_commit")},
+        "policy_meta": _training_record(policy.meta),
         "interrupted": False,
     }
     if name == "tiles":

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section
 from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "steps"
@@ -59,6 +59,6 @@ def plot(data: dict, axes) -> None:
 
 def report_section(cfg: Config) -> Section:
     return Section("Footstep tracking (table 3)", [
-        Row("footstep MAE [m]", lambda s: fmt(s["mae_m"]), lambda p: fmt(p.get("mae_m"), ".3f")),
-        Row("largest error [m]", lambda s: fmt(s["max_m"])),
+        Row("footstep MAE [m]", lambda s: s["mae_m"], paper=lambda p: p.get("mae_m"), paper_spec=".3f", better="lower"),
+        Row("largest error [m]", lambda s: s["max_m"]),
     ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))

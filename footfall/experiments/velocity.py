@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -77,8 +77,8 @@ PANELS = 2
 
 def report_section(cfg: Config) -> Section:
     return Section("Velocity tracking (table 2, figure 4)", [
-        Row("MAE [m/s]", lambda s: fmt(s["mae_mps"]), lambda p: fmt(p.get("mae_mps"))),
-        Row("std [m/s]", lambda s: fmt(s["std_mps"]), lambda p: fmt(p.get("std_mps"))),
-        Row("mean v_x [m/s]", lambda s: fmt(s["mean_mps"], ".3f")),
-        Row("fell", lambda s: "yes" if s["fell"] else "no"),
+        Row("MAE [m/s]", lambda s: s["mae_mps"], paper=lambda p: p.get("mae_mps"), better="lower"),
+        Row("std [m/s]", lambda s: s["std_mps"], paper=lambda p: p.get("std_mps"), better="lower"),
+        Row("mean v_x [m/s]", lambda s: s["mean_mps"], ".3f"),
+        Row("fell", lambda s: s["fell"], "yes/no"),
     ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator", "LS trained on rough ground"))

@@ -30,6 +30,7 @@ class PlannerInput:
     step_duration_s: Tensor  # (N,) commanded step duration T_d
     step_vel: Tensor  # (N, 2) v^a_k: mean base velocity (world xy) over the step that just ended
     prev_step_vel: Tensor  # (N, 2) v^a_{k-1}: same for the step before
+    swing_hip_pos: Tensor | None = None  # (N, 3) the swing leg's hip centre (Raibert's neutral point)
     height_map: HeightMap | None = None  # ground around the robot, when it has a height-map sensor
 
 

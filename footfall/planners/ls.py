@@ -30,6 +30,17 @@ the stance foot:
 Delta is clipped to +-max_offset_m per axis (0 with regulator=False). Last, the target is kept at
 least w_min_m to the swing side of the stance foot, so the feet never cross.
 
+Readings of the regulated target (`regulator_reading`, with the regulator on; issue #13 trains
+each from scratch and `footfall.planners.stability` gives each one's step-to-step map):
+- "stance" (above): stance foot + x_step + Delta.
+- "hip": the baseline's own code (`_calculate_raibert_heuristic`), Raibert's form: the swing hip
+  + 0.5 T_d v + k (v - v^d) with k = sqrt(h / g), v the base velocity now and h the CoM's height
+  above the stance foot; no x_step and no Kp, Kd. The feedback term is clipped to +-max_offset_m.
+  Raibert places the foot at touchdown; we plan at liftoff, so the hip is the one predicted at
+  touchdown, hip + v T_d (from the hip at liftoff the target falls about on the stance foot).
+- "com": the CoM predicted at touchdown (c + v^a_k T_d) + x_step / 2 + Delta along the heading, the
+  regulator lengthening or shortening the step about the CoM; lateral as "stance".
+
 What the regulator does to a policy that lands on its targets: it walks at step length / T_d, so a
 constant undershoot delta of its footsteps gives v - v^d = -delta / (T_d - Kp) with the regulator
 and -delta / T_d without it (4x less at T_d = 0.25 s with the capped Kp). Raibert's sign helps a
@@ -46,9 +57,13 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame, to_heading_frame
-from footfall.validation import NON_NEGATIVE, POSITIVE
+from footfall.validation import NON_NEGATIVE, POSITIVE, one_of
 
 from .base import PlannerInput, StepPlanner, swing_side
+
+
+REGULATOR_READINGS = ("stance", "hip", "com")
+GRAVITY_MPS2 = 9.81
 
 
 @dataclass
@@ -61,10 +76,11 @@ class LSConfig:
     regulator: bool = True  # add the Raibert-like offset Delta
     max_offset_m: float = 0.08  # bound on |Delta| per axis
     kp_max_steps: float = 0.75  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
+    regulator_reading: str = "stance"  # "stance", "hip" or "com": where the regulated target is measured from
 
     DOMAINS: ClassVar = {"l_max_m": (POSITIVE,), "w_nominal_m": (POSITIVE,), "w_min_m": (NON_NEGATIVE,),
                          "kp": (NON_NEGATIVE,), "kd": (NON_NEGATIVE,), "max_offset_m": (NON_NEGATIVE,),
-                         "kp_max_steps": (POSITIVE,)}
+                         "kp_max_steps": (POSITIVE,), "regulator_reading": (one_of(*REGULATOR_READINGS),)}
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:
@@ -95,6 +111,17 @@ def raibert_offset(
     return torch.clamp(delta, -cfg.max_offset_m, cfg.max_offset_m)
 
 
+def raibert_hip_target(hip_xy_h: Tensor, base_vel_h: Tensor, cmd_vel: Tensor, step_duration_s: Tensor,
+                       com_height_m: Tensor, max_offset_m: float) -> Tensor:
+    """The "hip" reading, (N, 2) m, heading frame: (hip + v T_d) + 0.5 T_d v + clip(k (v - v^d)),
+    k = sqrt(h / g), the hip predicted at touchdown.
+
+    hip_xy_h (N, 2) m the swing hip, base_vel_h and cmd_vel (N, 2) m/s, T_d (N,) s, h (N,) m."""
+    k = torch.sqrt(com_height_m.clamp(min=0.05) / GRAVITY_MPS2).unsqueeze(-1)
+    feedback = torch.clamp(k * (base_vel_h - cmd_vel), -max_offset_m, max_offset_m)
+    return hip_xy_h + 1.5 * step_duration_s.unsqueeze(-1) * base_vel_h + feedback
+
+
 def keep_feet_apart(
     target_xy: Tensor, stance_xy: Tensor, side: Tensor, heading: Tensor, w_min_m: float
 ) -> Tensor:
@@ -121,14 +148,20 @@ class LinearStepPlanner(StepPlanner):
         cfg, yaw, t_d = self.cfg, inp.heading, inp.step_duration_s
         side = swing_side(inp.swing_is_left, inp.com_pos)
         x_step, y_step = ls_step_offsets(inp.cmd_vel, t_d, cfg)
+        v_h = to_heading_frame(inp.step_vel, yaw)
         if cfg.regulator:
-            v_h = to_heading_frame(inp.step_vel, yaw)
-            v_prev_h = to_heading_frame(inp.prev_step_vel, yaw)
-            delta = raibert_offset(v_h, v_prev_h, inp.cmd_vel, cfg, t_d)
+            delta = raibert_offset(v_h, to_heading_frame(inp.prev_step_vel, yaw), inp.cmd_vel, cfg, t_d)
         else:
             delta = torch.zeros_like(inp.cmd_vel)
         stance_h = to_heading_frame(inp.stance_foot_pos[:, :2], yaw)
         target_h = stance_h + torch.stack([x_step, side * cfg.w_nominal_m + y_step], -1) + delta
+        if cfg.regulator and cfg.regulator_reading == "hip":
+            target_h = raibert_hip_target(
+                to_heading_frame(inp.swing_hip_pos[:, :2], yaw), to_heading_frame(inp.base_lin_vel[:, :2], yaw),
+                inp.cmd_vel, t_d, inp.com_pos[:, 2] - inp.stance_foot_pos[:, 2], cfg.max_offset_m)
+        elif cfg.regulator and cfg.regulator_reading == "com":
+            com_td = to_heading_frame(inp.com_pos[:, :2], yaw) + v_h * t_d.unsqueeze(-1)
+            target_h[:, 0] = com_td[:, 0] + 0.5 * x_step + delta[:, 0]
         target = from_heading_frame(target_h, yaw)
         target = keep_feet_apart(target, inp.stance_foot_pos[:, :2], side, yaw, cfg.w_min_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)

@@ -85,7 +85,7 @@ ANKLE = (-1.50, 1.50)
 def _leg(side: str, y: float, roll_rpy: tuple[float, float, float]) -> list[JointSpec]:
     s = side
     return [
-        JointSpec(f"hip_yaw_{s}", "base_link", f"hip_yaw_link_{s}", (0.029216, y, -0.039765),
+        JointSpec(f"hip_yaw_{s}", "base_link", f"hip_yaw_link_{s}", (HIP_OFFSET_M[s][0], y, HIP_OFFSET_M[s][2]),
                   (0.0, 0.0, -HALF_PI), HIP_YAW),
         JointSpec(f"hip_roll_{s}", f"hip_yaw_link_{s}", f"hip_roll_link_{s}", (0, 0, 0), roll_rpy, HIP_ROLL),
         JointSpec(f"hip_pitch_{s}", f"hip_roll_link_{s}", f"hip_pitch_link_{s}", (0, 0, 0),
@@ -108,6 +108,9 @@ def _arm(side: str, y: float, pitch_rpy, roll_rpy, elbow_xyz, elbow_rpy) -> list
                   elbow_rpy, None),
     ]
 
+
+HIP_OFFSET_M = {"r": (0.029216, -0.075855745, -0.039765), "l": (0.029216, 0.075855745, -0.039765)}
+"""Hip centres (the hip yaw joint origins; roll and pitch axes meet there) in the base frame."""
 
 JOINTS: list[JointSpec] = (
     _leg("r", -0.075855745, (-HALF_PI, HALF_PI, 0.0))

@@ -1,0 +1,59 @@
+"""`footfall study`: configurations from scratch with k seeds, every experiment, means with intervals."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from footfall.experiments.study import (CONFIGURATIONS, DEFAULT_CONFIGURATIONS, NUMERIC_EXPERIMENTS, StudyConfig,
+                                        parse_definition, run_study)
+from footfall.errors import UsageError
+from footfall.evaluation.rollout import SIMULATORS
+from footfall.validation import int_at_least
+
+
+def _main(args: argparse.Namespace) -> int:
+    defined = dict(parse_definition(d) for d in args.define)
+    configurations = {}
+    for name in args.configurations or [*DEFAULT_CONFIGURATIONS, *defined]:
+        if name not in CONFIGURATIONS and name not in defined:
+            raise UsageError(f"--configurations {name}: not built in ({', '.join(CONFIGURATIONS)}) "
+                              f"and not given by --define")
+        configurations[name] = defined.get(name, CONFIGURATIONS.get(name))
+    cfg = StudyConfig(configurations=configurations, seeds=args.seeds, iterations=args.iterations, sim=args.sim,
+                      experiments=tuple(args.experiments), quick=args.quick, parallel=args.parallel,
+                      workers=args.workers)
+    try:
+        path = run_study(cfg, args.out)
+    except KeyboardInterrupt:
+        print("interrupted: every run saved its checkpoint; run the same command again to go on")
+        return 130
+    print(json.dumps({"study": str(path)}))
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "study", help="train configurations from scratch with k seeds, run the experiments, report mean +- 95 %",
+        description="Trains every configuration from scratch with --seeds seeds on the same budget (footfall "
+                    "train runs, --parallel at a time), runs the paper's experiments on each seed, and writes "
+                    "OUT/README.md (mean +- 95 %% interval per metric, a reading only where intervals separate), "
+                    "OUT/study.json (every seed) and OUT/study.png. Resumable: run the same command again. "
+                    "Built-in configurations: " + "; ".join(f"{k} = '{v}'" for k, v in CONFIGURATIONS.items()) + ".")
+    p.add_argument("--out", default="study", help="study directory (default: study)")
+    p.add_argument("--configurations", nargs="+", metavar="NAME", default=None,
+                   help=f"which to train (default: {' '.join(DEFAULT_CONFIGURATIONS)} and every --define)")
+    p.add_argument("--define", action="append", default=[], metavar="NAME=FLAGS",
+                   help="a configuration: footfall train flags on top of the defaults, e.g. "
+                        "ls_kp=\"--planner ls --ls.kp 0.3\" (repeatable)")
+    p.add_argument("--seeds", type=int_at_least(2), default=3, help="seeds per configuration (default: 3)")
+    p.add_argument("--iterations", type=int_at_least(1), default=600,
+                   help="PPO iterations per run, the same for all (default: 600 = 14.7 M samples)")
+    p.add_argument("--sim", choices=list(SIMULATORS), default="pybullet", help="evaluation simulator (default: pybullet)")
+    p.add_argument("--experiments", nargs="+", choices=list(NUMERIC_EXPERIMENTS), default=list(NUMERIC_EXPERIMENTS),
+                   help="experiments run on every seed (default: all with numbers)")
+    p.add_argument("--quick", action="store_true", help="the experiments' smaller protocols")
+    p.add_argument("--parallel", type=int_at_least(1), default=1,
+                   help="training runs at a time, sharing the cores (default: 1)")
+    p.add_argument("--workers", type=int_at_least(1), default=None, help="evaluation worker processes (default: all cores)")
+    p.set_defaults(func=_main)

@@ -1,0 +1,352 @@
+"""`footfall study`: configurations trained from scratch with k seeds on one budget, the paper's
+experiments run on every seed, and a README of means with 95 % intervals.
+
+Layout: STUDY/NAME/seed_S/ is a `footfall train` run directory (checkpoint.pt, progress.jsonl,
+train.log) with the experiments in STUDY/NAME/seed_S/eval_SIM/EXPERIMENT.json; STUDY/study.json
+holds every seed's numbers and STUDY/README.md the tables. Everything is resumable: a run that
+reached the budget is skipped, an interrupted one resumes from its checkpoint, an experiment whose
+JSON matches the protocol and the checkpoint is not run again. So a study can be carried out in
+several stretches; run the same command again.
+
+A configuration is a planner and the `footfall train` flags on top of the defaults. The readings
+rank two configurations only where their intervals separate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import itertools
+import json
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from footfall.errors import FootfallError, UsageError
+from footfall.experiments import EXPERIMENTS
+from footfall.experiments.run import run_experiment
+from footfall.experiments.section import Row, mean_interval
+from footfall.io import git_commit, save_json_atomic
+from footfall.validation import check_output_dir
+
+# name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
+CONFIGURATIONS = {
+    "ls": "--planner ls",
+    "ls_regulator": "--planner ls --ls.regulator true",
+    "lipm": "--planner lipm",
+    "ls_regulator_hip": "--planner ls --ls.regulator true --ls.regulator-reading hip",
+    "ls_regulator_com": "--planner ls --ls.regulator true --ls.regulator-reading com",
+}
+DEFAULT_CONFIGURATIONS = ("ls", "ls_regulator", "lipm")
+NUMERIC_EXPERIMENTS = ("velocity", "steps", "duration", "cot", "push", "rough", "gaps")
+
+
+@dataclass
+class StudyConfig:
+    configurations: dict[str, str] = dataclasses.field(
+        default_factory=lambda: {k: CONFIGURATIONS[k] for k in DEFAULT_CONFIGURATIONS})
+    seeds: int = 3
+    iterations: int = 600
+    """PPO iterations per run, the same budget for every configuration (24,576 samples each at the
+    default 1024 environments x 24 steps: 600 are 14.7 M samples)."""
+    sim: str = "pybullet"
+    experiments: tuple[str, ...] = NUMERIC_EXPERIMENTS
+    quick: bool = False
+    parallel: int = 1
+    """Training runs at once, the cores shared out among them."""
+    workers: int | None = None
+    """Evaluation worker processes (default: every core)."""
+
+
+def run_dir(root: Path, name: str, seed: int) -> Path:
+    return root / name / f"seed_{seed}"
+
+
+def parse_definition(text: str) -> tuple[str, str]:
+    """'NAME=FLAGS' -> (NAME, FLAGS); the name becomes a folder, so letters, digits, '_' and '-'."""
+    name, sep, flags = text.partition("=")
+    if not sep or not name or not all(c.isalnum() or c in "_-" for c in name):
+        raise UsageError(f"--define {text!r}: expected NAME=FLAGS, e.g. ls_kp=\"--planner ls --ls.kp 0.3\"")
+    return name, flags.strip()
+
+
+def read_json(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+# Flags the study sets itself for every run.
+_STUDY_FLAGS = ("--seed", "--iterations", "--run-dir", "--num-threads", "--resume", "--init-from", "--procs")
+
+
+def check_definition(name: str, flags: str) -> None:
+    """Parse a configuration's flags as `footfall train` would, and check the config domains,
+    so that a typo fails before the first run rather than in the middle of the study."""
+    from footfall.commands import train
+    from footfall.commands.train import configs_from_args
+
+    class Raising(argparse.ArgumentParser):
+        def error(self, message):
+            raise UsageError(message)
+
+    words = shlex.split(flags)
+    for word in words:
+        if word.split("=")[0] in _STUDY_FLAGS:
+            raise UsageError(f"configuration {name!r}: {word.split('=')[0]} is set by the study itself")
+    parser = Raising(prog="footfall")
+    train.add_parser(parser.add_subparsers(dest="command", parser_class=Raising))
+    try:
+        configs_from_args(parser.parse_args(["train", *words]))
+    except FootfallError as err:
+        raise UsageError(f"configuration {name!r}: {err}") from None
+
+
+def _trained_iterations(ckpt: Path) -> int:
+    from footfall.controller.policy import read_checkpoint
+
+    return int(read_checkpoint(ckpt)["meta"]["iterations"]) if ckpt.is_file() else 0
+
+
+# --- training ----------------------------------------------------------------------------------
+
+def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
+    """Train every (configuration, seed) up to the budget, `parallel` runs at a time, each a
+    `footfall train` process (its own log). Ctrl-C stops them all; each saves its checkpoint."""
+    pending = []
+    for name, flags in cfg.configurations.items():
+        for seed in range(cfg.seeds):
+            d = run_dir(root, name, seed)
+            done = _trained_iterations(d / "checkpoint.pt")
+            if done >= cfg.iterations:
+                continue
+            pending.append((name, seed, d, done, flags))
+    if not pending:
+        log(f"training: all {len(cfg.configurations) * cfg.seeds} runs at {cfg.iterations} iterations")
+        return
+    threads = max(1, (os.cpu_count() or 1) // cfg.parallel)
+    running: list[tuple[subprocess.Popen, str, Path]] = []
+    failed: list[str] = []
+    t0 = time.perf_counter()
+    try:
+        while pending or running:
+            while pending and len(running) < cfg.parallel:
+                name, seed, d, done, flags = pending.pop(0)
+                d.mkdir(parents=True, exist_ok=True)
+                cmd = [sys.executable, "-m", "footfall.cli", "train", *shlex.split(flags), "--seed", str(seed),
+                       "--iterations", str(cfg.iterations - done), "--run-dir", str(d),
+                       "--num-threads", str(threads)] + (["--resume"] if done else [])
+                env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+                with open(d / "train.log", "a") as out:
+                    proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env)
+                running.append((proc, f"{name} seed {seed}", d))
+                log(f"training {name} seed {seed}: {'resumed at ' + str(done) if done else 'from scratch'}, "
+                    f"to {cfg.iterations} iterations ({d / 'train.log'})")
+            time.sleep(2.0)
+            for item in list(running):
+                proc, label, d = item
+                if proc.poll() is None:
+                    continue
+                running.remove(item)
+                if proc.returncode:
+                    failed.append(f"{label} (exit {proc.returncode}, {d / 'train.log'})")
+                log(f"training {label}: {'failed' if proc.returncode else 'done'} after "
+                    f"{(time.perf_counter() - t0) / 60:.1f} min of the study")
+    except KeyboardInterrupt:
+        for proc, _, _ in running:
+            proc.send_signal(signal.SIGTERM)
+        for proc, _, _ in running:
+            proc.wait()
+        raise
+    if failed:
+        raise FootfallError("training failed: " + "; ".join(failed))
+
+
+# --- evaluation --------------------------------------------------------------------------------
+
+def _experiment_config(cfg: StudyConfig, name: str):
+    module = EXPERIMENTS[name]
+    return module.Config(**(module.QUICK if cfg.quick else {}))
+
+
+def evaluate_all(cfg: StudyConfig, root: Path, log=print) -> None:
+    """Every experiment on every trained seed; an up-to-date JSON is kept."""
+    for name, seed in itertools.product(cfg.configurations, range(cfg.seeds)):
+        d = run_dir(root, name, seed)
+        iterations = _trained_iterations(d / "checkpoint.pt")
+        for exp in cfg.experiments:
+            protocol = _experiment_config(cfg, exp)
+            path = d / f"eval_{cfg.sim}" / f"{exp}.json"
+            old = read_json(path) if path.is_file() else None
+            if (old and old.get("summary") is not None and old["protocol"] == _jsonable(protocol)
+                    and old["policy_meta"]["iterations"] == iterations):
+                continue
+            data = run_experiment(exp, str(d / "checkpoint.pt"), cfg.sim, protocol, path.parent, cfg.workers)
+            if data["interrupted"]:
+                raise KeyboardInterrupt
+        log(f"evaluated {name} seed {seed}")
+
+
+def _jsonable(protocol) -> dict:
+    return json.loads(json.dumps(dataclasses.asdict(protocol)))
+
+
+# --- the tables ----------------------------------------------------------------------------------
+
+def collect(cfg: StudyConfig, root: Path) -> dict:
+    """study.json's content: per configuration its flags and per seed its training record
+    (samples, minutes, the walking bar's first pass) and every experiment's summary."""
+    from footfall.controller.policy import read_checkpoint
+
+    out = {"git_commit": git_commit(), "sim": cfg.sim, "iterations": cfg.iterations, "quick": cfg.quick,
+           "configurations": {}, "training_min": 0.0, "evaluation_min": 0.0}
+    for name, flags in cfg.configurations.items():
+        seeds = {}
+        for seed in range(cfg.seeds):
+            d = run_dir(root, name, seed)
+            meta = read_checkpoint(d / "checkpoint.pt")["meta"]
+            bar = meta.get("walking_bar")
+            record = {"samples": meta["samples"], "training_min": meta["wall_clock_s"] / 60,
+                      "bar_samples": bar["samples"] if bar else None,
+                      "bar_training_min": bar["wall_clock_s"] / 60 if bar else None, "summaries": {}}
+            out["training_min"] += (meta["wall_clock_s"] + meta.get("check_wall_clock_s", 0.0)) / 60
+            for exp in cfg.experiments:
+                path = d / f"eval_{cfg.sim}" / f"{exp}.json"
+                record["summaries"][exp] = read_json(path)["summary"] if path.is_file() else None
+                out["evaluation_min"] += read_json(path)["wall_clock_s"] / 60 if path.is_file() else 0.0
+            seeds[str(seed)] = record
+        out["configurations"][name] = {"flags": flags, "seeds": seeds}
+    return out
+
+
+TRAINING_ROWS = [
+    Row("samples to the walking bar [M]", lambda r: None if r["bar_samples"] is None else r["bar_samples"] / 1e6,
+        ".2f", better="lower"),
+    Row("training minutes to the walking bar", lambda r: r["bar_training_min"], ".1f"),
+    Row("seeds that passed the walking bar", lambda r: r["bar_samples"] is not None, "yes/no"),
+]
+
+
+def _table(rows: list[Row], per_config: dict[str, list[dict]]) -> list[str]:
+    lines = ["| metric | " + " | ".join(per_config) + " |", "|---" * (len(per_config) + 1) + "|"]
+    for row in rows:
+        lines.append(f"| {row.metric} | " + " | ".join(row.cell(s) for s in per_config.values()) + " |")
+    return lines
+
+
+def separated(row: Row, a: list[dict], b: list[dict]) -> int:
+    """+1 if a is better than b by row with the 95 % intervals apart, -1 if worse, 0 if they
+    overlap (or either has fewer than two seeds)."""
+    va, vb = ([float(v) for v in (row.value(s) for s in x) if v is not None] for x in (a, b))
+    if len(va) < 2 or len(vb) < 2:
+        return 0
+    (ma, ha), (mb, hb) = mean_interval(va), mean_interval(vb)
+    if ma + ha < mb - hb:
+        lower = 1
+    elif mb + hb < ma - ha:
+        lower = -1
+    else:
+        return 0
+    return lower if row.better == "lower" else -lower
+
+
+def readings(sections: list[tuple[str, list[Row], dict[str, list[dict]]]]) -> list[str]:
+    """Sentences for the pairs of configurations whose intervals separate on a ranked row."""
+    out, open_pairs = [], 0
+    for title, rows, per_config in sections:
+        for row in rows:
+            if not row.better:
+                continue
+            for a, b in itertools.combinations(per_config, 2):
+                sign = separated(row, per_config[a], per_config[b])
+                if sign == 0:
+                    open_pairs += 1
+                    continue
+                best, worst = (a, b) if sign > 0 else (b, a)
+                out.append(f"- {title}, {row.metric}: **{best}** is better than {worst} "
+                           f"({row.cell(per_config[best])} vs {row.cell(per_config[worst])}).")
+    out.append(f"- {open_pairs} other comparisons of ranked rows: the intervals overlap, no direction.")
+    return out
+
+
+def render(cfg: StudyConfig, data: dict) -> str:
+    configs = data["configurations"]
+    training = {name: list(c["seeds"].values()) for name, c in configs.items()}
+    sections = [("Training", TRAINING_ROWS, training)]
+    for exp in cfg.experiments:
+        section = EXPERIMENTS[exp].report_section(_experiment_config(cfg, exp))
+        per_config = {name: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
+                      for name, c in configs.items()}
+        sections.append((section.title, section.rows, per_config))
+    lines = [
+        "# footfall study", "",
+        f"Generated by `footfall study` at commit {data['git_commit']}: {len(configs)} configurations, "
+        f"{cfg.seeds} seeds each, {cfg.iterations} iterations each from scratch, evaluated in {cfg.sim}"
+        f"{' (quick protocols)' if cfg.quick else ''}. Cells: the mean over seeds +- the half-width of its "
+        "95 % interval (Student's t); seed-level numbers are in study.json. In all it took "
+        f"{data['training_min']:.0f} min of training (each run's own clock; runs side by side share the cores) "
+        f"and {data['evaluation_min']:.0f} min of evaluation.", "",
+        "| configuration | `footfall train` flags |", "|---|---|",
+        *[f"| {name} | `{c['flags']}` |" for name, c in configs.items()], "",
+        "## Reading", "", *readings(sections), "",
+    ]
+    for title, rows, per_config in sections:
+        lines += [f"## {title}", "", *_table(rows, per_config), ""]
+    lines += ["![every seed](study.png)", ""]
+    return "\n".join(lines)
+
+
+def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
+    """Every ranked row: one dot per seed, the mean and its interval, per configuration."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    configs = data["configurations"]
+    panels = [(r, {n: list(c["seeds"].values()) for n, c in configs.items()}) for r in TRAINING_ROWS if r.better]
+    for exp in cfg.experiments:
+        for row in EXPERIMENTS[exp].report_section(_experiment_config(cfg, exp)).rows:
+            if row.better:
+                panels.append((row, {n: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
+                                     for n, c in configs.items()}))
+    cols = 4
+    rows = -(-len(panels) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.4 * rows), constrained_layout=True, squeeze=False)
+    for ax, (row, per_config) in zip(axes.flat, panels):
+        for k, (name, summaries) in enumerate(per_config.items()):
+            values = [float(v) for v in (row.value(s) for s in summaries) if v is not None]
+            ax.plot([k] * len(values), values, "o", alpha=0.5, color=f"C{k}")
+            if len(values) > 1:
+                mean, half = mean_interval(values)
+                ax.errorbar(k + 0.15, mean, yerr=half, fmt="s", color=f"C{k}", capsize=3)
+        ax.set_xticks(range(len(per_config)), list(per_config), fontsize=7, rotation=20)
+        ax.set_title(row.metric, fontsize=8)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.axis("off")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
+    for name, flags in cfg.configurations.items():
+        check_definition(name, flags)
+    unknown = [e for e in cfg.experiments if e not in NUMERIC_EXPERIMENTS]
+    if unknown:
+        raise UsageError(f"--experiments {' '.join(unknown)}: choose from {', '.join(NUMERIC_EXPERIMENTS)}")
+    root = check_output_dir(out, "--out")
+    root.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    train_all(cfg, root, log)
+    evaluate_all(cfg, root, log)
+    data = collect(cfg, root)
+    data["stretch_wall_clock_s"] = round(time.perf_counter() - t0, 1)
+    save_json_atomic(data, root / "study.json")
+    plot(cfg, data, root / "study.png")
+    (root / "README.md").write_text(render(cfg, data))
+    log(f"wrote {root / 'README.md'} ({(time.perf_counter() - t0) / 60:.1f} min this stretch)")
+    return root / "README.md"

@@ -1,0 +1,69 @@
+"""`footfall study`: seeds, intervals, readings only where intervals separate, and resumability."""
+
+import json
+import math
+
+import pytest
+
+from footfall.cli import main
+from footfall.experiments.section import Row, mean_interval
+from footfall.experiments.study import separated
+
+TINY = ("--num-envs 4 --ppo.num-steps-per-env 4 --ppo.num-mini-batches 1 --ppo.num-learning-epochs 1 "
+        "--check-every 0")
+
+
+def test_the_interval_is_students_t_over_the_seeds():
+    """Three seeds 1, 2, 3: mean 2, std 1, t(0.975, 2) = 4.303, half-width 4.303 / sqrt(3)."""
+    mean, half = mean_interval([1.0, 2.0, 3.0])
+    assert mean == 2.0 and half == pytest.approx(4.303 / math.sqrt(3))
+    assert mean_interval([0.5, 0.5])[1] == 0.0
+    assert math.isnan(mean_interval([0.5])[1])
+
+
+def test_a_direction_is_read_only_where_the_intervals_separate():
+    mae = Row("MAE", lambda s: s["v"], better="lower")
+    runs = lambda *vs: [{"v": v} for v in vs]  # noqa: E731
+    assert separated(mae, runs(0.010, 0.011, 0.012), runs(0.030, 0.031, 0.029)) == 1  # a is better
+    assert separated(mae, runs(0.030, 0.031, 0.029), runs(0.010, 0.011, 0.012)) == -1
+    assert separated(mae, runs(0.010, 0.030, 0.020), runs(0.025, 0.015, 0.035)) == 0  # overlap
+    assert separated(mae, runs(0.010), runs(0.030)) == 0  # one seed has no interval
+    success = Row("success", lambda s: s["v"], better="higher")
+    assert separated(success, runs(0.9, 0.95, 0.92), runs(0.2, 0.25, 0.22)) == 1
+    cell = mae.cell(runs(1.0, 2.0, 3.0))
+    assert cell == f"2.0000 +- {4.303 / math.sqrt(3):.4f}"
+
+
+def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
+    out = tmp_path / "study"
+    args = ["study", "--out", str(out), "--define", f"tiny=--planner ls {TINY}", "--configurations", "tiny",
+            "--seeds", "2", "--iterations", "2", "--experiments", "velocity", "--quick", "--workers", "1"]
+    assert main(args) == 0
+    data = json.loads((out / "study.json").read_text())
+    seeds = data["configurations"]["tiny"]["seeds"]
+    assert sorted(seeds) == ["0", "1"]
+    assert all(s["samples"] == 2 * 4 * 4 and s["summaries"]["velocity"] is not None for s in seeds.values())
+    readme = (out / "README.md").read_text()
+    assert "+-" in readme and "| tiny |" in readme and (out / "study.png").is_file()
+    velocity = out / "tiny" / "seed_0" / "eval_pybullet" / "velocity.json"
+    stamp = velocity.stat().st_mtime_ns
+    log = (out / "tiny" / "seed_0" / "train.log").read_text()
+
+    capsys.readouterr()
+    assert main(args) == 0  # everything is done: nothing runs again
+    assert velocity.stat().st_mtime_ns == stamp
+    assert (out / "tiny" / "seed_0" / "train.log").read_text() == log
+    assert "all 2 runs at 2 iterations" in capsys.readouterr().out
+
+    assert main(args[:-7] + ["--iterations", "3", "--experiments", "velocity", "--quick", "--workers", "1"]) == 0
+    seeds = json.loads((out / "study.json").read_text())["configurations"]["tiny"]["seeds"]
+    assert all(s["samples"] == 3 * 4 * 4 for s in seeds.values())  # resumed to the larger budget
+    assert velocity.stat().st_mtime_ns != stamp  # a new checkpoint is evaluated again
+
+
+def test_a_configuration_with_a_bad_flag_fails_before_any_run(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert main(["study", "--out", str(out), "--define", "x=--planner ls --ls.kp -3 3", "--configurations", "x"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "footfall study: error: configuration 'x': --ls.kp -3.0 3.0: must be >= 0"
+    assert not out.exists()
