@@ -287,3 +287,17 @@ def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp
     ckpt = read_checkpoint(run / CHECKPOINT)
     mean = ckpt["actor_state_dict"]["obs_normalizer._mean"]
     assert float(mean.abs().max()) > 1e-3
+
+
+def test_a_run_from_before_a_field_existed_resumes_at_that_fields_default_only(trained, tmp_path):
+    """Fields are added with defaults that keep what the code did before: a checkpoint without
+    one resumes when the field is at its default, and is refused when it is not."""
+    ckpt = torch.load(trained[0] / CHECKPOINT, weights_only=False)
+    del ckpt["meta"]["task"]["ls"]["regulator_reading"]
+    old = tmp_path / "older" / CHECKPOINT
+    old.parent.mkdir()
+    torch.save(ckpt, old)
+    Trainer(_task(), TINY, old.parent, resume=True)
+    hip = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls=LSConfig(regulator=False, regulator_reading="hip"))
+    with pytest.raises(PolicyError, match="task.ls.regulator_reading"):
+        Trainer(hip, TINY, old.parent, resume=True)

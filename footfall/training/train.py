@@ -75,8 +75,10 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
 _RESUMABLE = {"task.num_threads", "ppo.max_iterations", "ppo.save_interval"}
 
 
-def _config_changes(old_meta: dict, new_meta: dict) -> list[str]:
-    """Flattened config keys ('task.rewards.base_height', ...) whose values differ."""
+def _config_changes(old_meta: dict, new_meta: dict, default_meta: dict | None = None) -> list[str]:
+    """Flattened config keys ('task.rewards.base_height', ...) whose values differ. A key the old
+    run does not have (a field added since) is no change at its default: fields are added with
+    defaults that keep what the code did before."""
     def flat(d, prefix):
         for k, v in d.items():
             if isinstance(v, dict):
@@ -85,7 +87,9 @@ def _config_changes(old_meta: dict, new_meta: dict) -> list[str]:
                 yield f"{prefix}{k}", list(v) if isinstance(v, tuple) else v
     old = dict(flat({"task": old_meta["task"], "ppo": old_meta["ppo"]}, ""))
     new = dict(flat({"task": new_meta["task"], "ppo": new_meta["ppo"]}, ""))
-    return sorted(k for k in old.keys() | new.keys() if k not in _RESUMABLE and old.get(k) != new.get(k))
+    default = dict(flat({"task": default_meta["task"], "ppo": default_meta["ppo"]}, "")) if default_meta else {}
+    return sorted(k for k in old.keys() | new.keys() if k not in _RESUMABLE and old.get(k) != new.get(k)
+                  and not (k not in old and k in default and new[k] == default[k]))
 
 
 def _fmt_duration(seconds: float) -> str:
@@ -141,7 +145,8 @@ class Trainer:
             if loaded["meta"].get("planner_reading") != planner_reading(task.planner):
                 raise PolicyError(f"{ckpt_path} was trained on another reading of the {task.planner} planner; "
                                   f"start a new run (--init-from {ckpt_path} to fine-tune it)")
-            changed = _config_changes(loaded["meta"], policy_meta(task, ppo))
+            defaults = policy_meta(TaskConfig(planner=task.planner, seed=task.seed), PPOConfig())
+            changed = _config_changes(loaded["meta"], policy_meta(task, ppo), defaults)
             if changed:
                 raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")
         if not resume and ckpt_path.exists():
