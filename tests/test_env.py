@@ -105,3 +105,34 @@ def test_episodes_start_at_rest_or_moving_at_the_command(start_at_command):
     assert float(s.joint_vel.abs().max()) < 1e-6  # the legs move with the base, not about it
     if start_at_command:
         assert float(expected.norm(dim=-1).min()) > 0.0
+
+
+def test_the_push_curriculum_raises_a_robots_pushes_as_it_survives_them():
+    """Levels from --randomization.push-velocity-mps to the test's 1.5 m/s: up after a time-out,
+    down after a fall, and each robot pushed within its own level's U[-v_k, v_k]."""
+    from footfall.task.config import PushCurriculum, Randomization
+
+    cfg = TaskConfig(num_envs=4, num_threads=1, randomization=Randomization(push_velocity_mps=0.5),
+                     push_curriculum=PushCurriculum(levels=3, max_velocity_mps=1.5))
+    env = WalkingEnv(cfg)
+    assert env._push_velocity_mps.tolist() == pytest.approx([0.5, 1.0, 1.5])
+    ids = torch.arange(4)
+    survived = torch.tensor([True, True, False, False])
+    fell = torch.tensor([False, False, True, False])
+    env._update_push_levels(ids, fell, survived)
+    assert env.push_level.tolist() == [1, 1, 0, 0]
+    for _ in range(3):
+        env._update_push_levels(ids, fell, survived)
+    assert env.push_level.tolist() == [2, 2, 0, 0]  # capped at the top level, floored at 0
+
+    kicks = []
+    env.sim.add_base_velocity = lambda which, dv: kicks.append((which.clone(), dv.clone()))
+    env.push_level[:] = torch.tensor([0, 1, 2, 2])
+    dv = torch.zeros(4, 2)
+    for _ in range(200):
+        env.episode_length_buf[:] = env._push_every
+        env._push()
+        which, kick = kicks[-1]
+        dv = torch.maximum(dv, kick.abs())
+    bound = torch.tensor([0.5, 1.0, 1.5, 1.5])
+    assert (dv <= bound[:, None] + 1e-6).all() and (dv > 0.9 * bound[:, None]).all()

@@ -129,6 +129,27 @@ class TerrainCurriculum:
 
 
 @dataclass
+class PushCurriculum:
+    """Pushes that grow as each robot survives them, up to the push test's impulses (beyond the
+    paper). With levels > 0 a robot at level k is pushed with U[-v_k, v_k] m/s per axis, v_k
+    from randomization.push_velocity_mps at level 0 to max_velocity_mps at the top; it moves up a
+    level after an episode that ran to its time limit and down one after a fall (the terrain
+    curriculum's rule)."""
+
+    levels: int = 0  # 0: off, every push at randomization.push_velocity_mps
+    max_velocity_mps: float = 1.5
+    """A 7 N s push, the test's largest, changes BRUCE's 4.65 kg by 1.5 m/s."""
+
+    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (NON_NEGATIVE,)}
+
+    def velocities(self, base_mps: float) -> list[float]:
+        """v_k per level, m/s."""
+        if self.levels <= 1:
+            return [base_mps] if self.levels == 0 else [self.max_velocity_mps]
+        return [base_mps + (self.max_velocity_mps - base_mps) * k / (self.levels - 1) for k in range(self.levels)]
+
+
+@dataclass
 class CommandCurriculum:
     """Commanded velocities start at `start_scale` of their ranges and grow by `step` whenever the
     episodes that just ended without a fall earned at least `promote_at` of the velocity-tracking
@@ -180,6 +201,7 @@ class TaskConfig:
     terminations: Terminations = field(default_factory=Terminations)
     terrain: TerrainCurriculum = field(default_factory=TerrainCurriculum)
     command_curriculum: CommandCurriculum = field(default_factory=CommandCurriculum)
+    push_curriculum: PushCurriculum = field(default_factory=PushCurriculum)
     num_threads: int = 0
     """Threads of the physics and of the PPO update; 0 = every core."""
     seed: int = 1
@@ -201,3 +223,7 @@ class TaskConfig:
         if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
             raise ConfigError("--physics.timestep-s", self.physics.timestep_s,
                               f"must divide the control period {self.controller.control_dt_s:g} s")
+        if self.push_curriculum.levels > 0 and self.push_curriculum.max_velocity_mps < self.randomization.push_velocity_mps:
+            raise ConfigError("--push-curriculum.max-velocity-mps", self.push_curriculum.max_velocity_mps,
+                              f"must be at least --randomization.push-velocity-mps "
+                              f"{self.randomization.push_velocity_mps:g}")

@@ -43,6 +43,8 @@ class WalkingEnv:
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads, cfg.terrain.terrain())
         self.terrain_level = torch.zeros(n, dtype=torch.long)  # curriculum lane (rough-ground training)
+        self.push_level = torch.zeros(n, dtype=torch.long)  # push curriculum level
+        self._push_velocity_mps = torch.tensor(cfg.push_curriculum.velocities(cfg.randomization.push_velocity_mps))
         self._episode_start_xy = torch.zeros(n, 2)
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
@@ -113,6 +115,9 @@ class WalkingEnv:
         if cfg.terrain.levels > 0:
             self._update_levels(done_ids, fell, state)
             log["metrics/terrain_level"] = self.terrain_level.float().mean()
+        if cfg.push_curriculum.levels > 0:
+            self._update_push_levels(done_ids, fell, time_out & ~fell & ~nonfinite)
+            log["metrics/push_velocity_mps"] = self._push_velocity_mps[self.push_level].mean()
         self._reset(done_ids)
         resample = (self.episode_length_buf % self._resample_every == 0) & ~done
         self._sample_commands(torch.nonzero(resample).squeeze(-1))
@@ -181,9 +186,14 @@ class WalkingEnv:
         step = torch.where(fell[ids], -1, torch.where(up, 1, 0))
         self.terrain_level[ids] = (self.terrain_level[ids] + step).clamp(0, self.cfg.terrain.levels - 1)
 
+    def _update_push_levels(self, ids: Tensor, fell: Tensor, survived: Tensor) -> None:
+        """Push curriculum: up a level after an episode survived to its time limit, down after a fall."""
+        step = torch.where(fell[ids], -1, torch.where(survived[ids], 1, 0))
+        self.push_level[ids] = (self.push_level[ids] + step).clamp(0, self.cfg.push_curriculum.levels - 1)
+
     def _push(self) -> None:
-        v = self.cfg.randomization.push_velocity_mps
         due = (self.episode_length_buf % self._push_every == 0) & (self.episode_length_buf > 0)
         ids = torch.nonzero(due).squeeze(-1)
-        if v > 0 and len(ids):
-            self.sim.add_base_velocity(ids, self._uniform((-v, v), len(ids), 2))
+        if len(ids) and self._push_velocity_mps.max() > 0:
+            v = self._push_velocity_mps[self.push_level[ids]].unsqueeze(-1)  # (M, 1) per robot's level
+            self.sim.add_base_velocity(ids, v * (2 * torch.rand(len(ids), 2, generator=self.generator) - 1))
