@@ -9,7 +9,6 @@ velocity tracking to it, and the LS policies trained with the regulator and on r
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from pathlib import Path
 
@@ -17,7 +16,7 @@ from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError
 from footfall.experiments import EXPERIMENTS, push
 from footfall.experiments.run import run_experiment
-from footfall.experiments.section import Row, Section, fmt
+from footfall.experiments.section import Row, Section, fmt, protocol_line
 from footfall.policies import resolve
 from footfall.validation import check_output_dir
 
@@ -216,7 +215,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
 
 
 def _section(runs, name: str, section: Section, cfg) -> list[str]:
-    lines = [f"## {section.title}", f"Protocol: {_protocol(cfg)}." + (f" {section.note}" if section.note else ""), ""]
+    lines = [f"## {section.title}", f"Protocol: {protocol_line(cfg)}." + (f" {section.note}" if section.note else ""), ""]
     if section.rows:
         lines += [_table(runs, name, section.rows, section.columns), ""]
     if section.figures == "pair":
@@ -255,10 +254,6 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
-
-
-def _protocol(cfg) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in dataclasses.asdict(cfg).items())
 
 
 def _images(runs, name: str) -> str:

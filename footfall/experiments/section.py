@@ -5,6 +5,7 @@ seeds of a study."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -13,6 +14,11 @@ from typing import Callable, Sequence
 _T95 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
         2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
         2.045, 2.042)
+
+
+def protocol_line(cfg) -> str:
+    """An experiment's protocol as one line: field = value, ..."""
+    return ", ".join(f"{k} = {v}" for k, v in dataclasses.asdict(cfg).items())
 
 
 def fmt(x, spec: str = ".4f") -> str:
