@@ -11,7 +11,9 @@ from footfall.validation import FRACTION, NON_NEGATIVE, POSITIVE, at_least, one_
 @dataclass
 class PPOConfig:
     num_steps_per_env: int = 24
-    max_iterations: int = 1500
+    max_iterations: int = 600
+    """The shipped policies' budget: 14.7 M samples at 1024 x 24 (both planners pass the walking bar
+    by about 11 M); `footfall train` on its defaults reproduces them."""
     save_interval: int = 25
     """Iterations between checkpoints (written atomically)."""
     hidden_dims: tuple[int, ...] = (256, 256, 256)
