@@ -478,7 +478,7 @@ def test_a_pendulum_whose_footsteps_ignore_its_com_runs_away_by_e_to_the_omega_t
 
     t = torch.tensor([0.2, 0.3, 0.4])
     vx = walk(make_planner("ls", LSConfig(regulator=False)), "lipm", t, 0.5, steps=30, vx_error_mps=1e-6)
-    expected = torch.exp(math.sqrt(GRAVITY_MPS2 / COM_HEIGHT_M) * t)
+    expected = torch.exp(math.sqrt(GRAVITY_MPS2 / COM_HEIGHT_M) * t.double())
     torch.testing.assert_close(step_contraction(vx), expected, rtol=1e-3, atol=0)
 
 
@@ -492,7 +492,7 @@ def test_on_a_walker_that_lands_on_its_targets_the_stance_regulator_converges_to
     plain = walk(make_planner("ls", LSConfig(regulator=False)), "kinematic", t, 0.5, steps=40)
     torch.testing.assert_close(plain[:, 1:], torch.full_like(plain[:, 1:], 0.5))
     regulated = walk(make_planner("ls", LSConfig(regulator=True)), "kinematic", t, 0.5, steps=60)
-    assert (regulated[:, 0] - 0.5 > 0.01).all() and torch.allclose(regulated[:, -1], torch.tensor(0.5), atol=1e-3)
+    assert (regulated[:, 0] - 0.5 > 0.01).all() and torch.allclose(regulated[:, -1], torch.tensor(0.5, dtype=F64), atol=1e-3)
     hip = walk(make_planner("ls", LSConfig(regulator=True, regulator_reading="hip")), "kinematic", t, 0.5, steps=40)
     assert (hip[:, -1] > 2.0).all() and (step_contraction(hip) > 0.99).all()
 

@@ -30,33 +30,33 @@ GRAVITY_MPS2 = 9.81
 
 def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: float, steps: int = 40,
          vx_error_mps: float = 0.05, width_m: float = 0.14, com_height_m: float = COM_HEIGHT_M) -> Tensor:
-    """Per-step mean forward velocity (N, steps) m/s for N step durations (N,) s, from the
+    """Per-step mean forward velocity (N, steps) m/s, float64, for N step durations (N,) s, from the
     symmetric gait at the command with the base vx_error_mps too fast at the first step."""
     n = len(step_duration_s)
-    t = step_duration_s
+    t = step_duration_s.double()  # float64: the errors die out below float32's resolution
     w = math.sqrt(GRAVITY_MPS2 / com_height_m)
     ch, sh = torch.cosh(w * t), torch.sinh(w * t)
     length = cmd_vx_mps * t
     # The periodic LIPM gait: CoM -L/2 behind the new stance foot, +L/2 ahead at the next switch.
-    r = torch.stack([-length / 2, torch.full((n,), width_m / 2)], -1)  # CoM - stance foot, right stance
+    r = torch.stack([-length / 2, torch.full((n,), width_m / 2, dtype=t.dtype)], -1)  # CoM - stance foot, right stance
     v = torch.stack([length / 2 * (1 + ch) * w / sh, width_m / 2 * (1 - ch) * w / sh], -1)
     if model == "kinematic":
-        v = torch.stack([torch.full((n,), cmd_vx_mps), torch.zeros(n)], -1)
+        v = torch.stack([torch.full((n,), cmd_vx_mps, dtype=t.dtype), torch.zeros(n, dtype=t.dtype)], -1)
     v[:, 0] += vx_error_mps
-    stance = torch.zeros(n, 2)
+    stance = torch.zeros(n, 2, dtype=t.dtype)
     com = stance + r
     swing_left = torch.ones(n, dtype=torch.bool)
     step_vel, prev_step_vel = v.clone(), v.clone()
-    cmd = torch.tensor([[cmd_vx_mps, 0.0]]).expand(n, 2)
-    hip = torch.tensor([[0.0, C.HIP_OFFSET_M["r"][1]], [0.0, C.HIP_OFFSET_M["l"][1]]])  # the CoM under the hips
+    cmd = torch.tensor([[cmd_vx_mps, 0.0]], dtype=t.dtype).expand(n, 2)
+    hip = torch.tensor([[0.0, C.HIP_OFFSET_M["r"][1]], [0.0, C.HIP_OFFSET_M["l"][1]]], dtype=t.dtype)  # the CoM under the hips
     out = []
-    zeros = torch.zeros(n, 1)
+    zeros = torch.zeros(n, 1, dtype=t.dtype)
     for _ in range(steps):
         swing_hip = com + torch.where(swing_left.unsqueeze(-1), hip[1], hip[0])
         inp = PlannerInput(
             com_pos=torch.cat([com, zeros + com_height_m], -1), base_lin_vel=torch.cat([v, zeros], -1),
             stance_foot_pos=torch.cat([stance, zeros], -1), swing_is_left=swing_left, cmd_vel=cmd,
-            heading=torch.zeros(n), step_duration_s=t, step_vel=step_vel, prev_step_vel=prev_step_vel,
+            heading=torch.zeros(n, dtype=t.dtype), step_duration_s=t, step_vel=step_vel, prev_step_vel=prev_step_vel,
             swing_hip_pos=torch.cat([swing_hip, zeros + com_height_m], -1))
         target = planner.plan(inp)[:, :2]
         if model == "lipm":
@@ -82,5 +82,25 @@ def step_contraction(step_vx: Tensor) -> Tensor:
     change = diff[:, 1:] + diff[:, :-1]
     k = change.shape[1]
     first, last = change[:, k // 2], change[:, -1]
-    ratio = torch.where(first < 1e-9, torch.zeros_like(first), last / first.clamp(min=1e-9))  # settled: 0
+    ratio = torch.where(first < 1e-12, torch.zeros_like(first), last / first.clamp(min=1e-12))  # settled: 0
     return ratio ** (1.0 / (k - 1 - k // 2))
+
+
+def main() -> None:
+    """`python -m footfall.planners.stability`: each LS reading on both walkers at 0.5 m/s."""
+    from footfall.planners.ls import LinearStepPlanner, LSConfig
+
+    t = torch.tensor([0.2, 0.25, 0.3, 0.4])
+    print("reading (regulator)   walker      per-step contraction at T_d = 0.20 / 0.25 / 0.30 / 0.40 s   "
+          "speed after 40 steps [m/s]")
+    for reading, on in (("stance", False), ("stance", True), ("hip", True), ("com", True)):
+        planner = LinearStepPlanner(LSConfig(regulator=on, regulator_reading=reading))
+        for model in ("lipm", "kinematic"):
+            vx = walk(planner, model, t, 0.5)
+            rho = " / ".join(f"{x:7.3g}" for x in step_contraction(vx).tolist())
+            speed = " / ".join(f"{x:8.3g}" for x in vx[:, -2:].mean(-1).tolist())
+            print(f"{reading + (' (on)' if on else ' (off)'):21s} {model:10s}  {rho}     {speed}")
+
+
+if __name__ == "__main__":
+    main()
