@@ -130,7 +130,7 @@ def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
     threads = max(1, (os.cpu_count() or 1) // cfg.parallel)
     running: list[tuple[subprocess.Popen, str, Path]] = []
     failed: list[str] = []
-    t0 = time.perf_counter()
+    t0 = last_status = time.perf_counter()
     try:
         while pending or running:
             while pending and len(running) < cfg.parallel:
@@ -146,6 +146,10 @@ def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
                 log(f"training {name} seed {seed}: {'resumed at ' + str(done) if done else 'from scratch'}, "
                     f"to {cfg.iterations} iterations ({d / 'train.log'})")
             time.sleep(2.0)
+            if time.perf_counter() - last_status > 60.0 and running:
+                last_status = time.perf_counter()
+                log("  " + "; ".join(f"{label}: iteration {_last_iteration(d)}/{cfg.iterations}"
+                                     for _, label, d in running))
             for item in list(running):
                 proc, label, d = item
                 if proc.poll() is None:
@@ -163,6 +167,15 @@ def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
         raise
     if failed:
         raise FootfallError("training failed: " + "; ".join(failed))
+
+
+def _last_iteration(d: Path) -> int:
+    """The last iteration in a run's progress log (0 before the first)."""
+    try:
+        lines = (d / "progress.jsonl").read_text().splitlines()
+        return int(json.loads(lines[-1])["iteration"]) if lines else 0
+    except (OSError, ValueError, KeyError):  # not written yet, or a line cut short mid-write
+        return 0
 
 
 # --- evaluation --------------------------------------------------------------------------------
