@@ -240,3 +240,19 @@ def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance(
     per_ohm = 8.0 / cfg.torque_constant_nm_per_a ** 2 / mgd
     assert rows[2]["electrical_dimensionless"] - rows[1]["electrical_dimensionless"] == pytest.approx(0.5 * per_ohm)
     assert s["mechanical_power_w"] == pytest.approx(30.0 / 10.0)
+
+
+def test_the_report_states_each_policys_whole_lineage_and_its_training_pushes():
+    from footfall.experiments import report
+    from footfall.experiments.run import _training_record
+
+    child = {"samples": 2e6, "iterations": 80, "init_from": {"samples": 14.7e6, "init_from": None},
+             "task": {"randomization": {"push_velocity_mps": 0.5, "push_interval_s": 2.5}}}
+    record = _training_record(child)
+    assert not record["from_scratch"] and record["lineage_samples"] == pytest.approx(16.7e6)
+    assert (record["push_velocity_mps"], record["push_interval_s"]) == (0.5, 2.5)
+    runs = {("LS", "pybullet", "velocity"): {"policy_meta": _training_record({**child, "init_from": None})},
+            ("LIPM", "pybullet", "velocity"): {"policy_meta": record}}
+    text = "\n".join(report._training_notes(runs))
+    assert "LS from scratch, 2.0 M samples" in text and "LIPM fine-tuned, 16.7 M samples" in text
+    assert "U[-0.5, 0.5] m/s to the base every 2.5 s" in text
