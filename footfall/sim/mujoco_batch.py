@@ -71,10 +71,16 @@ class MujocoBatch:
         self._nominal_kd = np.array(physics.kd_nms_per_rad, dtype=np.float64)
         self._nominal_friction = self._friction.copy()
         self._nominal_base_mass = float(m.body_mass[self._base_id])
+        self._state: RobotState | None = None  # built once per state change: a step reads it 2-3 times
         self.reset_to_home(np.arange(num_envs))
 
     # --- state ---------------------------------------------------------------------------
     def state(self) -> RobotState:
+        if self._state is None:
+            self._state = self._read_state()
+        return self._state
+
+    def _read_state(self) -> RobotState:
         q = torch.from_numpy(self._qpos64).float()  # the state rows are float64; copy to float32
         v = torch.from_numpy(self._qvel64).float()
         soles = self._site_xpos[:, self._sole_ids]
@@ -112,6 +118,7 @@ class MujocoBatch:
         stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
         time_before = self._time.copy()
         failed = np.zeros(self.num_envs, dtype=bool)
+        self._state = None
         try:
             self.batch.step(ids=stepped, nstep=self.substeps)
         except RuntimeError:
@@ -138,6 +145,7 @@ class MujocoBatch:
         ids = np.asarray(ids, dtype=np.int64)
         self.batch.reset(ids, keyframe=0)
         self._xfrc[ids] = 0.0
+        self._state = None
 
     def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
                   base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
@@ -158,11 +166,13 @@ class MujocoBatch:
         self._qpos64[idx], self._qvel64[idx] = qpos, qvel
         self._xfrc[idx] = 0.0
         self.batch.forward(idx)
+        self._state = None
 
     def add_base_velocity(self, ids: Tensor, delta_xy: Tensor) -> None:
         """Push: add (M, 2) m/s to the base's world-frame horizontal velocity."""
         idx = ids.numpy().astype(np.int64)
         self._qvel64[idx, 0:2] += delta_xy.numpy()
+        self._state = None
 
     # --- randomisation -------------------------------------------------------------------
     def set_actuator_scales(self, ids: Tensor, kp_scale: Tensor, kd_scale: Tensor, strength: Tensor) -> None:
