@@ -12,9 +12,10 @@ from footfall.policies import SHIPPED, resolve
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_policy_metadata_records_how_it_was_made(name):
-    meta = load_policy(resolve(name)).meta
+    policy = load_policy(resolve(name))
+    meta = policy.meta
     assert meta["planner"] == name.split("_")[0] and meta["obs_layout"] == LAYOUT_ID
-    assert meta["ls_regulator"] == (name == "ls_regulator") or meta["planner"] == "lipm"
+    assert meta["planner"] == "lipm" or policy.planner_config().regulator == (name == "ls_regulator")
     assert (meta["task"].get("terrain", {}).get("levels", 0) > 0) == (name == "ls_rough")
     assert meta["command"].startswith("footfall train") and meta["git_commit"]
     cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
