@@ -203,9 +203,9 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "- cost of transport: `J/(kg m)` is energy / (mass x distance); the paper's 0.2-0.4, from",
         "  Torricelli et al., match our dimensionless energy / (m g d) better, and the electrical figure",
         "  rests on an assumed winding resistance;",
-        "- gaps: a foot is 8.5 cm long and we keep 2 cm from each edge, so with l_max = 0.3 m a gap wider",
-        "  than about 0.17 m cannot be crossed in one step, and the nearest-solid-ground rule (the",
-        "  paper's) then stops the robot at the edge.",
+        "- gaps: a foot is 8.5 cm long (the toe 5 cm ahead of the ankle, the heel 3.5 cm behind), so one",
+        "  step of l_max = 0.3 m spans at most 0.215 m from toe to heel, 0.175 m with the planner's 2 cm",
+        "  from each edge; wider gaps stop the robot at the edge (the nearest-solid-ground rule).",
         "",
     ]
     for name, module in EXPERIMENTS.items():
