@@ -31,7 +31,7 @@ from footfall.errors import FootfallError, UsageError
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, mean_interval, protocol_line
-from footfall.io import git_commit, save_json_atomic
+from footfall.io import git_commit, read_jsonl, save_json_atomic
 from footfall.validation import check_output_dir
 
 # name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
@@ -171,11 +171,9 @@ def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
 
 def _last_iteration(d: Path) -> int:
     """The last iteration in a run's progress log (0 before the first)."""
-    try:
-        lines = (d / "progress.jsonl").read_text().splitlines()
-        return int(json.loads(lines[-1])["iteration"]) if lines else 0
-    except (OSError, ValueError, KeyError):  # not written yet, or a line cut short mid-write
-        return 0
+    path = d / "progress.jsonl"
+    rows = read_jsonl(path) if path.is_file() else []
+    return int(rows[-1].get("iteration", 0)) if rows else 0
 
 
 # --- evaluation --------------------------------------------------------------------------------
@@ -228,8 +226,9 @@ def collect(cfg: StudyConfig, root: Path) -> dict:
             out["training_min"] += (meta["wall_clock_s"] + meta.get("check_wall_clock_s", 0.0)) / 60
             for exp in cfg.experiments:
                 path = d / f"eval_{cfg.sim}" / f"{exp}.json"
-                record["summaries"][exp] = read_json(path)["summary"] if path.is_file() else None
-                out["evaluation_min"] += read_json(path)["wall_clock_s"] / 60 if path.is_file() else 0.0
+                data = read_json(path) if path.is_file() else {}
+                record["summaries"][exp] = data.get("summary")
+                out["evaluation_min"] += data.get("wall_clock_s", 0.0) / 60
             seeds[str(seed)] = record
         out["configurations"][name] = {"flags": flags, "seeds": seeds}
     return out
