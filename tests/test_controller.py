@@ -76,6 +76,29 @@ def test_observation_layout_is_defined_once_and_each_term_has_its_dimension(home
     assert noise_scale().shape == (OBS_DIM,)
 
 
+def test_base_frame_observations_do_not_change_when_the_robot_is_turned_and_moved():
+    """The same stance placed elsewhere and turned 90 degrees about z (MuJoCo computes the feet):
+    feet, step targets and gravity in the base frame and the headings relative to the base are
+    the same; only the base heading differs, by the turn."""
+    sim = MujocoBatch(2, num_threads=1)
+    yaw = math.pi / 2
+    base = torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M], [1.5, -0.7, C.NOMINAL_BASE_HEIGHT_M]])
+    quat = torch.tensor([[1.0, 0.0, 0.0, 0.0], [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]])
+    sim.set_state(torch.arange(2), base, quat, torch.tensor(C.NOMINAL_POSE_RAD).repeat(2, 1))
+    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl.set_command(torch.arange(2), torch.tensor([[0.3, 0.1]] * 2), torch.full((2,), 0.3), torch.tensor([0.0, yaw]))
+    ctrl.reset(torch.arange(2), sim.state())
+    t = observation_terms(sim.state(), ctrl)
+    for name in ("right_foot", "left_foot", "right_step_target", "left_step_target", "projected_gravity",
+                 "velocity_command"):
+        if name == "velocity_command":  # world frame: the command turns with the heading
+            torch.testing.assert_close(t[name][1], torch.tensor([-0.1, 0.3, 0.0]), atol=1e-5, rtol=0)
+            continue
+        torch.testing.assert_close(t[name][1], t[name][0], atol=1e-4, rtol=0, msg=name)
+    assert float(t["base_heading"][1] - t["base_heading"][0]) == pytest.approx(yaw, abs=1e-5)
+    assert abs(float(t["left_step_target"][0, 1])) > 0.05  # the swing target is off the base's axis
+
+
 def test_observation_values_at_the_nominal_stance(home_state):
     ctrl = FootstepController(3, make_planner("ls"))
     ids = torch.arange(3)

@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from footfall.geometry import from_heading_frame, heading_rotation, to_heading_frame
+from footfall.geometry import from_heading_frame, to_heading_frame
 from footfall.planners import (
     PLANNERS,
     LIPMConfig,
@@ -82,7 +82,6 @@ def test_heading_frame_round_trip():
     world = from_heading_frame(v, yaw)
     torch.testing.assert_close(world[1], t(0.0, 1.0))  # heading +90 deg: forward is world +y
     torch.testing.assert_close(to_heading_frame(world, yaw), v)
-    assert heading_rotation(yaw).shape == (3, 2, 2)
 
 
 @pytest.mark.parametrize("name", PLANNERS)

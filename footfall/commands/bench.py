@@ -29,6 +29,8 @@ def _main(args: argparse.Namespace) -> int:
         print(f"training, {p} process(es) {sps / 1e3:6.1f}k samples/s  ({sps / base:.2f}x)")
     print(f"ratios: task / physics {r['task_over_physics']:.2f}, "
           f"training samples / task env steps {r['training_over_task_env_steps']:.2f}")
+    print(f"the task's own cost: physics is {r['physics_share_of_task_walking']:.3f} of a task step with the "
+          f"shipped LS policy walking, {r['physics_share_of_task_falling']:.3f} with random actions (robots falling)")
     print(json.dumps(r))
     return 0
 

@@ -45,49 +45,49 @@ OBS_DIM = sum(t.dim for t in TERMS)
 LAYOUT_ID = "footfall-obs-v1:" + ",".join(f"{t.name}:{t.dim}" for t in TERMS)
 
 
+_DOWN = torch.tensor([0.0, 0.0, -1.0])
+
+
 def noise_scale(device: str | torch.device = "cpu") -> Tensor:
     """(OBS_DIM,) uniform noise half-widths in layout order."""
     return torch.cat([torch.full((t.dim,), t.noise, device=device) for t in TERMS])
 
 
 def projected_gravity(base_quat: Tensor) -> Tensor:
-    g = torch.zeros_like(base_quat[:, 1:])
-    g[:, 2] = -1.0
-    return quat_rotate_inverse(base_quat, g)
-
-
-def _in_base(state: RobotState, points: Tensor) -> Tensor:
-    return quat_rotate_inverse(state.base_quat, points - state.base_pos)
+    """(N, 3) the gravity direction in the base frame."""
+    return quat_rotate_inverse(base_quat, _DOWN.expand_as(base_quat[:, 1:]))
 
 
 def observation_terms(state: RobotState, ctrl: FootstepController) -> dict[str, Tensor]:
     """Each term of TERMS by name, (N, dim)."""
+    n = state.base_pos.shape[0]
     yaw = yaw_of(state.base_quat)
-    feet = [torch.cat([_in_base(state, state.foot_pos[:, f]), wrap_angle(state.foot_yaw[:, f] - yaw)[:, None]], -1)
-            for f in (RIGHT, LEFT)]
-    targets = []
-    for f in (RIGHT, LEFT):
-        on_ground = torch.cat([ctrl.targets[:, f, :2], torch.zeros_like(yaw)[:, None]], -1)
-        targets.append(torch.cat([_in_base(state, on_ground), wrap_angle(ctrl.targets[:, f, 2] - yaw)[:, None]], -1))
+    # Feet, step targets (on the ground) and gravity rotated into the base frame in one call,
+    # as are their headings relative to the base: a handful of operations instead of a few dozen.
+    targets_on_ground = torch.cat([ctrl.targets[..., :2], torch.zeros_like(ctrl.targets[..., :1])], -1)
+    down = _DOWN.expand(n, 1, 3)
+    world = torch.cat([state.foot_pos - state.base_pos[:, None], targets_on_ground - state.base_pos[:, None], down], 1)
+    base = quat_rotate_inverse(state.base_quat[:, None], world)  # (N, 5, 3): R, L feet, R, L targets, gravity
+    headings = wrap_angle(torch.cat([state.foot_yaw, ctrl.targets[..., 2]], -1) - yaw[:, None])  # (N, 4)
+    with_heading = torch.cat([base[:, :4], headings[..., None]], -1)  # (N, 4, 4)
     cmd_world = from_heading_frame(ctrl.cmd_vel, ctrl.heading)
     two_pi_phase = 2 * torch.pi * ctrl.phase
-    parts = {
+    return {
         "base_height": state.base_pos[:, 2:3],
         "base_lin_vel_world": state.base_lin_vel,
         "base_heading": yaw[:, None],
         "base_ang_vel": state.base_ang_vel,
-        "projected_gravity": projected_gravity(state.base_quat),
-        "right_foot": feet[RIGHT],
-        "left_foot": feet[LEFT],
-        "right_step_target": targets[RIGHT],
-        "left_step_target": targets[LEFT],
+        "projected_gravity": base[:, 4],
+        "right_foot": with_heading[:, RIGHT],
+        "left_foot": with_heading[:, LEFT],
+        "right_step_target": with_heading[:, 2 + RIGHT],
+        "left_step_target": with_heading[:, 2 + LEFT],
         "velocity_command": torch.cat([cmd_world, torch.zeros_like(yaw)[:, None]], -1),
         "step_duration_command": ctrl.step_duration_s[:, None],
         "phase_sin_cos": torch.stack([torch.sin(two_pi_phase), torch.cos(two_pi_phase)], -1),
         "joint_pos": state.joint_pos,
         "joint_vel": state.joint_vel,
     }
-    return parts
 
 
 def observe(state: RobotState, ctrl: FootstepController) -> Tensor:

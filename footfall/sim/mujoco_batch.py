@@ -25,6 +25,16 @@ _UNSTABLE = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarnin
 _WARNING_COUNT = 1  # mjWarningStat is (lastinfo, number): lastinfo is the DOF index, often 0
 
 
+def _columns(indices: list[int]) -> slice | list[int]:
+    """Evenly spaced indices as a slice: a strided view costs a few microseconds where indexing
+    (N, ...) state columns with a list copies at ~50 us, and a step reads ten such columns."""
+    indices = [int(i) for i in indices]
+    step = indices[1] - indices[0] if len(indices) > 1 else 1
+    if step > 0 and all(b - a == step for a, b in zip(indices, indices[1:])):
+        return slice(indices[0], indices[-1] + 1, step)
+    return list(indices)
+
+
 _RAY_TOP_M = 5.0  # height-map rays start this high
 _GROUND_ONLY = np.array([1 if g == GROUND_GROUP else 0 for g in range(6)], dtype=np.uint8)
 
@@ -47,11 +57,11 @@ class MujocoBatch:
         self.batch = mjbatch.Batch(self.model, num_envs, num_threads, forward=True)
         self.num_threads = self.batch.num_threads
         m = self.model
-        self._qpos_adr = np.array([m.joint(j).qposadr[0] for j in C.LEG_JOINTS])
-        self._dof_adr = np.array([m.joint(j).dofadr[0] for j in C.LEG_JOINTS])
+        self._qpos_adr = _columns([m.joint(j).qposadr[0] for j in C.LEG_JOINTS])
+        self._dof_adr = _columns([m.joint(j).dofadr[0] for j in C.LEG_JOINTS])
         self._base_id = m.body("base_link").id
-        self._sole_ids = [m.site(site_name(f)).id for f in C.FOOT_LINKS]
-        self._knee_ids = [m.body(f"knee_pitch_link_{s}").id for s in "rl"]
+        self._sole_ids = _columns([m.site(site_name(f)).id for f in C.FOOT_LINKS])
+        self._knee_ids = _columns([m.body(f"knee_pitch_link_{s}").id for s in "rl"])
         self._home = self.model.key("home").qpos.copy()
 
         b = self.batch
@@ -66,6 +76,7 @@ class MujocoBatch:
         self._warning = b.bind("warning")
         self._time = b.bind("time")
         self._gain, self._bias = b.expand("actuator_gainprm"), b.expand("actuator_biasprm")
+        self._key_qpos, self._key_qvel = b.expand("key_qpos"), b.expand("key_qvel")  # (N, 1, nq), (N, 1, nv)
         self._friction, self._mass = b.expand("geom_friction"), b.expand("body_mass")
         self._nominal_kp = np.array(physics.kp_nm_per_rad, dtype=np.float64)
         self._nominal_kd = np.array(physics.kd_nms_per_rad, dtype=np.float64)
@@ -143,9 +154,8 @@ class MujocoBatch:
     # --- resets --------------------------------------------------------------------------
     def reset_to_home(self, ids: Tensor | np.ndarray) -> None:
         ids = np.asarray(ids, dtype=np.int64)
-        self.batch.reset(ids, keyframe=0)
-        self._xfrc[ids] = 0.0
-        self._state = None
+        self._key_qpos[ids, 0], self._key_qvel[ids, 0] = self._home, 0.0
+        self._reset_to_key(ids)
 
     def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
                   base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
@@ -154,7 +164,6 @@ class MujocoBatch:
         idx = ids.numpy().astype(np.int64)
         if len(idx) == 0:
             return
-        self.batch.reset(idx, keyframe=0)
         qpos = self._home[None].repeat(len(idx), 0)
         qpos[:, 0:3], qpos[:, 3:7] = base_pos.numpy(), base_quat.numpy()
         qpos[:, self._qpos_adr] = joint_pos.numpy()
@@ -163,9 +172,14 @@ class MujocoBatch:
             qvel[:, 0:3] = base_lin_vel.numpy()
         if joint_vel is not None:
             qvel[:, self._dof_adr] = joint_vel.numpy()
-        self._qpos64[idx], self._qvel64[idx] = qpos, qvel
+        self._key_qpos[idx, 0], self._key_qvel[idx, 0] = qpos, qvel
+        self._reset_to_key(idx)
+
+    def _reset_to_key(self, idx: np.ndarray) -> None:
+        # mjbatch's reset always ends in mj_forward: with the pose in each world's own keyframe, a
+        # reset to any pose is one mj_forward, not a reset's and then the new pose's.
+        self.batch.reset(idx, keyframe=0)
         self._xfrc[idx] = 0.0
-        self.batch.forward(idx)
         self._state = None
 
     def add_base_velocity(self, ids: Tensor, delta_xy: Tensor) -> None:

@@ -60,7 +60,9 @@ class WalkingEnv:
         self.prev_actions = torch.zeros_like(self.actions)
         self.prev_prev_actions = torch.zeros_like(self.actions)
         self._noise = noise_scale() if cfg.randomization.observation_noise else torch.zeros(OBS_DIM)
-        self._weights = {name: getattr(cfg.rewards, name) for name in R.TERMS}
+        # (terms, 1): each term's Table 1 weight times the policy period
+        self._weight_per_step = torch.tensor([[getattr(cfg.rewards, name) * self.dt_s] for name in R.TERMS])
+        self._reward_keys = [f"rew/{name}" for name in R.TERMS]
 
         rnd = cfg.randomization
         self.sim.set_friction_and_mass(self._uniform(rnd.friction, n), self._uniform(rnd.added_base_mass_kg, n))
@@ -83,15 +85,12 @@ class WalkingEnv:
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
                                 self.dt_s, cfg.controller.action_scale_rad, cfg.reward_params)
-        reward = torch.zeros(self.num_envs)
-        log = {}
-        for name, term in R.TERMS.items():
-            raw = term(inputs)
-            value = raw * (self._weights[name] * self.dt_s)
-            reward += value
-            log[f"rew/{name}"] = value.mean()
-            if name == "velocity_tracking" and cfg.command_curriculum.enabled:
-                self._episode_velocity_reward += raw
+        raw = torch.stack([term(inputs) for term in R.TERMS.values()])  # (terms, N)
+        weighted = raw * self._weight_per_step  # one product and one mean for all terms
+        reward = weighted.sum(0)
+        log = dict(zip(self._reward_keys, weighted.mean(1).tolist()))
+        if cfg.command_curriculum.enabled:
+            self._episode_velocity_reward += raw[list(R.TERMS).index("velocity_tracking")]
 
         if cfg.only_positive_rewards:
             reward = torch.clamp(reward, min=0.0)

@@ -3,6 +3,10 @@
 - physics: the same model, batch and threads, random PD targets, no task code;
 - task: the training environment's step (planner, observations, rewards, resets) with random
   actions, as physics steps per second (env steps/s x substeps);
+- the task's own cost: the physics' share of the task's step, timed inside the step (so on the
+  same states), under two action sources: the shipped LS policy walking (training once it
+  walks) and random actions (robots falling in under a second, a reset at nearly every step:
+  training's first iterations at worst);
 - training: samples per second of whole PPO iterations (rollout + update), in one process and
   data-parallel over `procs` processes (training/distributed.py) sharing the batch and the cores.
 """
@@ -28,6 +32,34 @@ def _rate(fn, repeats: int) -> float:
     return repeats / (time.perf_counter() - t0)
 
 
+def _physics_share(env, act, steps: int) -> float:
+    """Fraction of `env.step`'s wall-clock spent in its backend's `step`, with actions from
+    act(observation) (the policy's time is not counted)."""
+    physics_s = 0.0
+    backend_step = env.sim.step
+
+    def timed(*args, **kwargs):
+        nonlocal physics_s
+        t0 = time.perf_counter()
+        try:
+            return backend_step(*args, **kwargs)
+        finally:
+            physics_s += time.perf_counter() - t0
+
+    env.sim.step = timed
+    obs, task_s = env.get_observations(), 0.0
+    with torch.inference_mode():
+        for i in range(steps + 10):  # the first ten warm up (allocations, first touchdowns)
+            if i == 10:
+                physics_s, task_s = 0.0, 0.0
+            actions = act(obs["policy"])
+            t0 = time.perf_counter()
+            obs = env.step(actions)[0]
+            task_s += time.perf_counter() - t0
+    env.sim.step = backend_step
+    return physics_s / task_s
+
+
 def _training_rate(rank, task, ppo, iterations: int, out: Path) -> None:
     """Samples/s of `iterations` PPO iterations after one warm-up (one process of a parallel run)."""
     from footfall.training.train import Trainer
@@ -44,6 +76,8 @@ def _training_rate(rank, task, ppo, iterations: int, out: Path) -> None:
 
 def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_threads: int = 0, ppo=None,
               procs: tuple[int, ...] = (1, 2)) -> dict:
+    from footfall.controller.policy import load_policy
+    from footfall.policies import resolve
     from footfall.sim.mujoco_batch import MujocoBatch
     from footfall.task.config import TaskConfig
     from footfall.task.env import WalkingEnv
@@ -59,6 +93,9 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     env = WalkingEnv(task)
     task_rate = _rate(lambda: env.step(0.3 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen)), steps)
     task_sps = task_rate * num_envs * env.sim.substeps
+    falling = _physics_share(env, lambda _: 0.3 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen), steps)
+    walker = load_policy(resolve("ls"))
+    walking = _physics_share(WalkingEnv(task), walker.act, steps)
 
     from footfall.training.distributed import SINGLE, spawn
 
@@ -80,6 +117,8 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "task_env_steps_per_s": task_rate * num_envs,
         "training_samples_per_s": train_sps,
         "task_over_physics": task_sps / physics_sps,
+        "physics_share_of_task_walking": walking,
+        "physics_share_of_task_falling": falling,
         "training_over_task_env_steps": train_sps / (task_rate * num_envs),
         "ppo_update_fraction": update_fraction,  # of the last iteration's wall-clock
         "training_samples_per_s_by_procs": {str(p): r["samples_per_s"] for p, r in training.items()},
