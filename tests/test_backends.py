@@ -2,6 +2,7 @@
 Then the parity the sim-to-sim study rests on: the same PD law in both, and the training task's
 observation equal to the evaluation loop's for the same state."""
 
+import importlib.util
 import math
 
 import pytest
@@ -24,10 +25,19 @@ POSE = torch.tensor(C.NOMINAL_POSE_RAD)
 def _make(name: str, n: int = 3):
     if name == "mujoco":
         return MujocoBatch(n, 0.02, PhysicsConfig(), num_threads=1)
+    if name == "warp":
+        from footfall.sim.warp_batch import WarpBatch
+
+        return WarpBatch(n, 0.02, PhysicsConfig(), device="cpu")
     return PyBulletSim(n, 0.02)
 
 
-@pytest.fixture(params=["mujoco", "pybullet"])
+# MuJoCo Warp (the `gpu` extra) on Warp's CPU device, where it is installed
+WARP = pytest.param("warp", marks=pytest.mark.skipif(importlib.util.find_spec("mujoco_warp") is None,
+                                                     reason="mujoco-warp is not installed (pip install footfall[gpu])"))
+
+
+@pytest.fixture(params=["mujoco", "pybullet", WARP])
 def sim(request):
     backend = _make(request.param)
     yield backend

@@ -53,6 +53,9 @@ def world(tmp_path_factory):
 CASES = [
     (["fly"], "invalid choice"),
     # train: task, physics, PPO and randomisation fields, and the run's own flags
+    (["train", "--backend", "bullet", "--run-dir", "{root}/r"], "--backend bullet"),
+    (["train", "--device", "cuda:0", "--run-dir", "{root}/r"], "needs --backend warp"),
+    (["train", "--backend", "warp", "--device", "gpu", "--run-dir", "{root}/r"], "--device gpu"),
     (["train", "--planner", "zmp"], "--planner"),
     (["train", "--num-envs", "0"], "--num-envs 0"),
     (["train", "--num-envs", "-3"], "--num-envs -3"),

@@ -55,7 +55,7 @@ def noise_scale(device: str | torch.device = "cpu") -> Tensor:
 
 def projected_gravity(base_quat: Tensor) -> Tensor:
     """(N, 3) the gravity direction in the base frame."""
-    return quat_rotate_inverse(base_quat, _DOWN.expand_as(base_quat[:, 1:]))
+    return quat_rotate_inverse(base_quat, _DOWN.to(base_quat.device).expand_as(base_quat[:, 1:]))
 
 
 def observation_terms(state: RobotState, ctrl: FootstepController) -> dict[str, Tensor]:
@@ -65,7 +65,7 @@ def observation_terms(state: RobotState, ctrl: FootstepController) -> dict[str, 
     # Feet, step targets (on the ground) and gravity rotated into the base frame in one call,
     # as are their headings relative to the base: a handful of operations instead of a few dozen.
     targets_on_ground = torch.cat([ctrl.targets[..., :2], torch.zeros_like(ctrl.targets[..., :1])], -1)
-    down = _DOWN.expand(n, 1, 3)
+    down = _DOWN.to(state.base_pos.device).expand(n, 1, 3)
     world = torch.cat([state.foot_pos - state.base_pos[:, None], targets_on_ground - state.base_pos[:, None], down], 1)
     base = quat_rotate_inverse(state.base_quat[:, None], world)  # (N, 5, 3): R, L feet, R, L targets, gravity
     headings = wrap_angle(torch.cat([state.foot_yaw, ctrl.targets[..., 2]], -1) - yaw[:, None])  # (N, 4)

@@ -204,6 +204,10 @@ class TaskConfig:
     push_curriculum: PushCurriculum = field(default_factory=PushCurriculum)
     num_threads: int = 0
     """Threads of the physics and of the PPO update; 0 = every core."""
+    backend: str = "mujoco"
+    """Physics: "mujoco" (MuJoCo C on every core) or "warp" (MuJoCo Warp on `device`, sim/backends.py)."""
+    device: str = "cpu"
+    """Where the task, its tensors and the PPO update live: "cpu", or "cuda[:k]" with the warp backend."""
     seed: int = 1
 
     DOMAINS: ClassVar = {
@@ -219,6 +223,13 @@ class TaskConfig:
         """Raise ConfigError (naming the flag) for a field outside its domain or a physics step that
         does not divide the control period (the gait clock and the physics would disagree)."""
         check_config(self)
+        if self.backend not in ("mujoco", "warp"):
+            raise ConfigError("--backend", self.backend, "must be mujoco or warp")
+        if not (self.device == "cpu" or self.device == "cuda" or
+                (self.device.startswith("cuda:") and self.device[5:].isdigit())):
+            raise ConfigError("--device", self.device, "must be cpu, cuda or cuda:K")
+        if self.device != "cpu" and self.backend != "warp":
+            raise ConfigError("--device", self.device, "needs --backend warp (MuJoCo C runs on the CPU)")
         substeps = self.controller.control_dt_s / self.physics.timestep_s
         if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
             raise ConfigError("--physics.timestep-s", self.physics.timestep_s,

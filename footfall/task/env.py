@@ -25,50 +25,53 @@ from footfall.controller.observations import OBS_DIM, noise_scale
 from footfall.planners import make_planner
 from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
-from footfall.sim.mujoco_batch import MujocoBatch
+from footfall.sim.backends import make_backend
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
 
 
 class WalkingEnv:
-    """rsl_rl VecEnv over `cfg.num_envs` MuJoCo simulations (CPU tensors)."""
+    """rsl_rl VecEnv over `cfg.num_envs` simulations of `cfg.backend`, tensors on `cfg.device`."""
 
     def __init__(self, cfg: TaskConfig):
         if cfg.num_envs < 1:
             raise ValueError(f"--num-envs must be positive, got {cfg.num_envs}")
         self.cfg = cfg
-        self.device = "cpu"
+        self.device = dev = torch.device(cfg.device)
         self.num_envs = n = cfg.num_envs
         self.num_actions = C.NUM_JOINTS
-        self.generator = torch.Generator().manual_seed(cfg.seed)
-        self.sim = MujocoBatch(n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads, cfg.terrain.terrain())
-        self.terrain_level = torch.zeros(n, dtype=torch.long)  # curriculum lane (rough-ground training)
-        self.push_level = torch.zeros(n, dtype=torch.long)  # push curriculum level
-        self._push_velocity_mps = torch.tensor(cfg.push_curriculum.velocities(cfg.randomization.push_velocity_mps))
-        self._episode_start_xy = torch.zeros(n, 2)
+        self.generator = torch.Generator(dev).manual_seed(cfg.seed)
+        self.sim = make_backend(cfg.backend, n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads,
+                                cfg.terrain.terrain(), cfg.device)
+        self.terrain_level = torch.zeros(n, dtype=torch.long, device=dev)  # curriculum lane (rough-ground training)
+        self.push_level = torch.zeros(n, dtype=torch.long, device=dev)  # push curriculum level
+        self._push_velocity_mps = torch.tensor(cfg.push_curriculum.velocities(cfg.randomization.push_velocity_mps),
+                                               device=dev)
+        self._episode_start_xy = torch.zeros(n, 2, device=dev)
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
-        self._episode_velocity_reward = torch.zeros(n)  # unweighted sum over the episode, max 2 per step
-        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller)
+        self._episode_velocity_reward = torch.zeros(n, device=dev)  # unweighted sum over the episode, max 2 per step
+        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller, dev)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
         self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
         self._resample_every = max(1, int(round(cfg.command_resample_s / self.dt_s)))
         self._push_every = max(1, int(round(cfg.randomization.push_interval_s / self.dt_s)))
-        self.episode_length_buf = torch.zeros(n, dtype=torch.long)
-        self.actions = torch.zeros(n, C.NUM_JOINTS)
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
+        self.actions = torch.zeros(n, C.NUM_JOINTS, device=dev)
         self.prev_actions = torch.zeros_like(self.actions)
         self.prev_prev_actions = torch.zeros_like(self.actions)
-        self._noise = noise_scale() if cfg.randomization.observation_noise else torch.zeros(OBS_DIM)
+        self._noise = noise_scale(dev) if cfg.randomization.observation_noise else torch.zeros(OBS_DIM, device=dev)
         # (terms, 1): each term's Table 1 weight times the policy period
-        self._weight_per_step = torch.tensor([[getattr(cfg.rewards, name) * self.dt_s] for name in R.TERMS])
+        self._weight_per_step = torch.tensor([[getattr(cfg.rewards, name) * self.dt_s] for name in R.TERMS], device=dev)
         self._reward_keys = [f"rew/{name}" for name in R.TERMS]
 
         rnd = cfg.randomization
         self.sim.set_friction_and_mass(self._uniform(rnd.friction, n), self._uniform(rnd.added_base_mass_kg, n))
-        self._reset(torch.arange(n))
+        self._reset(torch.arange(n, device=dev))
         if cfg.random_episode_start:
-            self.episode_length_buf = torch.randint(0, self.max_episode_length, (n,), generator=self.generator)
+            self.episode_length_buf = torch.randint(0, self.max_episode_length, (n,), generator=self.generator,
+                                                    device=dev)
         self._obs = self._observations()
 
     # --- rsl_rl VecEnv -------------------------------------------------------------------
@@ -127,11 +130,11 @@ class WalkingEnv:
     # --- pieces --------------------------------------------------------------------------
     def _uniform(self, bounds: tuple[float, float], *shape: int) -> Tensor:
         lo, hi = bounds
-        return lo + (hi - lo) * torch.rand(*shape, generator=self.generator)
+        return lo + (hi - lo) * torch.rand(*shape, generator=self.generator, device=self.device)
 
     def _observations(self) -> TensorDict:
         clean = self.loop.observe()
-        noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator) - 1)
+        noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator, device=self.device) - 1)
         return TensorDict({"policy": noisy, "critic": clean}, batch_size=[self.num_envs])
 
     def _sample_commands(self, ids: Tensor) -> None:
@@ -140,7 +143,7 @@ class WalkingEnv:
             return
         r = self.cfg.controller.ranges
         vel = self.command_scale * torch.stack([self._uniform(r.vx_mps, m), self._uniform(r.vy_mps, m)], -1)
-        u = torch.rand(m, generator=self.generator)
+        u = torch.rand(m, generator=self.generator, device=self.device)
         vel[u < self.cfg.zero_command_prob] = 0.0
         vel[(u >= self.cfg.zero_command_prob) & (u < self.cfg.zero_command_prob + self.cfg.forward_only_prob), 1] = 0.0
         self.ctrl.set_command(ids, vel, self._uniform(r.step_duration_s, m))
@@ -150,11 +153,12 @@ class WalkingEnv:
         if m == 0:
             return
         rnd = self.cfg.randomization
-        joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, C.NUM_JOINTS, generator=self.generator) - 1)
-        base = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(m, 1)
+        joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, C.NUM_JOINTS, generator=self.generator,
+                                                                 device=self.device) - 1)
+        base = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M], device=self.device).repeat(m, 1)
         base[:, 1] = self.terrain_level[ids].float() * self.cfg.terrain.lane_width_m  # the lane's start pad
         self._episode_start_xy[ids] = base[:, :2]
-        quat = torch.tensor([1.0, 0.0, 0.0, 0.0]).repeat(m, 1)
+        quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).repeat(m, 1)
         self.sim.set_state(ids, base, quat, joints)
         self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, C.NUM_JOINTS),
                                      self._uniform(rnd.kd_scale, m, C.NUM_JOINTS),
@@ -195,4 +199,5 @@ class WalkingEnv:
         ids = torch.nonzero(due).squeeze(-1)
         if len(ids) and self._push_velocity_mps.max() > 0:
             v = self._push_velocity_mps[self.push_level[ids]].unsqueeze(-1)  # (M, 1) per robot's level
-            self.sim.add_base_velocity(ids, v * (2 * torch.rand(len(ids), 2, generator=self.generator) - 1))
+            self.sim.add_base_velocity(ids, v * (2 * torch.rand(len(ids), 2, generator=self.generator,
+                                                                device=self.device) - 1))

@@ -63,7 +63,9 @@ def joint_velocity(r: RewardInputs) -> Tensor:
 
 
 def joint_limits(r: RewardInputs) -> Tensor:
-    return -torch.clamp((r.state.joint_pos - _MID).abs() - r.params.joint_soft_limit * _RANGE_HALF, min=0.0).sum(-1)
+    q = r.state.joint_pos
+    mid, half = _MID.to(q.device), _RANGE_HALF.to(q.device)
+    return -torch.clamp((q - mid).abs() - r.params.joint_soft_limit * half, min=0.0).sum(-1)
 
 
 # Smoothness is measured on the joint set-point offsets in rad (action x action scale), the action

@@ -72,7 +72,7 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
 
 
 # Settings a resumed run may change: they do not alter what is learned.
-_RESUMABLE = {"task.num_threads", "ppo.max_iterations", "ppo.save_interval"}
+_RESUMABLE = {"task.num_threads", "task.device", "ppo.max_iterations", "ppo.save_interval"}
 
 
 def _config_changes(old_meta: dict, new_meta: dict, default_meta: dict | None = None) -> list[str]:
@@ -159,14 +159,16 @@ class Trainer:
             # default pool of every core spin on each other's cores (0.8k instead of 5.6k samples/s).
             torch.set_num_threads(threads)
         if rank.world_size > 1:
+            # one process per GPU when several are there: cuda means this process's own
+            device = f"cuda:{rank.rank % rank.local_world_size}" if task.device == "cuda" else task.device
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
-                                        seed=task.seed + _RANK_SEED_STRIDE * rank.rank)
+                                        seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
         self.env = WalkingEnv(local)
         rsl_cfg = ppo.rsl_rl_dict()
         if rank.world_size > 1:
             rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
         with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints both networks
-            self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, "cpu")
+            self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, str(self.env.device))
         self.meta = policy_meta(task, ppo)
         self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0,
                          check_wall_clock_s=0.0, procs=rank.world_size)
@@ -210,7 +212,7 @@ class Trainer:
             log = lambda _: None  # noqa: E731
         writer = SummaryWriter(str(self.run_dir / "tb")) if main else None
         progress = self._open_progress() if main else None
-        ep_reward, ep_length = torch.zeros(n), torch.zeros(n)
+        ep_reward, ep_length = torch.zeros(n, device=env.device), torch.zeros(n, device=env.device)
         done_rewards, done_lengths = deque(maxlen=200), deque(maxlen=200)
         self._first_iteration, self._first_wall = self.meta["iterations"], self.meta["wall_clock_s"]
         obs = env.get_observations()
