@@ -8,7 +8,6 @@ A progress bar goes to stderr, and on Ctrl-C the finished chunks are returned wi
 from __future__ import annotations
 
 import atexit
-import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -20,6 +19,7 @@ import torch
 
 from footfall.controller.policy import Policy, load_policy
 from footfall.evaluation.rollout import check_commands, make_sim, rollout
+from footfall.machine import usable_cores
 from footfall.policies import resolve
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig
@@ -189,7 +189,7 @@ def _worker(args):
 
 
 def default_workers() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    return usable_cores()
 
 
 def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",

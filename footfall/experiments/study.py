@@ -32,6 +32,7 @@ from footfall.experiments import EXPERIMENTS
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, mean_interval, protocol_line
 from footfall.io import git_commit, read_jsonl, save_json_atomic
+from footfall.machine import usable_cores
 from footfall.validation import check_output_dir
 
 # name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
@@ -127,7 +128,7 @@ def train_all(cfg: StudyConfig, root: Path, log=print) -> None:
     if not pending:
         log(f"training: all {len(cfg.configurations) * cfg.seeds} runs at {cfg.iterations} iterations")
         return
-    threads = max(1, (os.cpu_count() or 1) // cfg.parallel)
+    threads = max(1, usable_cores() // cfg.parallel)
     running: list[tuple[subprocess.Popen, str, Path]] = []
     failed: list[str] = []
     t0 = last_status = time.perf_counter()

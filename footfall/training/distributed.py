@@ -23,6 +23,8 @@ import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
 
+from footfall.machine import usable_cores
+
 
 @dataclass(frozen=True)
 class Rank:
@@ -96,4 +98,4 @@ def broadcast_flag(flag: bool, rank: Rank) -> bool:
 
 def threads_per_process(rank: Rank) -> int:
     """Cores of this machine shared out among its training processes (at least one each)."""
-    return max(1, (os.cpu_count() or 1) // rank.local_world_size)
+    return max(1, usable_cores() // rank.local_world_size)
