@@ -131,6 +131,21 @@ def test_a_footstep_in_a_gap_moves_to_the_nearer_edge_with_margin():
     assert moved[1] == pytest.approx(0.07)  # lateral foothold untouched: the feet never cross
 
 
+def test_a_wide_gap_is_approached_to_its_edge_then_crossed_with_the_full_reach():
+    """A 25 cm trench: a normal step (<= l_max) cannot cross it, so the first footstep stops
+    with its toe at the edge; from there the crossing step spans it with the full reach, its heel
+    just past the far edge: 0.25 + 0.085 + 2 x 0.01 = 0.355 m ankle to ankle."""
+    approach, _ = _plan(_map(0.20, 0.45))  # planned at x = 0.15, its toe in the trench
+    assert approach[0] + TOE <= 0.20 + 1e-6 and approach[0] == pytest.approx(0.20 - TOE, abs=0.021)
+    edge = 0.0 + TOE  # now the stance toe (plus margin) is at the near edge
+    cross, _ = _plan(_map(edge, edge + 0.25))
+    assert cross[0] - HEEL >= edge + 0.25 - 1e-6 and cross[0] == pytest.approx(edge + 0.25 + HEEL, abs=0.021)
+    assert G.l_max_m < cross[0] <= G.reach_m
+    # 30 cm needs 0.405 m, beyond the reach at these margins: the robot steps in place
+    stay, _ = _plan(_map(edge, edge + 0.30))
+    assert stay[0] == pytest.approx(0.0, abs=1e-6)
+
+
 @pytest.mark.parametrize("heading", [0.0, 2.0])
 def test_a_gap_wider_than_reach_leaves_the_robot_stepping_in_place(heading):
     # the trench starts right at the stance foot's toe and is wider than l_max = 0.3 m

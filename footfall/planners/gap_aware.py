@@ -1,11 +1,23 @@
-"""Gap-aware footsteps: move a planned footstep off a gap onto the nearest solid ground in reach.
+"""Gap-aware footsteps: move a planned footstep off a gap, onto solid ground in reach.
 
 Wraps either planner. When a foot becomes the swing foot the controller passes a height map
-(footfall.terrain.heightmap) in the PlannerInput. The planned footstep is kept if the whole foot
-(heel to toe, plus a margin for the edge) stands on ground no lower than gap_depth_m below the
-stance foot. Otherwise it slides along the heading, at the same lateral position, to the nearest
-such place within l_max of the stance foot; if there is none, the robot steps in place beside its
-stance foot. Lateral positions are the inner planner's, so the feet still never cross.
+(footfall.terrain.heightmap) in the PlannerInput. A footstep is solid if the whole foot (heel to
+toe, plus a margin at each end for the edge) stands on ground no lower than gap_depth_m below the
+stance foot. A planned footstep that is solid is kept. Otherwise it slides along the heading, at
+the same lateral position, in the direction of travel:
+  1. across the gap, if a normal step (at most l_max_m from the stance foot) gets there;
+  2. else up to the gap: the last solid place before it, the toe at the edge (the approach step,
+     which leaves the next step the whole gap to span), if that still makes `min_progress_m`;
+  3. else across with the full reach (`reach_m`): the crossing step from the edge;
+  4. else beside the stance foot (stepping in place rather than into a gap).
+Lateral positions are the inner planner's, so the feet still never cross.
+
+What a step spans: steps are measured ankle to ankle, the foot reaches TOE_Y_M ahead of the ankle
+and -HEEL_Y_M behind (8.5 cm), so a step of length l leaves l - 0.085 m between the stance toe
+and the swing heel. The paper's "gaps up to the 30 cm maximum step" reads its step as that span:
+reach_m = 0.30 + 0.085 = 0.385 m, which is also BRUCE's straight-leg stride in double support at
+its nominal hip height (2 sqrt(0.405^2 - 0.356^2) = 0.385 m). The widest gap one crossing step
+spans is reach_m - 0.085 - 2 edge_margin_m: 0.28 m at the default 1 cm margins.
 (The LIPM baseline's own rule smooths the map and searches in 2-D; one rule for both planners
 keeps the comparison about the planners.)
 """
@@ -29,8 +41,10 @@ class GapAwareConfig:
     gap_depth_m: float = 0.05  # ground this far below the stance foot counts as a hole
     toe_m: float = C.TOE_Y_M  # the foot reaches this far ahead of its sole point
     heel_m: float = -C.HEEL_Y_M  # and this far behind it
-    edge_margin_m: float = 0.02  # clearance kept from a gap's edge
-    l_max_m: float = 0.30  # reach: the paper's maximum step length
+    edge_margin_m: float = 0.01  # clearance kept from a gap's edge, at each end of the foot
+    l_max_m: float = 0.30  # a normal step: the paper's maximum step length, ankle to ankle
+    reach_m: float = 0.385  # the crossing step: l_max as the span the foot clears (module docstring)
+    min_progress_m: float = 0.03  # an approach step shorter than this is not worth taking
     search_step_m: float = 0.01
 
 
@@ -49,10 +63,13 @@ class GapAwarePlanner(StepPlanner):
         stance_h = to_heading_frame(inp.stance_foot_pos[:, :2], yaw)
         target_h = to_heading_frame(target[:, :2], yaw)
         res = inp.height_map.cfg.resolution_m
-        foot = torch.arange(-(cfg.heel_m + cfg.edge_margin_m), cfg.toe_m + cfg.edge_margin_m + 1e-9, res / 2)
-        reach = torch.arange(-cfg.l_max_m, cfg.l_max_m + 1e-9, cfg.search_step_m)
-        # candidates (M, 1 + R): the planned x, then stance x + each offset in reach
-        cand_x = torch.cat([target_h[:, :1], stance_h[:, :1] + reach], 1)
+        foot = torch.arange(-(cfg.heel_m + cfg.edge_margin_m), cfg.toe_m + cfg.edge_margin_m + 1e-9, res / 2,
+                            device=target.device)
+        # candidates along the direction of travel, u m from the stance foot: (M, R)
+        ahead = torch.where(target_h[:, 0] >= stance_h[:, 0], 1.0, -1.0)
+        u = torch.arange(0.0, cfg.reach_m + 1e-9, cfg.search_step_m, device=target.device).expand(m, -1)
+        u_planned = (target_h[:, :1] - stance_h[:, :1]).abs()
+        cand_x = torch.cat([target_h[:, :1], stance_h[:, :1] + ahead[:, None] * u], 1)  # the planned x first
         px = cand_x[..., None] + foot  # (M, 1 + R, F) points along each candidate footprint
         py = target_h[:, 1, None, None].expand_as(px)
         world = from_heading_frame(torch.stack([px, py], -1).reshape(-1, 2), yaw.repeat_interleave(px[0].numel()))
@@ -61,11 +78,12 @@ class GapAwarePlanner(StepPlanner):
         solid = (z >= floor).all(-1)  # NaN (unseen) compares False: not solid
         if solid[:, 0].all():
             return target
-        distance = (cand_x[:, 1:] - target_h[:, :1]).abs()
-        distance = torch.where(solid[:, 1:], distance, torch.full_like(distance, float("inf")))
-        best = distance.argmin(1)
-        found = torch.isfinite(distance.gather(1, best[:, None]))[:, 0]
-        moved_x = torch.where(found, cand_x[:, 1:].gather(1, best[:, None])[:, 0], stance_h[:, 0])
-        new_x = torch.where(solid[:, 0], target_h[:, 0], moved_x)
+        inf = torch.full_like(u, float("inf"))
+        beyond = torch.where(solid[:, 1:] & (u >= u_planned), u, inf).min(1).values  # first solid past the plan
+        before = torch.where(solid[:, 1:] & (u <= u_planned) & (u >= cfg.min_progress_m), u, -inf).max(1).values
+        chosen = torch.where(beyond <= cfg.l_max_m, beyond,
+                             torch.where(torch.isfinite(before), before,
+                                         torch.where(torch.isfinite(beyond), beyond, torch.zeros_like(beyond))))
+        new_x = torch.where(solid[:, 0], target_h[:, 0], stance_h[:, 0] + ahead * chosen)
         moved = from_heading_frame(torch.stack([new_x, target_h[:, 1]], -1), yaw)
         return torch.cat([moved, target[:, 2:]], -1)

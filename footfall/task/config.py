@@ -11,7 +11,7 @@ from footfall.errors import ConfigError
 from footfall.planners import LIPMConfig, LSConfig
 from footfall.robot import constants as C
 from footfall.sim.physics import PhysicsConfig
-from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, within
+from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of, within
 
 
 def training_physics() -> PhysicsConfig:
@@ -104,28 +104,36 @@ class Randomization:
 
 @dataclass
 class TerrainCurriculum:
-    """Rough-ground training, beyond the paper (whose policies train on flat ground). With levels > 0
-    the robots train on lanes of rough blocks, lane k at +-max_amplitude_m (k + 1) / levels; a robot
-    starts at level 0, moves up a lane after an episode in which it walked promote_distance_m
-    without falling, and down one after a fall (legged_gym's terrain curriculum)."""
+    """Rough-ground or gap training, beyond the paper (whose policies train on flat ground). With
+    levels > 0 the robots train on lanes side by side: `kind` "rough", lane k of blocks at
+    +-max_amplitude_m (k + 1) / levels; "gaps", lane k crossed by trenches max_gap_m (k + 1) / levels
+    wide every gap_spacing_m, with the height map and gap-aware footsteps in the controller (the
+    evaluation's). A robot starts at level 0, moves up a lane after an episode in which it walked
+    promote_distance_m without falling, and down one after a fall (legged_gym's curriculum)."""
 
     levels: int = 0  # 0: flat ground
+    kind: str = "rough"
     max_amplitude_m: float = 0.04
     block_m: float = 0.1
+    max_gap_m: float = 0.30
+    gap_spacing_m: float = 1.0
     lane_width_m: float = 2.0
     promote_distance_m: float = 2.0
     seed: int = 0
 
-    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_amplitude_m": (NON_NEGATIVE,), "block_m": (POSITIVE,),
-                         "lane_width_m": (POSITIVE,), "promote_distance_m": (POSITIVE,)}
+    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "kind": (one_of("rough", "gaps"),),
+                         "max_amplitude_m": (NON_NEGATIVE,), "block_m": (POSITIVE,), "max_gap_m": (POSITIVE,),
+                         "gap_spacing_m": (POSITIVE,), "lane_width_m": (POSITIVE,), "promote_distance_m": (POSITIVE,)}
 
     def terrain(self):
-        from footfall.terrain import lanes
+        from footfall.terrain import gap_lanes, lanes
 
         if self.levels <= 0:
             return None
-        amplitudes = tuple(self.max_amplitude_m * (k + 1) / self.levels for k in range(self.levels))
-        return lanes(amplitudes, self.lane_width_m, self.block_m, self.seed)
+        share = [(k + 1) / self.levels for k in range(self.levels)]
+        if self.kind == "gaps":
+            return gap_lanes(tuple(self.max_gap_m * f for f in share), self.lane_width_m, self.gap_spacing_m)
+        return lanes(tuple(self.max_amplitude_m * f for f in share), self.lane_width_m, self.block_m, self.seed)
 
 
 @dataclass

@@ -23,11 +23,13 @@ from footfall.controller.controller import FootstepController
 from footfall.controller.loop import ControlLoop
 from footfall.controller.observations import OBS_DIM, noise_scale
 from footfall.planners import make_planner
+from footfall.planners.gap_aware import GapAwarePlanner
 from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.backends import make_backend
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
+from footfall.terrain.heightmap import HeightMapConfig, sense
 
 
 class WalkingEnv:
@@ -41,8 +43,9 @@ class WalkingEnv:
         self.num_envs = n = cfg.num_envs
         self.num_actions = C.NUM_JOINTS
         self.generator = torch.Generator(dev).manual_seed(cfg.seed)
+        terrain = cfg.terrain.terrain()
         self.sim = make_backend(cfg.backend, n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads,
-                                cfg.terrain.terrain(), cfg.device)
+                                terrain, cfg.device)
         self.terrain_level = torch.zeros(n, dtype=torch.long, device=dev)  # curriculum lane (rough-ground training)
         self.push_level = torch.zeros(n, dtype=torch.long, device=dev)  # push curriculum level
         self._push_velocity_mps = torch.tensor(cfg.push_curriculum.velocities(cfg.randomization.push_velocity_mps),
@@ -51,7 +54,10 @@ class WalkingEnv:
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
         self._episode_velocity_reward = torch.zeros(n, device=dev)  # unweighted sum over the episode, max 2 per step
-        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller, dev)
+        planner, sensor = make_planner(cfg.planner, cfg.planner_config()), None
+        if terrain is not None and cfg.terrain.kind == "gaps":  # the evaluation's gap-aware footsteps
+            planner, sensor = GapAwarePlanner(planner), self._terrain_height_map(terrain)
+        self.ctrl = FootstepController(n, planner, cfg.controller, dev, height_sensor=sensor)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
         self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
@@ -136,6 +142,17 @@ class WalkingEnv:
         clean = self.loop.observe()
         noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator, device=self.device) - 1)
         return TensorDict({"policy": noisy, "critic": clean}, batch_size=[self.num_envs])
+
+    def _terrain_height_map(self, terrain):
+        """The controller's height sensor in gap training: the evaluation's map, read from the
+        terrain itself, which is what its rays see without noise at a small fraction of their cost
+        (a map of 1,800 points per planned step, for tens of robots per step)."""
+        map_cfg = HeightMapConfig()
+
+        def heights(points_xy: Tensor, _ids) -> Tensor:
+            return torch.as_tensor(terrain.height_at(points_xy.cpu().numpy()), dtype=torch.float32, device=self.device)
+
+        return lambda ids, state, heading: sense(heights, ids, state.base_pos[ids, :2], heading, map_cfg)
 
     def _sample_commands(self, ids: Tensor) -> None:
         m = len(ids)

@@ -130,3 +130,24 @@ def lanes(amplitudes_m: tuple[float, ...], lane_width_m: float = 2.0, block_m: f
     pad = (xs[None, :] ** 2 + (ys - centres)[:, None] ** 2) < pad_radius_m ** 2
     heights[pad] = 0.0
     return Terrain(heights, cell_m, (xs[0], ys[0]), "lanes " + " ".join(f"{a:g}" for a in amplitudes_m))
+
+
+def gap_lanes(widths_m: tuple[float, ...], lane_width_m: float = 2.0, spacing_m: float = 1.0, depth_m: float = 0.3,
+              x_range_m: tuple[float, float] = (-5.0, 10.0), pad_half_m: float = 0.6, cell_m: float = 0.02) -> Terrain:
+    """Training lanes side by side along y, lane k centred at y = k * lane_width_m and crossed by
+    trenches widths_m[k] wide every spacing_m along x, ahead of and behind a flat start pad
+    |x| < pad_half_m. A lane of margin each side, as `lanes`."""
+    if not widths_m or min(widths_m) <= 0 or max(widths_m) >= spacing_m:
+        raise TerrainError("gap widths must be positive and narrower than their spacing")
+    if lane_width_m <= 0 or x_range_m[1] <= x_range_m[0] or depth_m <= 0:
+        raise TerrainError("gap lanes need a positive width and depth and an x range")
+    width = (len(widths_m) + 1) * lane_width_m
+    xs, ys = _grid(x_range_m[1] - x_range_m[0], width, cell_m, x_range_m[0])
+    ys = ys + (len(widths_m) - 1) * lane_width_m / 2  # lane 0 at y = 0
+    lane = np.clip(np.rint(ys / lane_width_m).astype(int), 0, len(widths_m) - 1)
+    # distance past the last trench start, ahead (x > pad) and behind (x < -pad) alike
+    past = np.mod(np.abs(xs) - pad_half_m, spacing_m)
+    inside = (np.abs(xs) >= pad_half_m)[None, :] & (past[None, :] > 1e-9) & \
+        (past[None, :] < np.asarray(widths_m)[lane][:, None] - 1e-9)
+    heights = np.where(inside, -depth_m, 0.0)
+    return Terrain(heights, cell_m, (xs[0], ys[0]), "gap lanes " + " ".join(f"{w:g}" for w in widths_m))
