@@ -9,6 +9,7 @@ import torch
 from footfall.cli import main
 from footfall.planners import LinearStepPlanner, LSConfig, PlannerInput
 from footfall.geometry import from_heading_frame
+from footfall.robot import constants as C
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.pybullet_backend import PyBulletSim
@@ -134,14 +135,14 @@ def test_a_footstep_in_a_gap_moves_to_the_nearer_edge_with_margin():
 def test_a_wide_gap_is_approached_to_its_edge_then_crossed_with_the_full_reach():
     """A 25 cm trench: a normal step (<= l_max) cannot cross it, so the first footstep stops
     with its toe at the edge; from there the crossing step spans it with the full reach, its heel
-    just past the far edge: 0.25 + 0.085 + 2 x 0.01 = 0.355 m ankle to ankle."""
+    just past the far edge: 0.25 + 0.085 + 2 x 0.02 = 0.375 m ankle to ankle."""
     approach, _ = _plan(_map(0.20, 0.45))  # planned at x = 0.15, its toe in the trench
     assert approach[0] + TOE <= 0.20 + 1e-6 and approach[0] == pytest.approx(0.20 - TOE, abs=0.021)
     edge = 0.0 + TOE  # now the stance toe (plus margin) is at the near edge
     cross, _ = _plan(_map(edge, edge + 0.25))
     assert cross[0] - HEEL >= edge + 0.25 - 1e-6 and cross[0] == pytest.approx(edge + 0.25 + HEEL, abs=0.021)
     assert G.l_max_m < cross[0] <= G.reach_m
-    # 30 cm needs 0.405 m, beyond the reach at these margins: the robot steps in place
+    # 30 cm needs 0.425 m, beyond the reach at these margins: the robot steps in place
     stay, _ = _plan(_map(edge, edge + 0.30))
     assert stay[0] == pytest.approx(0.0, abs=1e-6)
 
@@ -178,6 +179,49 @@ def test_training_lanes_get_rougher_and_start_on_a_flat_pad():
         inside = t.height_at(np.array([[x, 2.0 * k + y] for x in np.linspace(1, 3.5, 30) for y in (-0.5, 0.0, 0.5)]))
         assert np.abs(inside).max() <= amplitude + 1e-9 and np.abs(inside).max() > 0.6 * amplitude
         assert t.height_at(np.array([[0.1, 2.0 * k], [-0.2, 2.0 * k + 0.2]])).tolist() == [0.0, 0.0]
+
+
+def test_gap_lanes_have_trenches_of_their_width_ahead_and_behind_a_flat_pad():
+    from footfall.terrain import gap_lanes
+
+    t = gap_lanes((0.1, 0.3), lane_width_m=2.0, spacing_m=1.0, x_range_m=(-4.0, 5.0))
+    for k, width in enumerate((0.1, 0.3)):
+        x = np.arange(-3.0, 4.0, 0.005)
+        down = t.height_at(np.stack([x, np.full_like(x, 2.0 * k)], -1)) < -0.1
+        assert not down[np.abs(x) < 0.6].any()  # the start pad
+        edges = np.flatnonzero(np.diff(down.astype(int)) == 1)
+        runs = [np.flatnonzero(~down[e + 1:])[0] * 0.005 for e in edges]
+        assert len(runs) >= 5 and np.allclose(runs, width, atol=0.021)  # trenches width wide, both ways
+        assert np.allclose(np.diff(x[edges + 1][x[edges + 1] > 0]), 1.0, atol=0.021)  # every metre
+
+
+def test_gap_training_plans_footsteps_off_the_trenches():
+    """On gap lanes the training task plans with the evaluation's gap-aware footsteps: the shipped
+    LS policy walking at 0.6 m/s over 20 cm trenches never gets a target whose foot would stand
+    over one (while it is up)."""
+    from footfall.controller.loop import fallen
+    from footfall.controller.policy import load_policy
+    from footfall.policies import resolve
+    from footfall.task.config import TaskConfig, TerrainCurriculum
+    from footfall.task.env import WalkingEnv
+
+    n = 4
+    env = WalkingEnv(TaskConfig(num_envs=n, num_threads=1, start_at_command=False,
+                                terrain=TerrainCurriculum(levels=2, kind="gaps", max_gap_m=0.4)))
+    terrain, policy, ids = env.cfg.terrain.terrain(), load_policy(resolve("ls")), torch.arange(n)
+    env.terrain_level[:] = 1  # the lane of 20 cm trenches, the first at x = 0.6-0.8 m
+    env._reset(ids)
+    env.ctrl.set_command(ids, torch.tensor([[0.6, 0.0]] * n), torch.full((n,), 0.25), torch.zeros(n))
+    foot = np.arange(C.HEEL_Y_M, C.TOE_Y_M + 1e-9, 0.005)  # heel to toe: the margins absorb the map's cells
+    lowest, crossed = 0.0, 0
+    for _ in range(150):
+        env.loop.step(policy.act(env.loop.observe()))
+        up = ~fallen(env.sim.state())
+        t = env.ctrl.targets[up, :, :2].reshape(-1, 2).numpy()
+        z = terrain.height_at(np.stack([t[:, None, 0] + foot, np.repeat(t[:, 1:], len(foot), 1)], -1))
+        lowest = min(lowest, float(z.min())) if len(t) else lowest
+        crossed = max(crossed, int((t[:, 0] > 0.8).sum()))
+    assert lowest > -0.05 and crossed > 0  # targets beyond the first trench, none in it
 
 
 def test_curriculum_promotes_after_a_long_walk_and_demotes_after_a_fall():

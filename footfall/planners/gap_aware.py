@@ -9,7 +9,8 @@ the same lateral position, in the direction of travel:
   2. else up to the gap: the last solid place before it, the toe at the edge (the approach step,
      which leaves the next step the whole gap to span), if that still makes `min_progress_m`;
   3. else across with the full reach (`reach_m`): the crossing step from the edge;
-  4. else beside the stance foot (stepping in place rather than into a gap).
+  4. else the solid place nearest the stance foot, back from the edge if the stance foot overhangs
+     it, or beside the stance foot if there is none (stepping in place rather than into a gap).
 Lateral positions are the inner planner's, so the feet still never cross.
 
 What a step spans: steps are measured ankle to ankle, the foot reaches TOE_Y_M ahead of the ankle
@@ -17,7 +18,8 @@ and -HEEL_Y_M behind (8.5 cm), so a step of length l leaves l - 0.085 m between 
 and the swing heel. The paper's "gaps up to the 30 cm maximum step" reads its step as that span:
 reach_m = 0.30 + 0.085 = 0.385 m, which is also BRUCE's straight-leg stride in double support at
 its nominal hip height (2 sqrt(0.405^2 - 0.356^2) = 0.385 m). The widest gap one crossing step
-spans is reach_m - 0.085 - 2 edge_margin_m: 0.28 m at the default 1 cm margins.
+spans is reach_m - 0.085 - 2 edge_margin_m: 0.26 m at the default 2 cm margins (a 2 cm map places
+an edge to within a cell, so a smaller margin lets a toe or heel hang over it).
 (The LIPM baseline's own rule smooths the map and searches in 2-D; one rule for both planners
 keeps the comparison about the planners.)
 """
@@ -41,7 +43,7 @@ class GapAwareConfig:
     gap_depth_m: float = 0.05  # ground this far below the stance foot counts as a hole
     toe_m: float = C.TOE_Y_M  # the foot reaches this far ahead of its sole point
     heel_m: float = -C.HEEL_Y_M  # and this far behind it
-    edge_margin_m: float = 0.01  # clearance kept from a gap's edge, at each end of the foot
+    edge_margin_m: float = 0.02  # clearance kept from a gap's edge at each end of the foot: the map's resolution
     l_max_m: float = 0.30  # a normal step: the paper's maximum step length, ankle to ankle
     reach_m: float = 0.385  # the crossing step: l_max as the span the foot clears (module docstring)
     min_progress_m: float = 0.03  # an approach step shorter than this is not worth taking
@@ -67,7 +69,7 @@ class GapAwarePlanner(StepPlanner):
                             device=target.device)
         # candidates along the direction of travel, u m from the stance foot: (M, R)
         ahead = torch.where(target_h[:, 0] >= stance_h[:, 0], 1.0, -1.0)
-        u = torch.arange(0.0, cfg.reach_m + 1e-9, cfg.search_step_m, device=target.device).expand(m, -1)
+        u = torch.arange(-cfg.l_max_m, cfg.reach_m + 1e-9, cfg.search_step_m, device=target.device).expand(m, -1)
         u_planned = (target_h[:, :1] - stance_h[:, :1]).abs()
         cand_x = torch.cat([target_h[:, :1], stance_h[:, :1] + ahead[:, None] * u], 1)  # the planned x first
         px = cand_x[..., None] + foot  # (M, 1 + R, F) points along each candidate footprint
@@ -81,9 +83,13 @@ class GapAwarePlanner(StepPlanner):
         inf = torch.full_like(u, float("inf"))
         beyond = torch.where(solid[:, 1:] & (u >= u_planned), u, inf).min(1).values  # first solid past the plan
         before = torch.where(solid[:, 1:] & (u <= u_planned) & (u >= cfg.min_progress_m), u, -inf).max(1).values
+        # nearest solid place to the stance foot, back from an edge it overhangs if need be
+        near = torch.where(solid[:, 1:] & (u.abs() <= cfg.l_max_m), u.abs(), inf)
+        nearest = torch.where(torch.isfinite(near.min(1).values), u.gather(1, near.argmin(1, keepdim=True))[:, 0],
+                              torch.zeros_like(beyond))
         chosen = torch.where(beyond <= cfg.l_max_m, beyond,
                              torch.where(torch.isfinite(before), before,
-                                         torch.where(torch.isfinite(beyond), beyond, torch.zeros_like(beyond))))
+                                         torch.where(torch.isfinite(beyond), beyond, nearest)))
         new_x = torch.where(solid[:, 0], target_h[:, 0], stance_h[:, 0] + ahead * chosen)
         moved = from_heading_frame(torch.stack([new_x, target_h[:, 1]], -1), yaw)
         return torch.cat([moved, target[:, 2:]], -1)
