@@ -256,3 +256,16 @@ def test_the_report_states_each_policys_whole_lineage_and_its_training_pushes():
     text = "\n".join(report._training_notes(runs))
     assert "LS from scratch, 2.0 M samples" in text and "LIPM fine-tuned, 16.7 M samples" in text
     assert "U[-0.5, 0.5] m/s to the base every 2.5 s" in text
+
+
+def test_play_over_a_gap_draws_the_trench_and_plans_around_it(tmp_path):
+    """`footfall play --gap-m`: the gaps experiment's course, the height map and gap-aware
+    footsteps; the GIF shows the trench (dark pixels the flat floor does not have)."""
+    import imageio.v2 as imageio
+
+    from footfall.commands.play import play
+
+    flat = play("ls", "mujoco", 0.5, 0.0, 0.25, 1.6, str(tmp_path / "flat.gif"), fps=2, log=lambda _: None)
+    gap = play("ls", "mujoco", 0.5, 0.0, 0.25, 1.6, str(tmp_path / "gap.gif"), fps=2, gap_m=0.2, log=lambda _: None)
+    dark = [(imageio.mimread(s["gif"])[-1][..., :3].max(-1) < 60).mean() for s in (flat, gap)]  # 1 m walked
+    assert dark[1] > dark[0] + 0.01

@@ -17,8 +17,16 @@ MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch 
 
 
 def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s: float, seconds: float,
-         gif: str | None = None, fps: float = 25.0, log=print) -> dict:
+         gif: str | None = None, fps: float = 25.0, gap_m: float | None = None, log=print) -> dict:
+    """gap_m: walk the gaps experiment's course with one trench this wide (1 m ahead of the start),
+    with the height map and gap-aware footsteps."""
     policy = load_policy(resolve(policy_name))
+    terrain = height_map = None
+    if gap_m is not None:
+        from footfall.experiments import gaps
+
+        cfg = gaps.Config(vx_mps=vx, step_duration_s=step_duration_s, seconds=seconds)
+        terrain, height_map = gaps.course(cfg, gap_m), cfg.height_map
     vel, step_duration = torch.tensor([[vx, vy]]), torch.tensor([step_duration_s])
     check_commands(policy, vel, step_duration)  # before the simulator is built
     every = max(1, round(1.0 / (fps * policy.meta["control_dt_s"])))
@@ -32,9 +40,10 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
     if gif:
         from footfall.evaluation.render import filmed_rollout
         out, frames = filmed_rollout(policy, sim_name, (vx, vy), step_duration_s, seconds, settle_s,
-                                     lambda k: k % every == 0, on_step=on_step)
+                                     lambda k: k % every == 0, on_step=on_step, terrain=terrain, height_map=height_map)
     else:
-        out = rollout(policy, make_sim(sim_name, 1, policy), vel, step_duration, seconds, settle_s, on_step=on_step)
+        out = rollout(policy, make_sim(sim_name, 1, policy, terrain), vel, step_duration, seconds, settle_s,
+                      on_step=on_step, height_map=height_map)
     v = np.array(out.step_velocity[0]).reshape(-1, 2)
     summary = {"fell": bool(out.fell[0]), "fall_time_s": float(out.fall_time_s[0]),
                "mean_step_velocity_mps": v.mean(0).tolist() if len(v) else None,
@@ -51,7 +60,8 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
 def _main(args: argparse.Namespace) -> int:
     if args.gif:
         check_output_file(args.gif, "--gif")
-    s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps)
+    s = play(args.policy, args.sim, args.vx, args.vy, args.step_duration, args.seconds, args.gif, args.fps,
+             args.gap_m)
     fell = f"fell after {s['fall_time_s']:.2f} s" if s["fell"] else "no fall"
     v, err = s["mean_step_velocity_mps"], s["footstep_error_mean_m"]
     velocity = "-" if v is None else f"({v[0]:.3f}, {v[1]:.3f}) m/s"
@@ -75,4 +85,6 @@ def add_parser(sub) -> None:
                    help=f"how long to walk, at least {MIN_SECONDS:g} s (default: 10)")
     p.add_argument("--gif", default=None, help="write a GIF here")
     p.add_argument("--fps", type=number_at_least(1.0), default=25.0, help="GIF frame rate (default: 25)")
+    p.add_argument("--gap-m", type=number_at_least(0.02), default=None, metavar="W",
+                   help="walk over a trench W m wide, 1 m ahead, with the height map and gap-aware footsteps")
     p.set_defaults(func=_main)

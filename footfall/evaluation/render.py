@@ -21,7 +21,8 @@ TARGET_RGBA = {RIGHT: (0.9, 0.1, 0.1, 0.85), LEFT: (0.1, 0.3, 0.95, 0.85)}
 
 class Viewer:
     def __init__(self, width: int = 480, height: int = 360, distance_m: float = 1.3, yaw_deg: float = 50.0,
-                 pitch_deg: float = -15.0):
+                 pitch_deg: float = -15.0, terrain=None):
+        """terrain: a gap course (footfall.terrain) whose trenches are drawn dark across the floor."""
         self.width, self.height = width, height
         self.distance_m, self.yaw_deg, self.pitch_deg = distance_m, yaw_deg, pitch_deg
         c = self._client = pb.connect(pb.DIRECT)
@@ -32,6 +33,8 @@ class Viewer:
             line = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.004, 3, 0.0005], rgbaColor=[0.6, 0.6, 0.65, 1],
                                         physicsClientId=c)
             pb.createMultiBody(0, -1, line, [float(x), 0, 0.0], physicsClientId=c)
+        if terrain is not None:
+            self._draw_trenches(terrain)
         self._robot = pb.loadURDF(str(C.URDF_PATH), [0, 0, 0.42], flags=pb.URDF_USE_INERTIA_FROM_FILE,
                                   physicsClientId=c)
         self._offset = inertial_offset(c, self._robot)
@@ -42,6 +45,19 @@ class Viewer:
         for foot, rgba in TARGET_RGBA.items():
             shape = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.045, 0.02, 0.002], rgbaColor=rgba, physicsClientId=c)
             self._targets[foot] = pb.createMultiBody(0, -1, shape, [0, 0, 0.002], physicsClientId=c)
+
+    def _draw_trenches(self, terrain) -> None:
+        """Each run of ground more than 5 cm down along the course's centre line, as a dark box
+        across the course (gap courses are the same along y)."""
+        (ox, oy), (_, width) = terrain.origin_xy, terrain.size_xy_m
+        row = terrain.heights_m[int(round(-oy / terrain.cell_m))]
+        low = np.concatenate([[False], row < -0.05, [False]])
+        starts, ends = np.flatnonzero(np.diff(low.astype(int)) == 1), np.flatnonzero(np.diff(low.astype(int)) == -1)
+        for a, b in zip(starts, ends):  # vertices a-1 and b are the edges, at ground level
+            x0, x1 = ox + (a - 1) * terrain.cell_m, ox + b * terrain.cell_m
+            shape = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[(x1 - x0) / 2, width / 2, 0.001],
+                                         rgbaColor=[0.15, 0.15, 0.18, 1], physicsClientId=self._client)
+            pb.createMultiBody(0, -1, shape, [(x0 + x1) / 2, oy + width / 2, 0.0005], physicsClientId=self._client)
 
     def close(self) -> None:
         pb.disconnect(self._client)
@@ -69,13 +85,15 @@ class Viewer:
 
 def filmed_rollout(policy, sim_name: str, vel_xy: tuple[float, float], step_duration_s: float, seconds: float,
                    settle_s: float, film, viewer: dict | None = None, on_step=None,
-                   planner_overrides: dict | None = None) -> tuple[RolloutLog, dict[int, np.ndarray]]:
+                   planner_overrides: dict | None = None, terrain=None, height_map=None,
+                   start_xy: tuple[float, float] = (0.0, 0.0)) -> tuple[RolloutLog, dict[int, np.ndarray]]:
     """One robot walking a command in `sim_name`, filmed: a frame (H, W, 3) uint8 after every control
     step k with film(k) true, the footstep targets drawn (right red, left blue). Returns the
     rollout's record and {k: frame}. `viewer` holds Viewer's camera settings; `on_step(k, state,
-    ctrl)` is called after every step as in `rollout`."""
+    ctrl)` is called after every step as in `rollout`; terrain, height_map and start_xy are
+    `rollout`'s (a gap course's trenches are drawn)."""
     frames = {}
-    cam = Viewer(**(viewer or {}))
+    cam = Viewer(**(viewer or {}), terrain=terrain)
 
     def step(k, state, ctrl):
         if film(k):
@@ -83,8 +101,9 @@ def filmed_rollout(policy, sim_name: str, vel_xy: tuple[float, float], step_dura
         if on_step is not None:
             on_step(k, state, ctrl)
     try:
-        log = rollout(policy, make_sim(sim_name, 1, policy), torch.tensor([list(vel_xy)], dtype=torch.float32),
+        log = rollout(policy, make_sim(sim_name, 1, policy, terrain), torch.tensor([list(vel_xy)], dtype=torch.float32),
                       torch.tensor([step_duration_s]), seconds, settle_s, on_step=step,
+                      start_xy=torch.tensor([list(start_xy)]), height_map=height_map,
                       planner_overrides=planner_overrides)
     finally:
         cam.close()

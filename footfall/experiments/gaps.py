@@ -42,7 +42,8 @@ def validate(cfg: Config) -> None:
         raise ValueError("need --seconds > 0, --depth-m > 0, --settle-s >= 0, --clear-m >= 0 and --gap-x-m > 0")
 
 
-def _course(cfg: Config, width: float):
+def course(cfg: Config, width: float):
+    """The course of one width: a trench at gap_x_m, long enough for the run."""
     return gaps((width,), first_x_m=cfg.gap_x_m, spacing_m=width + 1.0, depth_m=cfg.depth_m, width_m=1.0,
                 length_m=cfg.gap_x_m + 1.0 + cfg.vx_mps * (cfg.seconds + cfg.settle_s) + 1.0)
 
@@ -53,7 +54,7 @@ def trials(cfg: Config) -> dict:
     starts = [-0.5 + stride * i / cfg.trials for i in range(cfg.trials)]
     groups = {}
     for width in cfg.widths_m:
-        terrain = _course(cfg, width)
+        terrain = course(cfg, width)
         for sensed in (True, False) if cfg.blind_too else (True,):
             groups[f"{width:g} {'map' if sensed else 'blind'}"] = (
                 [Trial(cfg.vx_mps, 0.0, cfg.step_duration_s, start_xy=(x, 0.0)) for x in starts],
@@ -89,7 +90,7 @@ def plot(data: dict, axes) -> None:
     runs = [r for r in data["results"][f"{width:g} map"] if r is not None]
     run = next((r for r in runs if not r["fell"]), runs[0] if runs else None)
     x0, x1 = cfg["gap_x_m"] - 1.0, cfg["gap_x_m"] + width + 1.0
-    course = _course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
+    course = course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
     (ox, oy), (sx, sy) = course.origin_xy, course.size_xy_m
     image = ax2.imshow(course.heights_m, origin="lower", extent=(ox, ox + sx, oy, oy + sy), cmap="Greys_r",
                        vmin=-cfg["depth_m"], vmax=0.0, aspect="auto")
