@@ -239,3 +239,20 @@ def test_curriculum_promotes_after_a_long_walk_and_demotes_after_a_fall():
     assert env.terrain_level.tolist() == [1, 1, 0, 2]  # up; stays (too short); down (fell); top stays top
     env._reset(torch.arange(4))
     assert env.sim.state().base_pos[:, 1].tolist() == pytest.approx([2.0, 2.0, 0.0, 4.0], abs=1e-3)
+
+
+def test_a_height_field_with_relief_walks_like_a_plane_on_its_flat_cells():
+    """MuJoCo's native CCD tilted the feet's contact normals on height-field prisms: the shipped
+    LS policy drifted 0.6 m sideways in 3 s on the flat start of a gap course (a trench 4 m
+    ahead). With libccd's MPR the walk on the field's flat cells is the walk on a plane."""
+    from footfall.controller.policy import load_policy
+    from footfall.evaluation.rollout import make_sim, rollout
+    from footfall.policies import resolve
+
+    policy = load_policy(resolve("ls"))
+    ends = []
+    for terrain in (None, gaps((0.05,), first_x_m=4.0, spacing_m=1.05, width_m=4.0, length_m=6.0)):
+        log = rollout(policy, make_sim("mujoco", 1, policy, terrain), torch.tensor([[0.6, 0.0]]),
+                      torch.full((1,), 0.25), 3.0, 0.5)
+        ends.append(log.final_xy[0])
+    assert not log.fell[0] and abs(ends[1][1] - ends[0][1]) < 0.05 and abs(ends[1][0] - ends[0][0]) < 0.05

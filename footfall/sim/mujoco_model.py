@@ -48,6 +48,10 @@ def _add_ground(spec: mujoco.MjSpec, cfg: PhysicsConfig, terrain: Terrain | None
     floor.type = mujoco.mjtGeom.mjGEOM_HFIELD
     floor.hfieldname = "terrain"
     floor.pos = [*terrain.center_xy, low]
+    # MuJoCo's native CCD (GJK/EPA) tilts the contact normals of the feet on the field's prisms:
+    # on flat cells of a field with any relief the shipped LS policy drifted 0.6 m sideways in 3 s
+    # (0.6 m/s commanded, none on a plane or a field without relief). libccd's MPR does not.
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_NATIVECCD
 
 
 def build_spec(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjSpec:
