@@ -90,9 +90,9 @@ def plot(data: dict, axes) -> None:
     runs = [r for r in data["results"][f"{width:g} map"] if r is not None]
     run = next((r for r in runs if not r["fell"]), runs[0] if runs else None)
     x0, x1 = cfg["gap_x_m"] - 1.0, cfg["gap_x_m"] + width + 1.0
-    course = course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
-    (ox, oy), (sx, sy) = course.origin_xy, course.size_xy_m
-    image = ax2.imshow(course.heights_m, origin="lower", extent=(ox, ox + sx, oy, oy + sy), cmap="Greys_r",
+    ground = course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
+    (ox, oy), (sx, sy) = ground.origin_xy, ground.size_xy_m
+    image = ax2.imshow(ground.heights_m, origin="lower", extent=(ox, ox + sx, oy, oy + sy), cmap="Greys_r",
                        vmin=-cfg["depth_m"], vmax=0.0, aspect="auto")
     ax2.figure.colorbar(image, ax=ax2, label="ground height [m]", shrink=0.8)
     td = np.array(run["touchdowns"]).reshape(-1, 5) if run else np.zeros((0, 5))
