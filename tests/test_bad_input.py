@@ -141,6 +141,7 @@ CASES = [
     (["eval", "rough", "--amplitudes-m", "nan"], "--amplitudes-m"),
     (["eval", "push", "--max-impulses-ns", "nan"], "--max-impulses-ns"),
     (["eval", "push", "--pushes", "0"], "--pushes"),
+    (["eval", "gaps", "--footsteps.reach-m", "-1", "--out", "{root}/g"], "--footsteps.reach-m"),
     (["report", "--workers", "-1"], "--workers"),
     (["report", "--out", "{root}/file.txt"], "--out"),
     (["report", "--ls", "nope.pt", "--out", "{root}/report"], "--ls nope.pt"),

@@ -19,7 +19,7 @@ from footfall.controller.policy import Policy
 from footfall.errors import CommandError
 from footfall.evaluation.metrics import joint_energy
 from footfall.planners import make_planner
-from footfall.planners.gap_aware import GapAwarePlanner
+from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.geometry import to_heading_frame
 from footfall.robot import constants as C
 from footfall.terrain import Terrain
@@ -47,14 +47,15 @@ def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None =
 
 
 def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightMapConfig | None = None,
-                    seed: int = 0, planner_overrides: dict | None = None) -> FootstepController:
+                    seed: int = 0, planner_overrides: dict | None = None,
+                    footsteps: GapAwareConfig | None = None) -> FootstepController:
     """The policy's planner (its trained config, with `planner_overrides` replaced) and controller;
     with a height map (and the sim to cast its rays in) the planner is wrapped to keep footsteps
     off gaps."""
     planner = make_planner(policy.planner, policy.planner_config(planner_overrides))
     sensor = None
     if height_map is not None:
-        planner = GapAwarePlanner(planner)
+        planner = GapAwarePlanner(planner, footsteps)
         gen = torch.Generator().manual_seed(seed)
 
         def sense_here(ids, state, heading):
@@ -95,18 +96,19 @@ class RolloutLog:
 
 def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: float, settle_s: float = 2.0,
             terminations: Terminations = Terminations(), on_step=None, start_xy: Tensor | None = None,
-            height_map: HeightMapConfig | None = None, planner_overrides: dict | None = None) -> RolloutLog:
+            height_map: HeightMapConfig | None = None, planner_overrides: dict | None = None,
+            footsteps: GapAwareConfig | None = None) -> RolloutLog:
     """Walk N robots (one per command row): vel (N, 2) m/s heading frame, step_duration_s (N,) s.
 
     `sim` is a backend with N robots at the policy's control period. `on_step(k, state, ctrl)`
     is called after every control step (pushes, video frames). A fallen robot stops recording.
     start_xy (N, 2) m places the robots (default: the origin); height_map gives them a height-map
-    sensor and gap-aware footsteps; planner_overrides (field -> value) change the policy's planner
+    sensor and gap-aware footsteps (footsteps: their settings); planner_overrides (field -> value) change the policy's planner
     config for this rollout.
     """
     n = vel.shape[0]
     check_commands(policy, vel, step_duration_s)
-    ctrl = make_controller(policy, n, sim, height_map, planner_overrides=planner_overrides)
+    ctrl = make_controller(policy, n, sim, height_map, planner_overrides=planner_overrides, footsteps=footsteps)
     loop = ControlLoop(sim, ctrl, terminations)
     ids = torch.arange(n)
     ctrl.set_command(ids, vel, step_duration_s)

@@ -20,6 +20,7 @@ import torch
 from footfall.controller.policy import Policy, load_policy
 from footfall.evaluation.rollout import check_commands, make_sim, rollout
 from footfall.machine import usable_cores
+from footfall.planners.gap_aware import GapAwareConfig
 from footfall.policies import resolve
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig
@@ -50,6 +51,7 @@ class RunSpec:
     planner_overrides: dict = field(default_factory=dict)  # planner fields changed for the evaluation
     terrain: Terrain | None = None  # flat ground if None
     height_map: HeightMapConfig | None = None  # a height-map sensor and gap-aware footsteps
+    footsteps: GapAwareConfig | None = None  # the gap-aware footsteps' settings (default: their defaults)
 
 
 class Progress:
@@ -133,7 +135,7 @@ def run_chunk(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec
         log = rollout(policy, sim, vel, t_d, total * dt, spec.settle_s, on_step=on_step,
                       planner_overrides=spec.planner_overrides,
                       start_xy=torch.tensor([t.start_xy for t in trials], dtype=torch.float32),
-                      height_map=spec.height_map)
+                      height_map=spec.height_map, footsteps=spec.footsteps)
     finally:
         sim.close()
     return [_result(log, i, settle, spec) for i in range(n)]

@@ -10,6 +10,7 @@ from footfall.experiments.section import Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, gaps
+from footfall.planners.gap_aware import GapAwareConfig
 from footfall.terrain.heightmap import HeightMapConfig
 
 NAME = "gaps"
@@ -31,6 +32,8 @@ class Config:
     clear_m: float = 0.3  # success: no fall, and the base this far past the gap at the end
     blind_too: bool = True  # also run each course without the height map
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
+    footsteps: GapAwareConfig = field(default_factory=GapAwareConfig)
+    """The gap-aware footsteps: edge margins, normal step and crossing reach (`--footsteps.*`)."""
 
 
 def validate(cfg: Config) -> None:
@@ -58,7 +61,8 @@ def trials(cfg: Config) -> dict:
         for sensed in (True, False) if cfg.blind_too else (True,):
             groups[f"{width:g} {'map' if sensed else 'blind'}"] = (
                 [Trial(cfg.vx_mps, 0.0, cfg.step_duration_s, start_xy=(x, 0.0)) for x in starts],
-                RunSpec(cfg.seconds, cfg.settle_s, terrain=terrain, height_map=cfg.height_map if sensed else None))
+                RunSpec(cfg.seconds, cfg.settle_s, terrain=terrain, height_map=cfg.height_map if sensed else None,
+                        footsteps=cfg.footsteps))
     return groups
 
 
@@ -90,7 +94,7 @@ def plot(data: dict, axes) -> None:
     runs = [r for r in data["results"][f"{width:g} map"] if r is not None]
     run = next((r for r in runs if not r["fell"]), runs[0] if runs else None)
     x0, x1 = cfg["gap_x_m"] - 1.0, cfg["gap_x_m"] + width + 1.0
-    ground = course(Config(**{k: v for k, v in cfg.items() if k != "height_map"}), width)
+    ground = course(Config(**{k: v for k, v in cfg.items() if k not in ("height_map", "footsteps")}), width)
     (ox, oy), (sx, sy) = ground.origin_xy, ground.size_xy_m
     image = ax2.imshow(ground.heights_m, origin="lower", extent=(ox, ox + sx, oy, oy + sy), cmap="Greys_r",
                        vmin=-cfg["depth_m"], vmax=0.0, aspect="auto")

@@ -27,11 +27,13 @@ keeps the comparison about the planners.)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import torch
 from torch import Tensor
 
 from footfall.robot import constants as C
+from footfall.validation import NON_NEGATIVE, POSITIVE
 
 from footfall.geometry import from_heading_frame, to_heading_frame
 
@@ -48,6 +50,10 @@ class GapAwareConfig:
     reach_m: float = 0.385  # the crossing step: l_max as the span the foot clears (module docstring)
     min_progress_m: float = 0.03  # an approach step shorter than this is not worth taking
     search_step_m: float = 0.01
+
+    DOMAINS: ClassVar = {"gap_depth_m": (POSITIVE,), "toe_m": (NON_NEGATIVE,), "heel_m": (NON_NEGATIVE,),
+                         "edge_margin_m": (NON_NEGATIVE,), "l_max_m": (POSITIVE,), "reach_m": (POSITIVE,),
+                         "min_progress_m": (NON_NEGATIVE,), "search_step_m": (POSITIVE,)}
 
 
 class GapAwarePlanner(StepPlanner):
