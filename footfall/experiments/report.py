@@ -28,6 +28,7 @@ ENTRIES = (
     ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
     ("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
     ("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
+    ("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
 )
 SIMS = ("pybullet", "mujoco")
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 from footfall.errors import PolicyError
 
-SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough")
-"""The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, and LS fine-tuned
-on rough ground (beyond the paper), for the report's comparisons."""
+SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps")
+"""The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground
+and on gap courses (the last two beyond the paper), for the report's comparisons."""
 _DIR = Path(__file__).parent
 
 
