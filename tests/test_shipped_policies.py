@@ -16,8 +16,9 @@ def test_shipped_policy_metadata_records_how_it_was_made(name):
     meta = policy.meta
     assert meta["planner"] == name.split("_")[0] and meta["obs_layout"] == LAYOUT_ID
     assert meta["planner"] == "lipm" or policy.planner_config().regulator == (name == "ls_regulator")
-    assert (meta["task"].get("terrain", {}).get("levels", 0) > 0) == (name in ("ls_rough", "ls_gaps"))
+    assert (meta["task"].get("terrain", {}).get("levels", 0) > 0) == (name in ("ls_rough", "ls_gaps", "ls_robust"))
     assert (meta["task"].get("terrain", {}).get("kind", "rough") == "gaps") == (name == "ls_gaps")
+    assert (meta["task"].get("push_curriculum", {}).get("levels", 0) > 0) == (name == "ls_robust")
     assert meta["command"].startswith("footfall train") and meta["git_commit"]
     cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
     assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] > 500

@@ -29,6 +29,7 @@ ENTRIES = (
     ("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
     ("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
     ("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
+    ("LS trained with pushes on rough ground", "ls_robust", False, ("velocity", "steps", "push", "rough")),
 )
 SIMS = ("pybullet", "mujoco")
 

@@ -7,9 +7,10 @@ from pathlib import Path
 
 from footfall.errors import PolicyError
 
-SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps")
-"""The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground
-and on gap courses (the last two beyond the paper), for the report's comparisons."""
+SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust")
+"""The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground,
+on gap courses, and with growing pushes on rough ground (the last three beyond the paper), for
+the report's comparisons."""
 _DIR = Path(__file__).parent
 
 
