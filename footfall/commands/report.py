@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 
-from footfall.experiments.report import run_report
+from footfall.experiments.report import ENTRIES, run_report
 from footfall.validation import int_at_least
 
 
 def _main(args: argparse.Namespace) -> int:
-    policies = {"lipm": args.lipm, "ls": args.ls, "ls_regulator": args.ls_regulator, "ls_rough": args.ls_rough}
+    policies = {key: getattr(args, key) for key in _policy_keys()}
     try:
         path = run_report(args.out, args.quick, args.workers, policies=policies)
     except KeyboardInterrupt:
@@ -18,6 +18,10 @@ def _main(args: argparse.Namespace) -> int:
         return 130
     print(json.dumps({"report": str(path)}))
     return 0
+
+
+def _policy_keys() -> list[str]:
+    return list(dict.fromkeys(key for _, key, _, _ in ENTRIES))
 
 
 def add_parser(sub) -> None:
@@ -29,10 +33,8 @@ def add_parser(sub) -> None:
     p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
-    p.add_argument("--ls", default="ls", help="LS policy (default: the shipped one)")
-    p.add_argument("--lipm", default="lipm", help="LIPM policy (default: the shipped one)")
-    p.add_argument("--ls-regulator", dest="ls_regulator", default="ls_regulator",
-                   help="LS policy trained with its regulator on (default: the shipped one)")
-    p.add_argument("--ls-rough", dest="ls_rough", default="ls_rough",
-                   help="LS policy trained on rough ground (default: the shipped one)")
+    for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...
+        label = next(label for label, k, _, _ in ENTRIES if k == key)
+        p.add_argument(f"--{key.replace('_', '-')}", dest=key, default=key,
+                       help=f"the {label!r} policy (default: the shipped one)")
     p.set_defaults(func=_main)
