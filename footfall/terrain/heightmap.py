@@ -63,7 +63,7 @@ class HeightMap:
         i = torch.round((hx - self.origin_h[0]) / self.cfg.resolution_m).long()
         j = torch.round((hy - self.origin_h[1]) / self.cfg.resolution_m).long()
         inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        rows = torch.arange(len(points_xy))[:, None].expand_as(i)
+        rows = torch.arange(len(points_xy), device=points_xy.device)[:, None].expand_as(i)
         z = self.heights_m[rows, i.clamp(0, nx - 1), j.clamp(0, ny - 1)]
         return torch.where(inside, z, torch.full_like(z, float("nan")))
 
@@ -72,8 +72,8 @@ def grid_points(cfg: HeightMapConfig, center_xy: Tensor, heading: Tensor) -> Ten
     """World points (M, nx * ny, 2) of the grid around center_xy (M, 2) in heading (M,)."""
     nx, ny = cfg.shape
     ox, oy = cfg.forward_offset_m - cfg.length_m / 2, -cfg.width_m / 2
-    gx = ox + cfg.resolution_m * torch.arange(nx, dtype=center_xy.dtype)
-    gy = oy + cfg.resolution_m * torch.arange(ny, dtype=center_xy.dtype)
+    gx = ox + cfg.resolution_m * torch.arange(nx, dtype=center_xy.dtype, device=center_xy.device)
+    gy = oy + cfg.resolution_m * torch.arange(ny, dtype=center_xy.dtype, device=center_xy.device)
     local = torch.stack(torch.meshgrid(gx, gy, indexing="ij"), -1).reshape(1, -1, 2).expand(len(center_xy), -1, -1)
     rotated = from_heading_frame(local.reshape(-1, 2), heading.repeat_interleave(nx * ny)).reshape(-1, nx * ny, 2)
     return center_xy[:, None] + rotated
@@ -85,5 +85,5 @@ def sense(ground_heights, ids: Tensor, center_xy: Tensor, heading: Tensor, cfg: 
     nx, ny = cfg.shape
     z = ground_heights(grid_points(cfg, center_xy, heading), ids).reshape(-1, nx, ny)
     if cfg.noise_m > 0:
-        z = z + cfg.noise_m * (2 * torch.rand(z.shape, generator=generator) - 1)
+        z = z + cfg.noise_m * (2 * torch.rand(z.shape, generator=generator, device=z.device) - 1)
     return HeightMap(z, center_xy, heading, cfg)
