@@ -16,16 +16,18 @@ foot and the planner gives it a new target. The stance foot keeps its previous t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
+from typing import Callable, ClassVar
 
 import torch
 from torch import Tensor
 
 from footfall.planners import PlannerInput, StepPlanner
+from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.geometry import from_heading_frame, quat_rotate
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
+from footfall.terrain.heightmap import HeightMapConfig, sense
 from footfall.validation import ORDERED, POSITIVE, within
 
 
@@ -62,15 +64,29 @@ class StepEvents:
     touchdown_error_m: Tensor  # horizontal distance from that foot to its target at touchdown
 
 
+@dataclass
+class Perception:
+    """A robot that sees the ground: when it plans a step it samples a height map around its base,
+    and its footsteps are kept off gaps (planners.gap_aware). One path for every source of heights:
+    the simulator's rays in evaluation, the terrain itself in gap training."""
+
+    ground_heights: Callable[[Tensor, Tensor], Tensor]
+    """(points (M, K, 2) world xy, robot ids (M,)) -> ground heights (M, K), m."""
+    height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
+    footsteps: GapAwareConfig = field(default_factory=GapAwareConfig)
+    generator: torch.Generator | None = None  # for the map's noise
+
+
 class FootstepController:
     """Batched gait clock and footstep targets for N robots."""
 
     def __init__(self, num_envs: int, planner: StepPlanner, cfg: ControllerConfig = ControllerConfig(),
-                 device: str | torch.device = "cpu", height_sensor=None):
-        """height_sensor(ids, state, heading) -> HeightMap, or None for a blind robot: called when
-        robots ids plan a step, its map goes to the planner (see planners.gap_aware)."""
+                 device: str | torch.device = "cpu", perception: Perception | None = None):
+        """perception None is a blind robot."""
+        if perception is not None:
+            planner = GapAwarePlanner(planner, perception.footsteps)
         self.num_envs, self.planner, self.cfg, self.device = num_envs, planner, cfg, device
-        self.height_sensor = height_sensor
+        self.perception = perception
         n, dev = num_envs, device
         self.nominal_pose = torch.tensor(C.NOMINAL_POSE_RAD, device=dev)
         self._hip_offset = torch.tensor([C.HIP_OFFSET_M["r"], C.HIP_OFFSET_M["l"]], device=dev)  # [RIGHT, LEFT]
@@ -147,10 +163,16 @@ class FootstepController:
             stance_foot_pos=state.foot_pos[ids, stance], swing_is_left=swing_left,
             cmd_vel=self.cmd_vel[ids], heading=self.heading[ids], step_duration_s=self.step_duration_s[ids],
             step_vel=self.step_vel[ids], prev_step_vel=self.prev_step_vel[ids],
-            height_map=None if self.height_sensor is None else self.height_sensor(ids, state, self.heading[ids]),
+            height_map=self._sense(ids, state),
         )
         swing = torch.where(swing_left, LEFT, RIGHT)
         self.targets[ids, swing] = self.planner.plan(inp)
+
+    def _sense(self, ids: Tensor, state: RobotState):
+        p = self.perception
+        if p is None:
+            return None
+        return sense(p.ground_heights, ids, state.base_pos[ids, :2], self.heading[ids], p.height_map, p.generator)
 
     # --- actions ---------------------------------------------------------------------------
     def joint_targets(self, actions: Tensor) -> Tensor:

@@ -13,17 +13,17 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from footfall.controller.controller import FootstepController
+from footfall.controller.controller import FootstepController, Perception
 from footfall.controller.loop import ControlLoop, Terminations
 from footfall.controller.policy import Policy
 from footfall.errors import CommandError
 from footfall.evaluation.metrics import joint_energy
 from footfall.planners import make_planner
-from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
+from footfall.planners.gap_aware import GapAwareConfig
 from footfall.geometry import to_heading_frame
 from footfall.robot import constants as C
 from footfall.terrain import Terrain
-from footfall.terrain.heightmap import HeightMapConfig, sense
+from footfall.terrain.heightmap import HeightMapConfig
 
 
 SIMULATORS = ("mujoco", "pybullet")
@@ -50,18 +50,13 @@ def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightM
                     seed: int = 0, planner_overrides: dict | None = None,
                     footsteps: GapAwareConfig | None = None) -> FootstepController:
     """The policy's planner (its trained config, with `planner_overrides` replaced) and controller;
-    with a height map (and the sim to cast its rays in) the planner is wrapped to keep footsteps
-    off gaps."""
+    with a height map, sampled by the sim's rays, the robot sees the ground (controller.Perception)."""
     planner = make_planner(policy.planner, policy.planner_config(planner_overrides))
-    sensor = None
+    perception = None
     if height_map is not None:
-        planner = GapAwarePlanner(planner, footsteps)
-        gen = torch.Generator().manual_seed(seed)
-
-        def sense_here(ids, state, heading):
-            return sense(sim.ground_heights, ids, state.base_pos[ids, :2], heading, height_map, gen)
-        sensor = sense_here
-    return FootstepController(num_envs, planner, policy.controller_config(), height_sensor=sensor)
+        perception = Perception(sim.ground_heights, height_map, footsteps or GapAwareConfig(),
+                                torch.Generator().manual_seed(seed))
+    return FootstepController(num_envs, planner, policy.controller_config(), perception=perception)
 
 
 def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None:

@@ -19,17 +19,15 @@ import torch
 from tensordict import TensorDict
 from torch import Tensor
 
-from footfall.controller.controller import FootstepController
+from footfall.controller.controller import FootstepController, Perception
 from footfall.controller.loop import ControlLoop
 from footfall.controller.observations import OBS_DIM, noise_scale
 from footfall.planners import make_planner
-from footfall.planners.gap_aware import GapAwarePlanner
 from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.backends import make_backend
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
-from footfall.terrain.heightmap import HeightMapConfig, sense
 
 
 class WalkingEnv:
@@ -54,10 +52,11 @@ class WalkingEnv:
         cur = cfg.command_curriculum
         self.command_scale = cur.start_scale if cur.enabled else 1.0  # of the velocity command ranges
         self._episode_velocity_reward = torch.zeros(n, device=dev)  # unweighted sum over the episode, max 2 per step
-        planner, sensor = make_planner(cfg.planner, cfg.planner_config()), None
-        if terrain is not None and cfg.terrain.kind == "gaps":  # the evaluation's gap-aware footsteps
-            planner, sensor = GapAwarePlanner(planner), self._terrain_height_map(terrain)
-        self.ctrl = FootstepController(n, planner, cfg.controller, dev, height_sensor=sensor)
+        perception = None
+        if terrain is not None and cfg.terrain.kind == "gaps":  # the evaluation's map and gap-aware footsteps
+            perception = Perception(self._terrain_heights(terrain))
+        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller, dev,
+                                       perception)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
         self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
@@ -143,16 +142,13 @@ class WalkingEnv:
         noisy = clean + self._noise * (2 * torch.rand(clean.shape, generator=self.generator, device=self.device) - 1)
         return TensorDict({"policy": noisy, "critic": clean}, batch_size=[self.num_envs])
 
-    def _terrain_height_map(self, terrain):
-        """The controller's height sensor in gap training: the evaluation's map, read from the
-        terrain itself, which is what its rays see without noise at a small fraction of their cost
-        (a map of 1,800 points per planned step, for tens of robots per step)."""
-        map_cfg = HeightMapConfig()
-
-        def heights(points_xy: Tensor, _ids) -> Tensor:
+    def _terrain_heights(self, terrain):
+        """Ground heights for gap training, read from the terrain itself: what the evaluation's rays
+        see without noise, at a small fraction of their cost (1,800 points per planned step, for
+        tens of robots per step)."""
+        def heights(points_xy: Tensor, _ids: Tensor) -> Tensor:
             return torch.as_tensor(terrain.height_at(points_xy.cpu().numpy()), dtype=torch.float32, device=self.device)
-
-        return lambda ids, state, heading: sense(heights, ids, state.base_pos[ids, :2], heading, map_cfg)
+        return heights
 
     def _sample_commands(self, ids: Tensor) -> None:
         m = len(ids)
