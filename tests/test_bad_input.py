@@ -145,6 +145,7 @@ CASES = [
     (["report", "--workers", "-1"], "--workers"),
     (["report", "--out", "{root}/file.txt"], "--out"),
     (["report", "--ls", "nope.pt", "--out", "{root}/report"], "--ls nope.pt"),
+    (["report", "--study", "{root}/nowhere", "--out", "{root}/report"], "--study"),
     (["export", "{root}/run/checkpoint.pt", "--out", "{root}/file.txt"], "--out"),
     (["export", "nope.pt", "--out", "{root}/exported2"], "checkpoint not found"),
     # curves, bench

@@ -113,6 +113,21 @@ def test_physics_of_the_tiny_experiments(tmp_path):
     assert rates["40"]["success_rate"] < 1.0  # 40 N s is 8.6 m/s on a 4.6 kg robot: it goes over
 
 
+def test_a_resumed_run_keeps_only_finished_results_of_the_same_experiment(tmp_path):
+    path = tmp_path / "steps.json"
+    run_experiment("steps", "ls", "mujoco", TINY["steps"], tmp_path, show_progress=False)
+    stamp = path.stat().st_mtime_ns
+    run_experiment("steps", "ls", "mujoco", TINY["steps"], tmp_path, show_progress=False, reuse=True)
+    assert path.stat().st_mtime_ns == stamp  # the same experiment: kept
+    for changed in ({"cfg": steps.Config(steps=7, settle_s=1.0)}, {"policy_ref": "lipm"},
+                    {"planner_overrides": {"ls": {"regulator": True}}}):
+        args = {"policy_ref": "ls", "cfg": TINY["steps"]} | changed
+        run_experiment("steps", args.pop("policy_ref"), "mujoco", out_dir=tmp_path, show_progress=False,
+                       reuse=True, **args)
+        assert path.stat().st_mtime_ns != stamp, changed  # another protocol, policy or planner: run again
+        stamp = path.stat().st_mtime_ns
+
+
 def test_push_in_pybullet_runs_in_worker_processes(tmp_path):
     cfg = push.Config(pushes=2, max_impulses_ns=(0.0,), recover_s=1.0, settle_s=0.5)
     results, interrupted = trials_module.run_trials("ls", "pybullet", push.trials(cfg)["0"][0],

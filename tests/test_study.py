@@ -7,7 +7,7 @@ import pytest
 
 from footfall.cli import main
 from footfall.experiments.section import Row, mean_interval
-from footfall.experiments.study import separated
+from footfall.experiments.study import CONFIGURATIONS, check_definition, separated, stability
 
 TINY = ("--num-envs 4 --ppo.num-steps-per-env 4 --ppo.num-mini-batches 1 --ppo.num-learning-epochs 1 "
         "--check-every 0")
@@ -45,6 +45,10 @@ def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
     assert all(s["samples"] == 2 * 4 * 4 and s["summaries"]["velocity"] is not None for s in seeds.values())
     readme = (out / "README.md").read_text()
     assert "+-" in readme and "| tiny |" in readme and (out / "study.png").is_file()
+    assert "## Stability analysis beside the measured tracking" in readme
+    from footfall.experiments import report
+    section = "\n".join(report._study_section(report._read_study(out)))  # `footfall report --study`
+    assert "tiny: 2 seeds each" in section and "comparisons of ranked rows" in section
     velocity = out / "tiny" / "seed_0" / "eval_pybullet" / "velocity.json"
     stamp = velocity.stat().st_mtime_ns
     log = (out / "tiny" / "seed_0" / "train.log").read_text()
@@ -59,6 +63,21 @@ def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
     seeds = json.loads((out / "study.json").read_text())["configurations"]["tiny"]["seeds"]
     assert all(s["samples"] == 3 * 4 * 4 for s in seeds.values())  # resumed to the larger budget
     assert velocity.stat().st_mtime_ns != stamp  # a new checkpoint is evaluated again
+
+
+def test_each_configuration_is_analysed_with_the_planner_its_flags_train():
+    """The study's stability rows come from each configuration's own flags: on the kinematic walker
+    (speed = step length / T_d) LS without the regulator lands at the command in one step, the
+    stance-referenced regulator shrinks a speed error by ~0.70 per step at T_d = 0.25 s, and the
+    hip reading, with no step length of its own, runs away (README, "The regulator")."""
+    def kinematic(name):
+        return stability(check_definition(name, CONFIGURATIONS[name]))["kinematic"]
+
+    assert kinematic("ls")["factor"] == [0.0, 0.0, 0.0, 0.0]
+    regulated = kinematic("ls_regulator")
+    assert regulated["factor"][1] == pytest.approx(0.70, abs=0.02)
+    assert all(abs(v - 0.5) < 1e-3 for v in regulated["speed_mps"])  # converges to the command
+    assert all(abs(v) > 2.0 for v in kinematic("ls_regulator_hip")["speed_mps"])
 
 
 def test_a_configuration_with_a_bad_flag_fails_before_any_run(tmp_path, capsys):

@@ -12,9 +12,10 @@ from footfall.validation import int_at_least
 def _main(args: argparse.Namespace) -> int:
     policies = {key: getattr(args, key) for key in _policy_keys()}
     try:
-        path = run_report(args.out, args.quick, args.workers, policies=policies)
+        path = run_report(args.out, args.quick, args.workers, policies=policies, resume=args.resume,
+                          study=args.study)
     except KeyboardInterrupt:
-        print("interrupted: experiments finished so far are in their JSON files")
+        print("interrupted: experiments finished so far are in their JSON files; --resume goes on from them")
         return 130
     print(json.dumps({"report": str(path)}))
     return 0
@@ -31,6 +32,12 @@ def add_parser(sub) -> None:
                                    "and writes OUT/README.md.")
     p.add_argument("--out", default="report", help="output directory (default: report)")
     p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the finished experiments already in OUT (same protocol, policy file and planner) "
+                        "and run the rest: for a report cut short, not after a code change")
+    p.add_argument("--study", default=None, metavar="DIR",
+                   help="a finished `footfall study --out DIR`: its means over seeds with 95 %% intervals and its "
+                        "readings join the report (in OUT/study)")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
     for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...

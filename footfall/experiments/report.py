@@ -9,11 +9,13 @@ velocity tracking to it, and the LS policies trained with the regulator and on r
 
 from __future__ import annotations
 
+import json
+import shutil
 import time
 from pathlib import Path
 
 from footfall.controller.policy import load_policy
-from footfall.errors import PolicyError
+from footfall.errors import PolicyError, UsageError
 from footfall.experiments import EXPERIMENTS, push
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, Section, fmt, protocol_line
@@ -39,10 +41,27 @@ def _dir_name(policy: str, regulator: bool, sim: str) -> str:
     return f"{policy}{'_test_regulator' if regulator else ''}_{sim}"
 
 
+STUDY_FILES = ("README.md", "study.json", "study.png")
+
+
+def _read_study(study: str | Path) -> dict:
+    path = Path(study) / "study.json"
+    if not path.is_file():
+        raise UsageError(f"--study {study}: no study.json there; `footfall study --out {study}` writes it "
+                         "once every seed is trained and evaluated")
+    return json.loads(path.read_text())
+
+
 def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
-               policies: dict[str, str] | None = None) -> Path:
-    """policies maps 'lipm'/'ls' to a policy reference (default: the shipped ones)."""
+               policies: dict[str, str] | None = None, resume: bool = False,
+               study: str | Path | None = None) -> Path:
+    """policies maps an entry's key ('lipm', 'ls', 'ls_rough', ...) to a policy reference (default:
+    the shipped ones). resume keeps the finished experiments already in out (same protocol, policy
+    file and planner), so a report cut short goes on where it stopped. study: a finished `footfall
+    study` directory, whose tables (means over seeds with intervals) and readings join the report
+    in out/study."""
     out = check_output_dir(out, "--out")
+    study_data = _read_study(study) if study is not None else None
     policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
     for key, ref in policies.items():  # every policy loads before the first experiment runs
         try:
@@ -57,12 +76,19 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
                 module = EXPERIMENTS[name]
                 cfg = module.Config(**(module.QUICK if quick else {}))
                 data = run_experiment(name, policies[key], sim, cfg, out / _dir_name(key, regulator, sim), workers,
-                                      planner_overrides={"ls": {"regulator": True}} if regulator else None)
+                                      planner_overrides={"ls": {"regulator": True}} if regulator else None,
+                                      reuse=resume)
                 if data["interrupted"]:
                     raise KeyboardInterrupt
                 runs[(label, sim, name)] = data
     plot_rough_comparison(runs, out / "rough_comparison.png")
-    (out / "README.md").write_text(render_markdown(runs, quick, time.perf_counter() - t0, out))
+    if study_data is not None:
+        (out / "study").mkdir(exist_ok=True)
+        for name in STUDY_FILES:
+            if (Path(study) / name).is_file():
+                shutil.copyfile(Path(study) / name, out / "study" / name)
+    experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
+    (out / "README.md").write_text(render_markdown(runs, quick, experiment_s, out, study_data))
     log(f"wrote {out / 'README.md'} in {time.perf_counter() - t0:.0f} s")
     return out / "README.md"
 
@@ -184,18 +210,36 @@ def _training_notes(runs) -> list[str]:
     return lines
 
 
-def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".") -> str:
+def _study_section(study: dict | None) -> list[str]:
+    if study is None:
+        return ["The figures below are one seed per policy and rank nothing on their own; `footfall study` "
+                "trains each configuration with several seeds and `footfall report --study DIR` puts its "
+                "intervals here.", ""]
+    configs = study["configurations"]
+    seeds = len(next(iter(configs.values()))["seeds"])
+    return ["## Seeds and intervals (`footfall study`)", "",
+            f"{', '.join(configs)}: {seeds} seeds each, {study['iterations']} iterations from scratch, "
+            f"evaluated in {study['sim']}, at commit {study['git_commit']}. Every metric as the mean over seeds with "
+            "its 95 % interval: [study/README.md](study/README.md); every seed's numbers: study/study.json. "
+            "A direction is read only where the intervals separate:", "",
+            *study.get("readings", []), "",
+            "The rest of this report is one seed per policy (the shipped ones) and ranks nothing on its own.", ""]
+
+
+def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".",
+                    study: dict | None = None) -> str:
     any_run = next(iter(runs.values()))
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
         "",
         f"Generated by `footfall report{' --quick' if quick else ''}` at commit {any_run['git_commit']} "
-        f"in {seconds / 60:.1f} min. Columns: our policies in PyBullet (sim-to-sim, as the paper) and in "
+        f"in {seconds / 60:.1f} min of experiments. Columns: our policies in PyBullet (sim-to-sim, as the paper) and in "
         "MuJoCo (the training simulator), beside the paper's figure. Raw data, protocols and seeds: the "
         "JSON files next to each figure; rerunning the command with as many worker processes gives the same "
         "numbers.",
         "",
-        "## Reading",
+        *_study_section(study),
+        "## Reading of the shipped policies",
         "",
         *_reading(runs),
         "",
@@ -205,9 +249,10 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "- cost of transport: `J/(kg m)` is energy / (mass x distance); the paper's 0.2-0.4, from",
         "  Torricelli et al., match our dimensionless energy / (m g d) better, and the electrical figure",
         "  rests on an assumed winding resistance;",
-        "- gaps: a foot is 8.5 cm long (the toe 5 cm ahead of the ankle, the heel 3.5 cm behind), so one",
-        "  step of l_max = 0.3 m spans at most 0.215 m from toe to heel, 0.175 m with the planner's 2 cm",
-        "  from each edge; wider gaps stop the robot at the edge (the nearest-solid-ground rule).",
+        "- gaps: a foot is 8.5 cm long (the toe 5 cm ahead of the ankle, the heel 3.5 cm behind), so a",
+        "  step of l ankle to ankle clears l - 0.085 m; the gap-aware footsteps place the toe at the edge",
+        "  and cross with up to 0.385 m, BRUCE's straight-leg stride, which clears 0.30 m (README, \"What",
+        "  one step can span\");",
         "",
     ]
     for name, module in EXPERIMENTS.items():

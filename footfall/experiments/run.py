@@ -5,6 +5,8 @@ git commit) and `OUT/EXPERIMENT.png`. `footfall eval` and `footfall report` call
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import time
 from pathlib import Path
 
@@ -33,14 +35,33 @@ def _training_record(meta: dict) -> dict:
     return record
 
 
+# What makes an earlier result the same experiment: a finished JSON with these equal is reused.
+_IDENTITY = ("experiment", "sim", "planner_config", "protocol", "policy_sha256")
+
+
+def _earlier_result(path: Path, data: dict) -> dict | None:
+    """The finished result at path if it ran this experiment (same protocol, simulator, planner and
+    policy file), else None."""
+    if not path.is_file():
+        return None
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    same = json.loads(json.dumps({k: data[k] for k in _IDENTITY})) == {k: old.get(k) for k in _IDENTITY}
+    return old if same and old.get("summary") is not None and not old.get("interrupted") else None
+
+
 def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir: str | Path = "eval",
                    workers: int | None = None, planner_overrides: dict | None = None,
-                   show_progress: bool = True) -> dict:
+                   show_progress: bool = True, reuse: bool = False) -> dict:
     """Run one experiment and write its JSON and PNG into out_dir. planner_overrides, planner name ->
     {field: value}, change the policy's planner config for this evaluation (`--ls.regulator true`
-    is {"ls": {"regulator": True}}); only the policy's own planner may be named. Raises
-    ValueError for an impossible protocol, CommandError for commands outside the trained range,
-    PolicyError for a bad policy."""
+    is {"ls": {"regulator": True}}); only the policy's own planner may be named. reuse: return the
+    JSON already in out_dir instead if it is a finished run of the same experiment (the code may
+    have changed since: resuming is for a run cut short, not for new code). Raises ValueError for
+    an impossible protocol, CommandError for commands outside the trained range, PolicyError for a
+    bad policy."""
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment {name!r}; choose from {', '.join(EXPERIMENTS)}")
     if sim_name not in SIMULATORS:
@@ -50,7 +71,8 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     check_config(cfg)
     module.validate(cfg)
     out_dir = check_output_dir(out_dir, "--out")
-    policy = load_policy(resolve(policy_ref))
+    policy_path = resolve(policy_ref)
+    policy = load_policy(policy_path)
     named = {k: v for k, v in (planner_overrides or {}).items() if v}
     for other in set(named) - {policy.planner}:
         raise ValueError(f"--{other}.* overrides apply to {other.upper()} policies only; this policy's "
@@ -68,8 +90,12 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
         "planner_config": dataclasses.asdict(planner_cfg), "planner_overrides": overrides,
         "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.meta["control_dt_s"],
         "policy_meta": _training_record(policy.meta),
+        "policy_sha256": hashlib.sha256(policy_path.read_bytes()).hexdigest(),
         "interrupted": False,
     }
+    earlier = _earlier_result(out_dir / f"{name}.json", data) if reuse else None
+    if earlier is not None:
+        return earlier
     if name == "tiles":
         record, strip = module.run(cfg, policy_ref, sim_name, overrides)
         import imageio.v2 as imageio

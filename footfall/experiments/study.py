@@ -18,6 +18,7 @@ import argparse
 import dataclasses
 import itertools
 import json
+import math
 import os
 import shlex
 import signal
@@ -84,9 +85,10 @@ def read_json(path: Path) -> dict:
 _STUDY_FLAGS = ("--seed", "--iterations", "--run-dir", "--num-threads", "--resume", "--init-from", "--procs")
 
 
-def check_definition(name: str, flags: str) -> None:
+def check_definition(name: str, flags: str):
     """Parse a configuration's flags as `footfall train` would, and check the config domains,
-    so that a typo fails before the first run rather than in the middle of the study."""
+    so that a typo fails before the first run rather than in the middle of the study. Returns its
+    TaskConfig."""
     from footfall.commands import train
     from footfall.commands.train import configs_from_args
 
@@ -101,9 +103,32 @@ def check_definition(name: str, flags: str) -> None:
     parser = Raising(prog="footfall")
     train.add_parser(parser.add_subparsers(dest="command", parser_class=Raising))
     try:
-        configs_from_args(parser.parse_args(["train", *words]))
+        task, _ = configs_from_args(parser.parse_args(["train", *words]))
     except FootfallError as err:
         raise UsageError(f"configuration {name!r}: {err}") from None
+    return task
+
+
+STABILITY_STEP_DURATIONS_S = (0.2, 0.25, 0.3, 0.4)
+STABILITY_CMD_MPS = 0.5
+
+
+def stability(task) -> dict:
+    """The configuration's planner on the two walker models of `planners.stability`, at 0.5 m/s from
+    0.05 m/s too fast: per step duration the per-step factor on a speed error (< 1 converges) and the
+    speed after 40 steps, m/s."""
+    import torch
+
+    from footfall.planners import make_planner
+    from footfall.planners.stability import step_contraction, walk
+
+    planner = make_planner(task.planner, task.planner_config())
+    t = torch.tensor(STABILITY_STEP_DURATIONS_S)
+    out = {}
+    for model in ("lipm", "kinematic"):
+        vx = walk(planner, model, t, STABILITY_CMD_MPS)
+        out[model] = {"factor": step_contraction(vx).tolist(), "speed_mps": vx[:, -2:].mean(-1).tolist()}
+    return out
 
 
 def _trained_iterations(ckpt: Path) -> int:
@@ -185,25 +210,15 @@ def _experiment_config(cfg: StudyConfig, name: str):
 
 
 def evaluate_all(cfg: StudyConfig, root: Path, log=print) -> None:
-    """Every experiment on every trained seed; an up-to-date JSON is kept."""
+    """Every experiment on every trained seed; a finished JSON of the same checkpoint and protocol is kept."""
     for name, seed in itertools.product(cfg.configurations, range(cfg.seeds)):
         d = run_dir(root, name, seed)
-        iterations = _trained_iterations(d / "checkpoint.pt")
         for exp in cfg.experiments:
-            protocol = _experiment_config(cfg, exp)
-            path = d / f"eval_{cfg.sim}" / f"{exp}.json"
-            old = read_json(path) if path.is_file() else None
-            if (old and old.get("summary") is not None and old["protocol"] == _jsonable(protocol)
-                    and old["policy_meta"]["iterations"] == iterations):
-                continue
-            data = run_experiment(exp, str(d / "checkpoint.pt"), cfg.sim, protocol, path.parent, cfg.workers)
+            data = run_experiment(exp, str(d / "checkpoint.pt"), cfg.sim, _experiment_config(cfg, exp),
+                                  d / f"eval_{cfg.sim}", cfg.workers, reuse=True)
             if data["interrupted"]:
                 raise KeyboardInterrupt
         log(f"evaluated {name} seed {seed}")
-
-
-def _jsonable(protocol) -> dict:
-    return json.loads(json.dumps(dataclasses.asdict(protocol)))
 
 
 # --- the tables ----------------------------------------------------------------------------------
@@ -231,7 +246,8 @@ def collect(cfg: StudyConfig, root: Path) -> dict:
                 record["summaries"][exp] = data.get("summary")
                 out["evaluation_min"] += data.get("wall_clock_s", 0.0) / 60
             seeds[str(seed)] = record
-        out["configurations"][name] = {"flags": flags, "seeds": seeds}
+        out["configurations"][name] = {"flags": flags, "seeds": seeds,
+                                       "stability": stability(check_definition(name, flags))}
     return out
 
 
@@ -286,7 +302,9 @@ def readings(sections: list[tuple[str, list[Row], dict[str, list[dict]]]]) -> li
     return out
 
 
-def render(cfg: StudyConfig, data: dict) -> str:
+def _sections(cfg: StudyConfig, data: dict) -> tuple[list[tuple[str, list[Row], dict[str, list[dict]]]], dict]:
+    """(title, rows, per-configuration seed summaries) for training and each experiment, and each
+    title's protocol line."""
     configs = data["configurations"]
     training = {name: list(c["seeds"].values()) for name, c in configs.items()}
     sections = [("Training", TRAINING_ROWS, training)]
@@ -299,6 +317,12 @@ def render(cfg: StudyConfig, data: dict) -> str:
                       for name, c in configs.items()}
         sections.append((section.title, section.rows, per_config))
         protocols[section.title] = protocol_line(protocol)
+    return sections, protocols
+
+
+def render(cfg: StudyConfig, data: dict) -> str:
+    configs = data["configurations"]
+    sections, protocols = _sections(cfg, data)
     lines = [
         "# footfall study", "",
         f"Generated by `footfall study` at commit {data['git_commit']}: {len(configs)} configurations, "
@@ -313,8 +337,38 @@ def render(cfg: StudyConfig, data: dict) -> str:
     ]
     for title, rows, per_config in sections:
         lines += [f"## {title}", "", f"Protocol: {protocols[title]}.", "", *_table(rows, per_config), ""]
+    velocity = None
+    if "velocity" in cfg.experiments:
+        mae = next(r for r in sections[1 + cfg.experiments.index("velocity")][1] if r.metric == "MAE [m/s]")
+        velocity = (mae, sections[1 + cfg.experiments.index("velocity")][2])
+    lines += _stability_table(configs, velocity)
     lines += ["![every seed](study.png)", ""]
     return "\n".join(lines)
+
+
+def _stability_table(configs: dict, velocity: tuple[Row, dict[str, list[dict]]] | None) -> list[str]:
+    """Each configuration's step-to-step analysis beside its measured velocity tracking (the
+    velocity experiment's MAE row and its per-configuration summaries, if it was run)."""
+    durations = " / ".join(f"{t:.2f}" for t in STABILITY_STEP_DURATIONS_S)
+
+    def numbers(xs):
+        return " / ".join(f"{x:.2g}" if math.isfinite(x) else "overflow" for x in xs)
+
+    lines = ["## Stability analysis beside the measured tracking", "",
+             "What each configuration's planner asks of a walker that lands exactly on its targets "
+             "(`footfall.planners.stability`; README, \"The regulator\"): the per-step factor on a speed error "
+             f"(< 1: it dies out) at T_d = {durations} s, {STABILITY_CMD_MPS} m/s from 0.05 m/s too fast, on a "
+             "point-foot LIPM (speed set by the foot against the CoM) and on a kinematic walker (speed = step "
+             "length / T_d, a policy that tracks footsteps and nothing else), and the kinematic walker's speed "
+             "after 40 steps. Beside it the trained policies' measured velocity MAE.", "",
+             "| configuration | LIPM walker: factor per step | kinematic walker: factor per step | "
+             "kinematic walker: speed after 40 steps [m/s] | measured velocity MAE [m/s] |", "|---|---|---|---|---|"]
+    for name, c in configs.items():
+        st = c["stability"]
+        measured = "-" if velocity is None else velocity[0].cell(velocity[1].get(name, []))
+        lines.append(f"| {name} | {numbers(st['lipm']['factor'])} | {numbers(st['kinematic']['factor'])} | "
+                     f"{numbers(st['kinematic']['speed_mps'])} | {measured} |")
+    return lines + [""]
 
 
 def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
@@ -363,6 +417,7 @@ def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
     evaluate_all(cfg, root, log)
     data = collect(cfg, root)
     data["stretch_wall_clock_s"] = round(time.perf_counter() - t0, 1)
+    data["readings"] = readings(_sections(cfg, data)[0])  # for `footfall report --study`
     save_json_atomic(data, root / "study.json")
     plot(cfg, data, root / "study.png")
     (root / "README.md").write_text(render(cfg, data))
