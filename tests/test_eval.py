@@ -9,7 +9,7 @@ from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles,
 from footfall.evaluation import trials as trials_module
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.run import run_experiment
-from footfall.evaluation.metrics import (cost_of_transport, footstep_errors, impulses_in_disk, joint_energy,
+from footfall.evaluation.metrics import (cost_of_transport, impulses_in_disk, joint_energy,
                                           success_rate, velocity_tracking)
 
 
@@ -21,12 +21,6 @@ def test_velocity_tracking_of_a_known_series():
     assert s["mean_mps"] == pytest.approx(0.475)
     assert s["std_mps"] == pytest.approx(np.std([0.45, 0.55, 0.50, 0.40]))
     assert velocity_tracking(np.array([]), 0.5)["mae_mps"] is None
-
-
-def test_footstep_error_is_the_horizontal_distance():
-    touchdowns = np.array([[0.03, 0.04], [1.0, 1.0]])
-    targets = np.array([[0.0, 0.0], [1.0, 1.0]])
-    np.testing.assert_allclose(footstep_errors(touchdowns, targets), [0.05, 0.0])
 
 
 def test_cost_of_transport_of_a_known_torque_velocity_trace():

@@ -17,11 +17,6 @@ def velocity_tracking(step_vx_mps: np.ndarray, command_mps: float) -> dict:
             "std_mps": float(v.std()), "mean_mps": float(v.mean())}
 
 
-def footstep_errors(touchdown_xy: np.ndarray, target_xy: np.ndarray) -> np.ndarray:
-    """(S,) horizontal distance, m, between each touchdown (S, 2) and its target (S, 2)."""
-    return np.linalg.norm(np.asarray(touchdown_xy, float) - np.asarray(target_xy, float), axis=-1)
-
-
 def joint_energy(torque_nm: np.ndarray, joint_vel_rps: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
     """From traces (T, N, J) of joint torque and speed: (sum_j integral |tau_j w_j| dt in J,
     sum_j integral tau_j^2 dt in N^2 m^2 s), each (N,). Negative work counts: nothing is recovered."""
