@@ -44,7 +44,7 @@ CONFIGURATIONS = {
     "ls_regulator_hip": "--planner ls --ls.regulator true --ls.regulator-reading hip",
     "ls_regulator_com": "--planner ls --ls.regulator true --ls.regulator-reading com",
 }
-DEFAULT_CONFIGURATIONS = ("ls", "ls_regulator", "lipm")
+DEFAULT_CONFIGURATIONS = tuple(CONFIGURATIONS)  # the paper's comparison and the regulator's three readings
 NUMERIC_EXPERIMENTS = ("velocity", "steps", "duration", "cot", "push", "rough", "gaps")
 
 
