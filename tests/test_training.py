@@ -63,6 +63,23 @@ def test_resume_continues_the_iteration_count(trained):
     assert last["iteration"] == 4 and read_checkpoint(run / CHECKPOINT)["meta"]["iterations"] == 4
 
 
+def test_a_resumed_run_goes_on_at_the_levels_its_curricula_reached(tmp_path):
+    """Terrain lanes and push levels are per robot and live in the checkpoint: a resume that
+    started every robot at level 0 again would retrain the easy levels (as runs did before)."""
+    from footfall.task.config import PushCurriculum, TerrainCurriculum
+
+    task = TaskConfig(num_envs=4, num_threads=1, terrain=TerrainCurriculum(levels=3),
+                      push_curriculum=PushCurriculum(levels=4))
+    first = Trainer(task, TINY, tmp_path, command="pytest")
+    first.env.terrain_level[:] = torch.tensor([0, 1, 2, 2])
+    first.env.push_level[:] = torch.tensor([3, 0, 1, 2])
+    first.save()
+    again = Trainer(task, TINY, tmp_path, resume=True, command="pytest resume")
+    assert again.env.terrain_level.tolist() == [0, 1, 2, 2] and again.env.push_level.tolist() == [3, 0, 1, 2]
+    start_y = again.env.sim.state().base_pos[:, 1]  # each robot reset onto its own lane's start pad
+    assert start_y[2] - start_y[0] == pytest.approx(2 * task.terrain.lane_width_m, abs=0.05)
+
+
 def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(trained):
     run, _, _, _ = trained
     before = (run / CHECKPOINT).read_bytes()

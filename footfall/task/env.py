@@ -33,7 +33,9 @@ from footfall.task.config import TaskConfig
 class WalkingEnv:
     """rsl_rl VecEnv over `cfg.num_envs` simulations of `cfg.backend`, tensors on `cfg.device`."""
 
-    def __init__(self, cfg: TaskConfig):
+    def __init__(self, cfg: TaskConfig, curriculum: dict | None = None):
+        """curriculum: `curriculum_state()` of an earlier run of the same task, so that a resumed run
+        goes on at its robots' terrain and push levels and its command scale."""
         if cfg.num_envs < 1:
             raise ValueError(f"--num-envs must be positive, got {cfg.num_envs}")
         self.cfg = cfg
@@ -71,6 +73,8 @@ class WalkingEnv:
         self._weight_per_step = torch.tensor([[getattr(cfg.rewards, name) * self.dt_s] for name in R.TERMS], device=dev)
         self._reward_keys = [f"rew/{name}" for name in R.TERMS]
 
+        if curriculum is not None:
+            self._load_curriculum(curriculum)
         rnd = cfg.randomization
         self.sim.set_friction_and_mass(self._uniform(rnd.friction, n), self._uniform(rnd.added_base_mass_kg, n))
         self._reset(torch.arange(n, device=dev))
@@ -131,6 +135,20 @@ class WalkingEnv:
         self._obs = self._observations()
         extras = {"time_outs": time_out & ~fell, "log": log}
         return self._obs, reward, done, extras
+
+    def curriculum_state(self) -> dict:
+        """What the curricula reached: per robot (N,) its terrain lane and push level, and the
+        command scale."""
+        return {"terrain_level": self.terrain_level.cpu(), "push_level": self.push_level.cpu(),
+                "command_scale": self.command_scale}
+
+    def _load_curriculum(self, state: dict) -> None:
+        for key, top in (("terrain_level", self.cfg.terrain.levels), ("push_level", self.cfg.push_curriculum.levels)):
+            level = getattr(self, key)
+            saved = state.get(key)
+            if saved is not None and saved.shape == level.shape:  # another robot count: start at level 0
+                level.copy_(saved.to(self.device).clamp(0, max(top - 1, 0)))
+        self.command_scale = float(state.get("command_scale", self.command_scale))
 
     # --- pieces --------------------------------------------------------------------------
     def _uniform(self, bounds: tuple[float, float], *shape: int) -> Tensor:

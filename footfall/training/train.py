@@ -163,7 +163,7 @@ class Trainer:
             device = f"cuda:{rank.rank % rank.local_world_size}" if task.device == "cuda" else task.device
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
-        self.env = WalkingEnv(local)
+        self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
         rsl_cfg = ppo.rsl_rl_dict()
         if rank.world_size > 1:
             rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
@@ -193,7 +193,7 @@ class Trainer:
             self.run_dir.mkdir(parents=True, exist_ok=True)
 
     def checkpoint(self) -> dict:
-        return {"format": FORMAT, "meta": dict(self.meta), **self.alg.save()}
+        return {"format": FORMAT, "meta": dict(self.meta), "curriculum": self.env.curriculum_state(), **self.alg.save()}
 
     def save(self) -> Path:
         path = self.run_dir / CHECKPOINT
