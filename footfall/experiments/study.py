@@ -223,9 +223,10 @@ def evaluate_all(cfg: StudyConfig, root: Path, log=print) -> None:
 
 # --- the tables ----------------------------------------------------------------------------------
 
-def collect(cfg: StudyConfig, root: Path) -> dict:
-    """study.json's content: per configuration its flags and per seed its training record
-    (samples, minutes, the walking bar's first pass) and every experiment's summary."""
+def collect(cfg: StudyConfig, root: Path, tasks: dict) -> dict:
+    """study.json's content: per configuration its flags, its planner's stability analysis (from
+    `tasks`, the TaskConfig per configuration) and per seed its training record (samples, minutes,
+    the walking bar's first pass) and every experiment's summary."""
     from footfall.controller.policy import read_checkpoint
 
     out = {"git_commit": git_commit(), "sim": cfg.sim, "iterations": cfg.iterations, "quick": cfg.quick,
@@ -247,7 +248,7 @@ def collect(cfg: StudyConfig, root: Path) -> dict:
                 out["evaluation_min"] += data.get("wall_clock_s", 0.0) / 60
             seeds[str(seed)] = record
         out["configurations"][name] = {"flags": flags, "seeds": seeds,
-                                       "stability": stability(check_definition(name, flags))}
+                                       "stability": stability(tasks[name])}
     return out
 
 
@@ -302,12 +303,12 @@ def readings(sections: list[tuple[str, list[Row], dict[str, list[dict]]]]) -> li
     return out
 
 
-def _sections(cfg: StudyConfig, data: dict) -> tuple[list[tuple[str, list[Row], dict[str, list[dict]]]], dict]:
-    """(title, rows, per-configuration seed summaries) for training and each experiment, and each
-    title's protocol line."""
+def _sections(cfg: StudyConfig, data: dict) -> tuple[dict[str, tuple[str, list[Row], dict[str, list[dict]]]], dict]:
+    """Keyed "training" and by experiment name: (title, rows, per-configuration seed summaries);
+    and each title's protocol line."""
     configs = data["configurations"]
     training = {name: list(c["seeds"].values()) for name, c in configs.items()}
-    sections = [("Training", TRAINING_ROWS, training)]
+    sections = {"training": ("Training", TRAINING_ROWS, training)}
     protocols = {"Training": "samples and the training clock at the first checkpoint that passed the walking bar "
                              "(footfall train --check-every)"}
     for exp in cfg.experiments:
@@ -315,7 +316,7 @@ def _sections(cfg: StudyConfig, data: dict) -> tuple[list[tuple[str, list[Row], 
         section = EXPERIMENTS[exp].report_section(protocol)
         per_config = {name: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
                       for name, c in configs.items()}
-        sections.append((section.title, section.rows, per_config))
+        sections[exp] = (section.title, section.rows, per_config)
         protocols[section.title] = protocol_line(protocol)
     return sections, protocols
 
@@ -333,14 +334,14 @@ def render(cfg: StudyConfig, data: dict) -> str:
         f"and {data['evaluation_min']:.0f} min of evaluation.", "",
         "| configuration | `footfall train` flags |", "|---|---|",
         *[f"| {name} | `{c['flags']}` |" for name, c in configs.items()], "",
-        "## Reading", "", *readings(sections), "",
+        "## Reading", "", *readings(list(sections.values())), "",
     ]
-    for title, rows, per_config in sections:
+    for title, rows, per_config in sections.values():
         lines += [f"## {title}", "", f"Protocol: {protocols[title]}.", "", *_table(rows, per_config), ""]
     velocity = None
-    if "velocity" in cfg.experiments:
-        mae = next(r for r in sections[1 + cfg.experiments.index("velocity")][1] if r.metric == "MAE [m/s]")
-        velocity = (mae, sections[1 + cfg.experiments.index("velocity")][2])
+    if "velocity" in sections:
+        _, rows, per_config = sections["velocity"]
+        velocity = (next(r for r in rows if r.metric == "MAE [m/s]"), per_config)
     lines += _stability_table(configs, velocity)
     lines += ["![every seed](study.png)", ""]
     return "\n".join(lines)
@@ -405,8 +406,7 @@ def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
 
 
 def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
-    for name, flags in cfg.configurations.items():
-        check_definition(name, flags)
+    tasks = {name: check_definition(name, flags) for name, flags in cfg.configurations.items()}
     unknown = [e for e in cfg.experiments if e not in NUMERIC_EXPERIMENTS]
     if unknown:
         raise UsageError(f"--experiments {' '.join(unknown)}: choose from {', '.join(NUMERIC_EXPERIMENTS)}")
@@ -415,9 +415,9 @@ def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
     t0 = time.perf_counter()
     train_all(cfg, root, log)
     evaluate_all(cfg, root, log)
-    data = collect(cfg, root)
+    data = collect(cfg, root, tasks)
     data["stretch_wall_clock_s"] = round(time.perf_counter() - t0, 1)
-    data["readings"] = readings(_sections(cfg, data)[0])  # for `footfall report --study`
+    data["readings"] = readings(list(_sections(cfg, data)[0].values()))  # for `footfall report --study`
     save_json_atomic(data, root / "study.json")
     plot(cfg, data, root / "study.png")
     (root / "README.md").write_text(render(cfg, data))
