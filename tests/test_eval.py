@@ -210,7 +210,8 @@ def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
 
 def test_the_report_is_a_loop_over_the_experiments_sections():
     """Rendered from the committed report's own JSON: one section per experiment, in the
-    experiments' order, and a cell that is the JSON's number."""
+    experiments' order, a cell that is the JSON's number, and every policy it ran as a column of
+    that experiment's table."""
     from pathlib import Path
 
     from footfall.experiments import report
@@ -233,6 +234,12 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
     velocity_rows = text[positions[0]:positions[1]]
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
+    sections = dict(zip(EXPERIMENTS, (text[p:q] for p, q in zip(positions, positions[1:] + [len(text)]))))
+    for label, sim, name in runs:  # every policy the report ran shows in that experiment's table
+        if not EXPERIMENTS[name].report_section(EXPERIMENTS[name].Config()).rows:
+            continue
+        header = next(line for line in sections[name].splitlines() if line.startswith("| metric |"))
+        assert f"{label} {sim}" in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
 
 
 def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():

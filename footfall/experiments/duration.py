@@ -57,5 +57,4 @@ def report_section(cfg: Config) -> Section:
     return Section("Step duration", [
         Row("falls", lambda s: s["falls"], "g", paper=lambda p: p.get("falls"), better="lower"),
         Row("worst velocity MAE [m/s]", lambda s: s["worst_mae_mps"], better="lower"),
-    ] + [mae_at(t) for t in cfg.step_durations_s],
-        columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))
+    ] + [mae_at(t) for t in cfg.step_durations_s])

@@ -95,10 +95,11 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
 
 # --- the README -------------------------------------------------------------------------------
 
-def _cols(runs, name: str, labels=("LIPM", "LS")) -> list[tuple[str, str, str | None]]:
-    """Columns (label, sim or 'paper', planner key)."""
+def _cols(runs, name: str) -> list[tuple[str, str, str | None]]:
+    """Columns (label, sim or 'paper', planner key): every entry that ran the experiment, in both
+    simulators, and the paper's figure beside LIPM and LS."""
     cols = []
-    for label in labels:
+    for label, _, _, _ in ENTRIES:
         if any(k[0] == label and k[2] == name for k in runs):
             cols += [(label, sim, None) for sim in SIMS]
             if label in ("LIPM", "LS"):
@@ -106,8 +107,8 @@ def _cols(runs, name: str, labels=("LIPM", "LS")) -> list[tuple[str, str, str | 
     return cols
 
 
-def _table(runs, name: str, rows: list[Row], labels=("LIPM", "LS")) -> str:
-    cols = _cols(runs, name, labels)
+def _table(runs, name: str, rows: list[Row]) -> str:
+    cols = _cols(runs, name)
     head = "| metric | " + " | ".join(f"{label} {'(paper)' if sim == 'paper' else sim}" for label, sim, _ in cols) + " |"
     lines = [head, "|---" * (len(cols) + 1) + "|"]
     module = EXPERIMENTS[name]
@@ -168,13 +169,13 @@ def _reading(runs) -> list[str]:
     if rough_ls is not None and ls is not None:
         out.append(f"- **training on rough ground** (beyond the paper) moves LS's mean success from {ls:.2f} to "
                    f"{rough_ls:.2f} (PyBullet).")
-    for label in ("LIPM", "LS"):
+    out += _robust_reading(runs, sim)
+    for label in ("LIPM", "LS", "LS trained on gap courses"):
         rows = _get(runs, label, sim, "gaps", "per_width")
         if rows:
-            crossed = [r["width_m"] for r in rows if (r.get("success_map") or 0) >= 0.5]
-            reach = f"up to {100 * max(crossed):g} cm" if crossed else "no gap width"
-            out.append(f"- **gaps, {label}**: with the height map it crosses {reach} at least half the time "
-                       "(PyBullet; the paper: LS up to 30 cm).")
+            out.append(f"- **gaps, {label}**: with the height map it crosses {_widest(rows, 0.5)} at least half "
+                       f"the time and {_widest(rows, 0.8)} at least 8 times in 10; 30 cm "
+                       f"{fmt(rows[-1].get('success_map'), '.1f')} (PyBullet; the paper: LS up to 30 cm).")
     for label in ("LIPM", "LS"):
         falls = [_get(runs, label, s, "duration", "falls") for s in SIMS]
         if None not in falls:
@@ -189,6 +190,39 @@ def _reading(runs) -> list[str]:
             out.append(f"- **the Raibert-type regulator**: {how} {effect} LS's velocity MAE ({fmt(plain)} without, "
                        f"{fmt(reg)} with, PyBullet). The paper credits LS's tracking to it.")
     return out
+
+
+def _widest(per_width: list[dict], rate: float) -> str:
+    """The widest gap crossed with the height map at least `rate` of the time, and every narrower one too."""
+    widest = None
+    for r in per_width:
+        if (r.get("success_map") or 0) < rate:
+            break
+        widest = r["width_m"]
+    return "no width" if widest is None else f"up to {100 * widest:g} cm"
+
+
+def _robust_reading(runs, sim: str) -> list[str]:
+    """The push and rough-ground training against the paper's LS (issue 13's goals), beside flat-ground LS."""
+    robust = "LS trained with pushes on rough ground"
+    parts = []
+    for k in (f"{i:g}" for i in push.Config().max_impulses_ns):
+        a, b = (_get(runs, label, sim, "push", "per_impulse", k, "success_rate") for label in ("LS", robust))
+        if b is not None:
+            parts.append(f"push recovery at {k} N s {fmt(a, '.2f')} -> {fmt(b, '.2f')} (the paper's LS "
+                         f"{push.PAPER['ls'][k]:.2f})")
+    level = 0.02
+    a, b = (next((r["success_rate"] for r in _get(runs, label, sim, "rough", "per_level") or []
+                  if abs(r["amplitude_m"] - level) < 1e-9), None) for label in ("LS", robust))
+    if b is not None:
+        parts.append(f"blind +-{100 * level:g} cm success {fmt(a, '.2f')} -> {fmt(b, '.2f')}")
+    for what, name, key, spec in (("velocity MAE", "velocity", "mae_mps", ".4f"), ("footstep MAE", "steps", "mae_m", ".4f")):
+        a, b = (_get(runs, label, sim, name, key) for label in ("LS", robust))
+        if b is not None:
+            parts.append(f"{what} {fmt(a, spec)} -> {fmt(b, spec)}")
+    if not parts:
+        return []
+    return ["- **training with pushes on rough ground** (beyond the paper) moves LS's " + "; ".join(parts) + " (PyBullet)."]
 
 
 def _training_notes(runs) -> list[str]:
@@ -264,7 +298,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
 def _section(runs, name: str, section: Section, cfg) -> list[str]:
     lines = [f"## {section.title}", f"Protocol: {protocol_line(cfg)}." + (f" {section.note}" if section.note else ""), ""]
     if section.rows:
-        lines += [_table(runs, name, section.rows, section.columns), ""]
+        lines += [_table(runs, name, section.rows), ""]
     if section.figures == "pair":
         lines += [_images(runs, name), ""]
     elif section.figures == "every":
@@ -283,7 +317,8 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    colors = {"LIPM": "tab:orange", "LS": "tab:blue", "LS trained on rough ground": "tab:green"}
+    colors = {"LIPM": "tab:orange", "LS": "tab:blue", "LS trained on rough ground": "tab:green",
+              "LS trained with pushes on rough ground": "tab:purple"}
     series = [(label, sim) for label in colors for sim in SIMS if (label, sim, "rough") in runs]
     if not series:
         return None

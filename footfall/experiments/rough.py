@@ -73,9 +73,9 @@ def report_section(cfg: Config) -> Section:
     return Section("Rough terrain, blind (figure 7)",
                    [rate(a) for a in cfg.amplitudes_m]
                    + [Row("mean success", lambda s: s["mean_success_rate"], ".2f", better="higher")],
-                   columns=("LIPM", "LS", "LS trained on rough ground"),
                    note="The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
                    figures="",
                    extra="`LS trained on rough ground` is the LS policy fine-tuned with `--terrain.levels` (lanes of "
-                         "rough blocks up to +-4 cm, a curriculum): beyond the paper, whose policies only saw flat "
-                         "ground.\n\n![rough terrain](rough_comparison.png)")
+                         "rough blocks up to +-4 cm, a curriculum), and `LS trained with pushes on rough ground` the "
+                         "same with the push curriculum too (`--push-curriculum.levels`): beyond the paper, whose "
+                         "policies only saw flat ground.\n\n![rough terrain](rough_comparison.png)")

@@ -76,8 +76,6 @@ class Row:
 class Section:
     title: str
     rows: list[Row] = field(default_factory=list)
-    columns: tuple[str, ...] = ("LIPM", "LS")
-    """Report entries shown (report.ENTRIES labels), each in both simulators."""
     note: str = ""
     """Markdown after the protocol line."""
     figures: str = "pair"

@@ -61,4 +61,4 @@ def report_section(cfg: Config) -> Section:
     return Section("Footstep tracking (table 3)", [
         Row("footstep MAE [m]", lambda s: s["mae_m"], paper=lambda p: p.get("mae_m"), paper_spec=".3f", better="lower"),
         Row("largest error [m]", lambda s: s["max_m"]),
-    ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator"))
+    ])

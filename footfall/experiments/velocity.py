@@ -81,4 +81,4 @@ def report_section(cfg: Config) -> Section:
         Row("std [m/s]", lambda s: s["std_mps"], paper=lambda p: p.get("std_mps"), better="lower"),
         Row("mean v_x [m/s]", lambda s: s["mean_mps"], ".3f"),
         Row("fell", lambda s: s["fell"], "yes/no"),
-    ], columns=("LIPM", "LS", "LS + regulator", "LS trained with regulator", "LS trained on rough ground"))
+    ])
