@@ -393,6 +393,9 @@ def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
         for k, (name, summaries) in enumerate(per_config.items()):
             values = [float(v) for v in (row.value(s) for s in summaries) if v is not None]
             ax.plot([k] * len(values), values, "o", alpha=0.5, color=f"C{k}")
+            if len(values) < len(summaries):  # seeds without a value: never passed the bar, or not evaluated
+                ax.annotate(f"{len(values)}/{len(summaries)}", (k, 0.02), xycoords=("data", "axes fraction"),
+                            ha="center", fontsize=7, color=f"C{k}")
             if len(values) > 1:
                 mean, half = mean_interval(values)
                 ax.errorbar(k + 0.15, mean, yerr=half, fmt="s", color=f"C{k}", capsize=3)
