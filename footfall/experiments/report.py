@@ -18,7 +18,7 @@ from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError, UsageError
 from footfall.experiments import EXPERIMENTS, push
 from footfall.experiments.run import run_experiment
-from footfall.experiments.section import Row, Section, fmt, protocol_line
+from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
 from footfall.policies import resolve
 from footfall.validation import check_output_dir
 
@@ -212,8 +212,8 @@ def _robust_reading(runs, sim: str) -> list[str]:
             parts.append(f"push recovery at {k} N s {fmt(a, '.2f')} -> {fmt(b, '.2f')} (the paper's LS "
                          f"{push.PAPER['ls'][k]:.2f})")
     level = 0.02
-    a, b = (next((r["success_rate"] for r in _get(runs, label, sim, "rough", "per_level") or []
-                  if abs(r["amplitude_m"] - level) < 1e-9), None) for label in ("LS", robust))
+    a, b = (lookup(_get(runs, label, sim, "rough", "per_level") or [], "amplitude_m", level, "success_rate")
+            for label in ("LS", robust))
     if b is not None:
         parts.append(f"blind +-{100 * level:g} cm success {fmt(a, '.2f')} -> {fmt(b, '.2f')}")
     for what, name, key, spec in (("velocity MAE", "velocity", "mae_mps", ".4f"), ("footstep MAE", "steps", "mae_m", ".4f")):

@@ -334,7 +334,7 @@ def render(cfg: StudyConfig, data: dict) -> str:
         f"and {data['evaluation_min']:.0f} min of evaluation.", "",
         "| configuration | `footfall train` flags |", "|---|---|",
         *[f"| {name} | `{c['flags']}` |" for name, c in configs.items()], "",
-        "## Reading", "", *readings(list(sections.values())), "",
+        "## Reading", "", *data["readings"], "",
     ]
     for title, rows, per_config in sections.values():
         lines += [f"## {title}", "", f"Protocol: {protocols[title]}.", "", *_table(rows, per_config), ""]
@@ -379,13 +379,8 @@ def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    configs = data["configurations"]
-    panels = [(r, {n: list(c["seeds"].values()) for n, c in configs.items()}) for r in TRAINING_ROWS if r.better]
-    for exp in cfg.experiments:
-        for row in EXPERIMENTS[exp].report_section(_experiment_config(cfg, exp)).rows:
-            if row.better:
-                panels.append((row, {n: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
-                                     for n, c in configs.items()}))
+    panels = [(row, per_config) for _, rows, per_config in _sections(cfg, data)[0].values()
+              for row in rows if row.better]
     cols = 4
     rows = -(-len(panels) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.4 * rows), constrained_layout=True, squeeze=False)
