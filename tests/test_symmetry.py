@@ -81,3 +81,59 @@ def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
             (t.name, got, want)
         start += t.dim
     assert (obs[0] - obs[1]).abs().max() > 0.1  # the two robots are not simply the same
+
+
+def _trainer(tmp_path, name, **ppo):
+    from footfall.task.config import TaskConfig
+    from footfall.training.ppo_config import PPOConfig
+    from footfall.training.train import Trainer
+
+    task = TaskConfig(num_envs=8, num_threads=1)
+    cfg = PPOConfig(num_steps_per_env=8, num_mini_batches=2, num_learning_epochs=2, mixed_precision="false", **ppo)
+    return Trainer(task, cfg, tmp_path / name)
+
+
+def test_the_lean_update_learns_bit_for_bit_what_rsl_rls_symmetry_does(tmp_path):
+    """Skipping rsl_rl's logging-only actor pass changes the cost, not the learning."""
+    from rsl_rl.extensions import Symmetry
+
+    lean = _trainer(tmp_path, "lean")
+    plain = _trainer(tmp_path, "plain")
+    s = plain.alg.symmetry
+    plain.alg.symmetry = Symmetry(s.env, s.data_augmentation_func, True, False, 0.0)
+    for trainer in (lean, plain):
+        torch.manual_seed(0)
+        trainer.learn(2, log=lambda _: None)
+    for a, b in zip(lean.alg.actor.state_dict().values(), plain.alg.actor.state_dict().values()):
+        assert torch.equal(a, b)
+
+
+def test_with_the_critic_on_the_original_half_the_mirrored_rows_get_the_original_values(tmp_path):
+    from tensordict import TensorDict
+
+    trainer = _trainer(tmp_path, "half", symmetry_critic=False)
+    critic, sym = trainer.alg.critic, trainer.alg.symmetry
+    obs = trainer.env.get_observations()
+    batch = type("Batch", (), {})()
+    batch.observations, batch.actions = obs, torch.zeros(8, 10)
+    for key in ("old_actions_log_prob", "values", "advantages", "returns"):
+        setattr(batch, key, torch.zeros(8, 1))
+    sym.augment_batch(batch, 8)
+    values = critic(batch.observations)
+    assert values.shape == (16, 1) and torch.equal(values[8:], values[:8])
+    assert isinstance(batch.observations, TensorDict) and batch.observations.batch_size[0] == 16
+    full = critic(batch.observations)  # outside an update step: every row its own value
+    assert not torch.equal(full[8:], full[:8])
+
+
+def test_the_mirror_loss_reuses_the_ppo_means_and_matches_rsl_rls_definition(tmp_path):
+    trainer = _trainer(tmp_path, "loss", symmetry_augmentation=False, symmetry_loss_coef=1.0)
+    actor, sym = trainer.alg.actor, trainer.alg.symmetry
+    obs = trainer.env.get_observations()
+    batch = type("Batch", (), {"observations": obs})()
+    actor(obs, stochastic_output=True)
+    assert float(sym.compute_loss(actor, batch, 8).detach()) > 0  # a random network is not symmetric
+    mirrored = actor(obs.apply(mirror_observation))
+    expected = torch.nn.functional.mse_loss(mirrored, mirror_action(actor.output_mean))
+    actor(obs, stochastic_output=True)
+    torch.testing.assert_close(sym.compute_loss(actor, batch, 8), expected)

@@ -283,7 +283,25 @@ def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulato
     del ckpt["meta"]["planner_config"]
     ckpt["meta"]["ls_regulator"] = True
     from footfall.controller.policy import policy_from_checkpoint
-    assert policy_from_checkpoint(ckpt, "legacy").planner_config() == LSConfig(regulator=True)
+    assert policy_from_checkpoint(ckpt, "legacy").planner_config() == LSConfig(regulator=True, hold_position=False)
+
+
+def test_a_policy_from_before_the_position_hold_runs_without_it(trained):
+    ckpt = read_checkpoint(trained[0] / CHECKPOINT)
+    assert ckpt["meta"]["planner_config"]["hold_position"] is True  # recorded by today's training
+    del ckpt["meta"]["planner_config"]["hold_position"]
+    from footfall.controller.policy import policy_from_checkpoint
+    assert policy_from_checkpoint(ckpt, "before").planner_config().hold_position is False
+
+
+def test_the_precision_choice_is_on_record_in_the_metadata_and_the_progress_rows(trained):
+    run, trainer = trained[0], trained[1]
+    meta = read_checkpoint(run / CHECKPOINT)["meta"]
+    assert meta["ppo"]["mixed_precision"] == "auto"
+    assert meta["precision"]["mixed_precision"] == trainer.precision.mixed_precision
+    assert meta["precision"]["reason"].startswith("update in ")
+    rows = [json.loads(line) for line in (run / "progress.jsonl").read_text().splitlines()]
+    assert all(r["mixed_precision"] == trainer.precision.mixed_precision for r in rows)
 
 
 def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp_path):

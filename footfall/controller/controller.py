@@ -24,6 +24,7 @@ from torch import Tensor
 
 from footfall.planners import PlannerInput, StepPlanner
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
+from footfall.planners.hold import update_anchor
 from footfall.geometry import from_heading_frame, quat_rotate
 from footfall.robot import constants as C
 from footfall.sim.state import LEFT, RIGHT, RobotState
@@ -100,6 +101,7 @@ class FootstepController:
         self._step_start_pos = torch.zeros(n, 2, device=dev)
         self._step_elapsed_s = torch.zeros(n, device=dev)
         self.steps_taken = torch.zeros(n, dtype=torch.long, device=dev)
+        self.hold_anchor = torch.full((n, 2), float("nan"), device=dev)  # planners/hold.py
 
     # --- commands --------------------------------------------------------------------------
     def set_command(self, ids: Tensor, vel: Tensor, step_duration_s: Tensor, heading: Tensor | None = None) -> None:
@@ -131,6 +133,7 @@ class FootstepController:
         self._step_start_pos[ids] = state.base_pos[ids, :2]
         self._step_elapsed_s[ids] = 0.0
         self.steps_taken[ids] = 0
+        self.hold_anchor[ids] = float("nan")
         self._plan(ids, state)
 
     def advance(self, state: RobotState) -> StepEvents:
@@ -163,10 +166,12 @@ class FootstepController:
             stance_foot_pos=state.foot_pos[ids, stance], swing_is_left=swing_left,
             cmd_vel=self.cmd_vel[ids], heading=self.heading[ids], step_duration_s=self.step_duration_s[ids],
             step_vel=self.step_vel[ids], prev_step_vel=self.prev_step_vel[ids],
-            height_map=self._sense(ids, state),
+            height_map=self._sense(ids, state), hold_anchor=self.hold_anchor[ids],
         )
         swing = torch.where(swing_left, LEFT, RIGHT)
-        self.targets[ids, swing] = self.planner.plan(inp)
+        target = self.planner.plan(inp)
+        self.targets[ids, swing] = target
+        self.hold_anchor[ids] = update_anchor(inp.hold_anchor, inp.cmd_vel, inp.stance_foot_pos[:, :2], target[:, :2])
 
     def _sense(self, ids: Tensor, state: RobotState):
         p = self.perception

@@ -94,6 +94,7 @@ class Policy:
         recorded = self.meta.get("planner_config")
         if recorded is None:
             recorded = {"regulator": self.meta["ls_regulator"]} if self.planner == "ls" else {}
+        recorded = {"hold_position": False, **recorded}  # policies from before the hold trained without it
         cfg = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
         return dataclasses.replace(cfg, **(overrides or {}))
 

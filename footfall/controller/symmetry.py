@@ -87,3 +87,4 @@ def augment_with_mirror(env=None, obs=None, actions=None):
     if actions is not None:
         actions = torch.cat([actions, mirror_action(actions)], dim=0)
     return obs, actions
+

@@ -32,6 +32,7 @@ class PlannerInput:
     prev_step_vel: Tensor  # (N, 2) v^a_{k-1}: same for the step before
     swing_hip_pos: Tensor | None = None  # (N, 3) the swing leg's hip centre (Raibert's neutral point)
     height_map: HeightMap | None = None  # ground around the robot, when it has a height-map sensor
+    hold_anchor: Tensor | None = None  # (N, 2) world xy held at a zero command, NaN while it moves (hold.py)
 
 
 class StepPlanner(abc.ABC):

@@ -11,7 +11,8 @@ L = |v_cmd| T and width W:
 The baseline's commands are world-frame with the yaw following the velocity direction. Ours are in
 the heading frame, so theta = heading + atan2(v_y, v_x) orients the offset, but the target heading
 stays the commanded heading: we do not turn toward the velocity direction.
-One safety rule: a target closer than min_foot_distance_m to the stance foot is pushed out to that
+At a zero command the target is moved toward the position held (planners/hold.py, beyond the
+paper). One safety rule: a target closer than min_foot_distance_m to the stance foot is pushed out to that
 distance along the line from the stance foot (along the swing side if the two coincide).
 """
 
@@ -27,10 +28,11 @@ from footfall.geometry import from_heading_frame
 from footfall.validation import POSITIVE
 
 from .base import PlannerInput, StepPlanner, swing_side
+from .hold import PositionHold, hold_correction
 
 
 @dataclass
-class LIPMConfig:
+class LIPMConfig(PositionHold):
     gravity: float = 9.81  # m/s^2
     step_width_m: float = 0.14  # W; MIT Humanoid 0.3 m, BRUCE's feet at +-0.07 m
     min_foot_distance_m: float = 0.09  # MIT Humanoid 0.2 m scaled by the width ratio (~0.47)
@@ -42,7 +44,7 @@ class LIPMConfig:
     left foot's width offset on its right, and walking sideways puts it along x. True: across the
     heading, on the swing foot's own side, with b_x along the velocity."""
 
-    DOMAINS: ClassVar = {"*": (POSITIVE,)}
+    DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:
@@ -109,5 +111,8 @@ class LIPMPlanner(StepPlanner):
         target = xi_end + offset
         lateral = from_heading_frame(torch.stack([torch.zeros_like(side), side], -1), yaw)
         target = push_out_min_distance(target, stance_xy, lateral, cfg.min_foot_distance_m)
+        if cfg.hold_position:  # measured on the footstep as pushed out: it sets where the feet stand
+            target = hold_correction(target, stance_xy, inp.hold_anchor, cfg.hold_gain, cfg.hold_max_correction_m)
+            target = push_out_min_distance(target, stance_xy, lateral, cfg.min_foot_distance_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)
 

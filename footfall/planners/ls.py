@@ -27,7 +27,8 @@ the stance foot:
   unstable for T_d < Kp (README, "The Raibert regulator"). Kp is therefore capped at
   kp_max_steps * T_d (0.75: worst root modulus 0.71 at T_d = 0.2 s); the paper's gains hold as
   they are at T_d = 0.4 s. kp_max_steps = math.inf gives the literal, trapped gains.
-Delta is clipped to +-max_offset_m per axis (0 with regulator=False). Last, the target is kept at
+Delta is clipped to +-max_offset_m per axis (0 with regulator=False). At a zero command the target
+is then moved toward the position held (planners/hold.py; `hold_position`, beyond the paper). Last, the target is kept at
 least w_min_m to the swing side of the stance foot, so the feet never cross.
 
 Readings of the regulated target (`regulator_reading`, with the regulator on; issue #13 trains
@@ -60,6 +61,7 @@ from footfall.geometry import from_heading_frame, to_heading_frame
 from footfall.validation import NON_NEGATIVE, POSITIVE, one_of
 
 from .base import PlannerInput, StepPlanner, swing_side
+from .hold import PositionHold, hold_correction
 
 
 REGULATOR_READINGS = ("stance", "hip", "com")
@@ -67,7 +69,7 @@ GRAVITY_MPS2 = 9.81
 
 
 @dataclass
-class LSConfig:
+class LSConfig(PositionHold):
     l_max_m: float = 0.30  # maximum step length (paper)
     w_nominal_m: float = 0.14  # nominal lateral foot separation: BRUCE's feet at +-0.07 m
     w_min_m: float = 0.04  # minimum step width; paper leaves it open, BRUCE uses 0.04-0.25 m
@@ -80,7 +82,8 @@ class LSConfig:
 
     DOMAINS: ClassVar = {"l_max_m": (POSITIVE,), "w_nominal_m": (POSITIVE,), "w_min_m": (NON_NEGATIVE,),
                          "kp": (NON_NEGATIVE,), "kd": (NON_NEGATIVE,), "max_offset_m": (NON_NEGATIVE,),
-                         "kp_max_steps": (POSITIVE,), "regulator_reading": (one_of(*REGULATOR_READINGS),)}
+                         "kp_max_steps": (POSITIVE,), "regulator_reading": (one_of(*REGULATOR_READINGS),),
+                         **PositionHold.HOLD_DOMAINS}
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:
@@ -163,5 +166,8 @@ class LinearStepPlanner(StepPlanner):
             com_td = to_heading_frame(inp.com_pos[:, :2], yaw) + v_h * t_d.unsqueeze(-1)
             target_h[:, 0] = com_td[:, 0] + 0.5 * x_step + delta[:, 0]
         target = from_heading_frame(target_h, yaw)
+        if cfg.hold_position:
+            target = hold_correction(target, inp.stance_foot_pos[:, :2], inp.hold_anchor, cfg.hold_gain,
+                                     cfg.hold_max_correction_m)
         target = keep_feet_apart(target, inp.stance_foot_pos[:, :2], side, yaw, cfg.w_min_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)

@@ -7,6 +7,8 @@
   same states), under two action sources: the shipped LS policy walking (training once it
   walks) and random actions (robots falling in under a second, a reset at nearly every step:
   training's first iterations at worst);
+- the update's networks: forward and backward of actor and critic on one mini-batch, in fp32 and
+  in bf16, and what `--ppo.mixed-precision auto` picks here (training/precision.py);
 - training: samples per second of whole PPO iterations (rollout + update), in one process and
   data-parallel over `procs` processes (training/distributed.py) sharing the batch and the cores.
 """
@@ -97,16 +99,23 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     walker = load_policy(resolve("ls"))
     walking = _physics_share(WalkingEnv(task), walker.act, steps)
 
+    from footfall.controller.observations import OBS_DIM
     from footfall.training.distributed import SINGLE, spawn
+    from footfall.training.precision import choose_precision, update_samples_per_s
 
+    ppo = ppo or PPOConfig()
+    mini_batch = num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
+    shapes = (OBS_DIM, C.NUM_JOINTS, ppo.hidden_dims, mini_batch)
+    update = {"fp32": update_samples_per_s(False, *shapes), "bf16": update_samples_per_s(True, *shapes, repeats=1),
+              "auto": choose_precision("auto", "cpu", *shapes).reason}
     training = {}
     for p in procs:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "rate.json"
             if p == 1:
-                _training_rate(SINGLE, task, ppo or PPOConfig(), iterations, out)
+                _training_rate(SINGLE, task, ppo, iterations, out)
             else:
-                spawn(_training_rate, p, dataclasses.replace(task, num_threads=0), ppo or PPOConfig(), iterations, out)
+                spawn(_training_rate, p, dataclasses.replace(task, num_threads=0), ppo, iterations, out)
             training[p] = json.loads(out.read_text())
     first = training[procs[0]]
     train_sps, update_fraction = first["samples_per_s"], first["update_fraction"]
@@ -122,4 +131,8 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "training_over_task_env_steps": train_sps / (task_rate * num_envs),
         "ppo_update_fraction": update_fraction,  # of the last iteration's wall-clock
         "training_samples_per_s_by_procs": {str(p): r["samples_per_s"] for p, r in training.items()},
+        "update_mini_batch": mini_batch,
+        "update_network_samples_per_s": {"fp32": update["fp32"], "bf16": update["bf16"]},
+        "precision_auto": update["auto"],
+        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
     }

@@ -5,15 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+from footfall.training.precision import PRECISIONS
 from footfall.validation import FRACTION, NON_NEGATIVE, POSITIVE, at_least, one_of
 
 
 @dataclass
 class PPOConfig:
     num_steps_per_env: int = 24
-    max_iterations: int = 600
-    """The shipped policies' budget: 14.7 M samples at 1024 x 24 (both planners pass the walking bar
-    by about 11 M); `footfall train` on its defaults reproduces them."""
+    max_iterations: int = 500
+    """The shipped policies' budget: 12.3 M samples at 1024 x 24; `footfall train` on its defaults
+    reproduces them (README, "Time to walk")."""
     save_interval: int = 25
     """Iterations between checkpoints (written atomically)."""
     hidden_dims: tuple[int, ...] = (256, 256, 256)
@@ -25,7 +26,9 @@ class PPOConfig:
     learning_rate: float = 1e-3
     schedule: str = "adaptive"
     desired_kl: float = 0.01
-    num_learning_epochs: int = 5
+    num_learning_epochs: int = 3
+    """Baseline 5. With the position hold, 3 reach the walking bar on about as few samples, and the
+    update, most of an iteration in fp32, costs 40 % less (README, "Time to walk")."""
     num_mini_batches: int = 4
     clip_param: float = 0.2
     entropy_coef: float = 0.01
@@ -33,14 +36,19 @@ class PPOConfig:
     lam: float = 0.95
     value_loss_coef: float = 1.0
     max_grad_norm: float = 1.0
-    mixed_precision: bool = True
-    """bf16 autocast in the PPO update (rsl_rl's `use_mixed_precision`): 2.5x faster updates on a CPU
-    with AVX512-BF16, learning per sample unchanged within seed noise (README, "Time to walk")."""
+    mixed_precision: str = "auto"
+    """bf16 autocast in the PPO update (rsl_rl's `use_mixed_precision`): "auto" takes it only where bf16
+    is native and measured faster (training/precision.py), "true" or "false" force it. Native, it
+    makes the update 2.4-3.8x faster and learns as much per sample; emulated (AVX2), 20x slower."""
     compile_mode: str = ""
     """torch.compile mode for actor and critic ("default", ...); empty: not compiled."""
     symmetry_augmentation: bool = True
     """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it: the update costs
     2x, the samples to the walking bar fall by more (README, "Time to walk")."""
+    symmetry_critic: bool = False
+    """With the augmentation, the critic learns from the mirrored half too (rsl_rl's way); false: from
+    the original half only, its values repeated for the mirror (training/symmetry_update.py), which
+    takes 30 % off the fp32 update."""
     symmetry_loss_coef: float = 0.0
     """Weight of rsl_rl's mirror loss (the policy disagreeing with its mirror image); 0: off."""
 
@@ -53,11 +61,12 @@ class PPOConfig:
         "num_mini_batches": (at_least(1),), "clip_param": (POSITIVE,), "entropy_coef": (NON_NEGATIVE,),
         "gamma": (FRACTION,), "lam": (FRACTION,), "value_loss_coef": (NON_NEGATIVE,), "max_grad_norm": (POSITIVE,),
         "compile_mode": (one_of("", "default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"),),
-        "symmetry_loss_coef": (NON_NEGATIVE,),
+        "symmetry_loss_coef": (NON_NEGATIVE,), "mixed_precision": (one_of(*PRECISIONS),),
     }
 
-    def rsl_rl_dict(self) -> dict:
-        """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads."""
+    def rsl_rl_dict(self, mixed_precision: bool) -> dict:
+        """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads, with the
+        update's precision as chosen for the machine (training/precision.py)."""
         mlp = {"class_name": "MLPModel", "hidden_dims": list(self.hidden_dims), "activation": self.activation,
                "obs_normalization": True}
         return {
@@ -70,7 +79,7 @@ class PPOConfig:
                 "num_mini_batches": self.num_mini_batches, "clip_param": self.clip_param,
                 "entropy_coef": self.entropy_coef, "gamma": self.gamma, "lam": self.lam,
                 "value_loss_coef": self.value_loss_coef, "max_grad_norm": self.max_grad_norm,
-                "use_clipped_value_loss": True, "use_mixed_precision": self.mixed_precision,
+                "use_clipped_value_loss": True, "use_mixed_precision": mixed_precision,
                 "symmetry_cfg": self._symmetry_cfg(),
             },
             "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution",
