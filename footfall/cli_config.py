@@ -28,8 +28,10 @@ def parse_bool(text: str) -> bool:
 
 def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tuple[str, ...] = (),
                default_text: str | None = None) -> None:
-    """default_text replaces each flag's "default: <value>" help (e.g. for overrides of a policy's own)."""
+    """default_text replaces each flag's "default: <value>" help (e.g. for overrides of a policy's own);
+    a config's `HELP` ClassVar, field name to text, goes before it (a bound and its reason)."""
     hints = typing.get_type_hints(type(cfg))
+    notes = getattr(type(cfg), "HELP", {})
     for f in dataclasses.fields(cfg):
         if f.name in skip:
             continue
@@ -49,7 +51,9 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
         else:
             kwargs.update(type=finite if isinstance(value, float) else type(value))
         shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
-        parser.add_argument(flag_name(prefix, f.name), help=default_text or f"default: {shown}", **kwargs)
+        text = default_text or f"default: {shown}"
+        parser.add_argument(flag_name(prefix, f.name), help=f"{notes[f.name]}; {text}" if f.name in notes else text,
+                            **kwargs)
 
 
 def given_fields(args: argparse.Namespace, cfg, prefix: str = "") -> dict:

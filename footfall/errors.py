@@ -1,4 +1,5 @@
-"""The errors a user can cause. The CLI prints any `FootfallError` as one line and exits with 2;
+"""The errors a user can cause, and the failures a run can meet. The CLI prints any `FootfallError`
+as one line and exits with its `exit_status` (2 for bad input, 1 for a run that could not finish);
 anything else is a bug in footfall and keeps its traceback."""
 
 from __future__ import annotations
@@ -6,6 +7,8 @@ from __future__ import annotations
 
 class FootfallError(Exception):
     """Bad input: a flag, a path or a file. Its text is the whole message."""
+
+    exit_status = 2
 
 
 class UsageError(FootfallError):
@@ -27,3 +30,10 @@ class PolicyError(FootfallError):
 
 class CommandError(FootfallError, ValueError):
     """A command outside what the policy was trained for."""
+
+
+class RunError(FootfallError):
+    """Work that started and could not finish: a training process killed, a full disk, memory
+    exhausted. Its text names what failed and what on disk is still good."""
+
+    exit_status = 1

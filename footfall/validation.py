@@ -13,11 +13,13 @@ import argparse
 import dataclasses
 import math
 import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
 from footfall.errors import ConfigError, UsageError
+from footfall.machine import available_memory_bytes
 
 
 def flag_name(prefix: str, name: str) -> str:
@@ -128,13 +130,27 @@ def check_output_file(path: str | Path, flag: str) -> Path:
 
 def check_output_dir(path: str | Path, flag: str) -> Path:
     """A folder a command will write into (made then, if missing): refused now if it or an
-    ancestor is a file, or if the part that exists is not writable."""
+    ancestor is a file (or a broken link), or if the part that exists cannot take a new folder."""
     path = Path(path)
     existing = path
-    while not existing.exists() and existing != existing.parent:
+    while not os.path.lexists(existing) and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir():
-        raise UsageError(f"{flag} {path}: {existing} is a file, not a folder")
+        raise UsageError(f"{flag} {path}: {existing} is {'a file' if existing.exists() else 'a broken link'}, "
+                         f"not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise UsageError(f"{flag} {path}: {existing} is not writable")
+    try:  # asked by making one: root passes os.access everywhere, and /proc or /sys refuse whatever their mode
+        os.rmdir(tempfile.mkdtemp(dir=existing, prefix=".footfall-probe-"))
+    except OSError as err:
+        raise UsageError(f"{flag} {path}: cannot write in {existing} ({err.strerror})") from None
     return path
+
+
+def check_fits_in_memory(flag: str, value, needed_bytes: float) -> None:
+    """Refuse a size whose memory (a floor, from measured bytes per item) is more than this machine
+    has available now, before anything is built."""
+    available = available_memory_bytes()
+    if needed_bytes > available:
+        raise ConfigError(flag, value, f"needs at least {needed_bytes / 2**30:.1f} GiB of memory, "
+                                       f"{available / 2**30:.1f} GiB available")

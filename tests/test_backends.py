@@ -52,6 +52,7 @@ def _place(sim, ids, base=HOME, lin_vel=None):
 
 def test_it_is_a_backend_with_the_documented_shapes(sim):
     assert isinstance(sim, SimBackend)
+    assert sim.model_fault(0) is None  # every randomised field of a healthy model is finite
     assert sim.control_dt_s == pytest.approx(0.02)
     s = sim.state()
     n = sim.num_envs

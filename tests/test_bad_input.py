@@ -39,6 +39,8 @@ def world(tmp_path_factory):
     _policy_variant(ckpt, root / "meta_missing.pt", lambda c: c["meta"].pop("command_ranges"))
     _policy_variant(ckpt, root / "meta_planner.pt", lambda c: c["meta"].update(planner="zmp"))
     _policy_variant(ckpt, root / "meta_dt0.pt", lambda c: c["meta"].update(control_dt_s=0.0))
+    _policy_variant(ckpt, root / "no_actor.pt", lambda c: c.pop("actor_state_dict"))
+    (root / "dangling").symlink_to(root / "gone")
     garbage = root / "garbage_run"
     garbage.mkdir()
     (garbage / "progress.jsonl").write_text((run / "progress.jsonl").read_text())
@@ -99,6 +101,29 @@ CASES = [
     (["train", "--terrain.block-m", "0"], "--terrain.block-m"),
     (["train", "--rewards.contact-schedule", "-9"], "--rewards.contact-schedule"),
     (["train", "--run-dir", "{root}/file.txt"], "--run-dir"),
+    (["train", "--run-dir", "{root}/file.txt/run"], "--run-dir"),
+    (["train", "--run-dir", "/dev/null/run"], "--run-dir /dev/null/run"),
+    (["train", "--run-dir", "/proc/footfall/run"], "--run-dir /proc/footfall/run"),
+    (["train", "--run-dir", "{root}/dangling/run"], "--run-dir"),
+    (["train", "--num-envs", "100000000", "--run-dir", "{root}/r"], "--num-envs 100000000: needs at least"),
+    (["train", "--randomization.push-velocity-mps", "100"], "--randomization.push-velocity-mps 100"),
+    (["train", "--push-curriculum.levels", "3", "--push-curriculum.max-velocity-mps", "50"],
+     "--push-curriculum.max-velocity-mps 50"),
+    # flags added since the table began: mixed precision, the symmetric critic, the position hold
+    (["train", "--ppo.mixed-precision", "maybe"], "--ppo.mixed-precision maybe"),
+    (["train", "--ppo.mixed-precision", "1.5"], "--ppo.mixed-precision"),
+    (["train", "--ppo.symmetry-critic", "maybe"], "--ppo.symmetry-critic"),
+    (["train", "--ls.hold-position", "maybe"], "--ls.hold-position"),
+    (["train", "--ls.hold-gain", "1.5"], "--ls.hold-gain 1.5"),
+    (["train", "--ls.hold-gain", "-0.1"], "--ls.hold-gain -0.1"),
+    (["train", "--ls.hold-gain", "nan"], "--ls.hold-gain"),
+    (["train", "--ls.hold-max-correction-m", "-0.01"], "--ls.hold-max-correction-m -0.01"),
+    (["train", "--planner", "lipm", "--lipm.hold-position", "2"], "--lipm.hold-position"),
+    (["train", "--planner", "lipm", "--lipm.hold-gain", "2"], "--lipm.hold-gain 2"),
+    (["train", "--planner", "lipm", "--lipm.hold-max-correction-m", "-1"], "--lipm.hold-max-correction-m -1"),
+    (["eval", "velocity", "--ls.hold-gain", "1.5", "--out", "{root}/eval"], "--ls.hold-gain 1.5"),
+    (["eval", "velocity", "--ls.hold-max-correction-m", "-1", "--out", "{root}/eval"],
+     "--ls.hold-max-correction-m -1"),
     (["train", "--run-dir", "{root}/new", "--init-from", "{root}/exported/policy.pt"], "--init-from"),
     (["train", "--run-dir", "{root}/run", "--num-envs", "4"], "--resume"),
     (["train", "--run-dir", "{root}/run", "--resume", "--planner", "lipm", "--num-envs", "4"], "planner 'ls'"),
@@ -141,6 +166,10 @@ CASES = [
     (["eval", "rough", "--amplitudes-m", "nan"], "--amplitudes-m"),
     (["eval", "push", "--max-impulses-ns", "nan"], "--max-impulses-ns"),
     (["eval", "push", "--pushes", "0"], "--pushes"),
+    (["eval", "push", "--pushes", "100000000", "--out", "{root}/eval"], "--pushes 100000000: needs at least"),
+    (["eval", "push", "--max-impulses-ns", "1e9", "--out", "{root}/eval"], "--max-impulses-ns 1e+09: at most 23.2"),
+    (["eval", "velocity", "--out", "{root}/file.txt/eval"], "--out"),
+    (["eval", "velocity", "--out", "/proc/footfall/eval"], "--out /proc/footfall/eval"),
     (["eval", "gaps", "--footsteps.reach-m", "-1", "--out", "{root}/g"], "--footsteps.reach-m"),
     (["report", "--workers", "-1"], "--workers"),
     (["report", "--out", "{root}/file.txt"], "--out"),
@@ -148,13 +177,28 @@ CASES = [
     (["report", "--study", "{root}/nowhere", "--out", "{root}/report"], "--study"),
     (["export", "{root}/run/checkpoint.pt", "--out", "{root}/file.txt"], "--out"),
     (["export", "nope.pt", "--out", "{root}/exported2"], "checkpoint not found"),
+    (["export", "{root}/run/checkpoint.pt", "--out", "/proc/footfall/x"], "--out /proc/footfall/x"),
+    (["export", "{root}/run/checkpoint.pt", "--out", "{root}/dangling/x"], "--out"),
+    (["export", "{root}/no_actor.pt", "--out", "{root}/exported2"], "no actor weights (actor_state_dict)"),
+    (["export", "{root}/meta_missing.pt", "--out", "{root}/exported2"], "metadata"),
+    (["export", "{root}/meta_dt0.pt", "--out", "{root}/exported2"], "--control-dt-s"),
     # curves, bench
     (["curves", "{root}/nowhere"], "no progress.jsonl"),
     (["curves", "{root}/garbage_run", "--out", "{root}/c.png"], "cannot read checkpoint"),
     (["curves", "{root}/empty_run", "--out", "{root}/c.png"], "no progress rows"),
     (["curves", "{root}/run", "--out", "{root}"], "--out"),
+    (["curves", "{root}/run", "--out", "{root}/file.txt/c.png"], "--out"),
+    (["curves", "{root}/run", "--out", "/proc/footfall/c.png"], "--out /proc/footfall"),
     (["bench", "--num-envs", "0"], "--num-envs"),
     (["bench", "--num-envs", "7", "--procs", "2"], "split evenly"),
+    # bench takes training's flags through training's domains
+    (["bench", "--threads", "-1"], "--threads"),
+    (["bench", "--ppo.num-mini-batches", "0"], "--ppo.num-mini-batches 0"),
+    (["bench", "--num-envs", "4", "--ppo.num-steps-per-env", "4", "--ppo.num-mini-batches", "100"],
+     "--ppo.num-mini-batches 100"),
+    (["bench", "--ppo.learning-rate", "-1"], "--ppo.learning-rate"),
+    (["bench", "--ppo.mixed-precision", "maybe"], "--ppo.mixed-precision"),
+    (["bench", "--num-envs", "100000000"], "--num-envs 100000000: needs at least"),
 ]
 
 

@@ -9,8 +9,11 @@ from footfall.training.ppo_config import PPOConfig
 
 
 def _train_and_dump(rank, run_dir, out_dir):
+    import signal
+
     import footfall.training.train as T
 
+    sigint_at_start = signal.getsignal(signal.SIGINT)
     written = []
     real_save = T.save_atomic
     T.save_atomic = lambda obj, path: (written.append(str(path)), real_save(obj, path))
@@ -18,7 +21,8 @@ def _train_and_dump(rank, run_dir, out_dir):
                         run_dir, rank=rank)
     trainer.learn(2, log=lambda _: None)
     torch.save({"actor": trainer.alg.actor.state_dict(), "critic": trainer.alg.critic.state_dict(),
-                "written": written, "num_envs": trainer.env.num_envs}, out_dir / f"rank{rank.rank}.pt")
+                "written": written, "num_envs": trainer.env.num_envs,
+                "sigint_ignored_at_start": sigint_at_start == signal.SIG_IGN}, out_dir / f"rank{rank.rank}.pt")
 
 
 def test_two_processes_keep_identical_networks_and_write_one_checkpoint(tmp_path):
@@ -26,6 +30,8 @@ def test_two_processes_keep_identical_networks_and_write_one_checkpoint(tmp_path
     spawn(_train_and_dump, 2, run_dir, tmp_path)
     r0, r1 = (torch.load(tmp_path / f"rank{r}.pt") for r in (0, 1))
     assert r0["num_envs"] == r1["num_envs"] == 16  # the run's 32 environments, shared out
+    # a Ctrl-C during their start-up (imports) is no traceback in each: they take it once ready to save
+    assert r0["sigint_ignored_at_start"] and r1["sigint_ignored_at_start"]
     for net in ("actor", "critic"):
         assert r0[net].keys() == r1[net].keys()
         for key in r0[net]:

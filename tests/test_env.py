@@ -43,6 +43,32 @@ def test_a_non_finite_simulation_is_reset_counted_and_training_goes_on(array, do
     env.step(torch.zeros(4, 10))  # and it keeps stepping
 
 
+def test_a_world_whose_model_keeps_failing_is_taken_out_and_every_world_failing_ends_the_run():
+    """A NaN friction makes a world fail at every step after each reset: counted as non-finite
+    resets it would go on forever, in silence."""
+    from footfall.errors import RunError
+
+    env = WalkingEnv(TaskConfig(num_envs=4, num_threads=1, episode_length_s=0.2))  # every episode short
+    env.sim._friction[2, :, 0] = np.nan
+    env.sim.batch.set_const()
+    steps = [env.step(0.3 * torch.randn(4, 10)) for _ in range(25)]
+    reports = [s[3]["retired"] for s in steps if "retired" in s[3]]
+    assert reports == [{2: "its model's geom_friction is not finite"}]  # once
+    assert env.retired.tolist() == [False, False, True, False]
+    after = steps[5:]
+    assert sum(float(s[3]["log"]["metrics/nonfinite_resets"]) for s in after) == 0  # no longer reset
+    assert not any(bool(s[2][2]) for s in after) and all(float(s[1][2]) == 0.0 for s in after)
+    assert any(bool(s[2][0]) for s in after)  # the others still end their episodes and are reset
+    assert all(torch.isfinite(s[0]["policy"]).all() for s in steps)
+
+    env = WalkingEnv(TaskConfig(num_envs=2, num_threads=1))
+    env.sim._friction[:, :, 0] = np.nan
+    env.sim.batch.set_const()
+    with pytest.raises(RunError, match="every world's simulation fails again right after its reset"):
+        for _ in range(10):
+            env.step(torch.zeros(2, 10))
+
+
 def test_episodes_time_out_at_the_configured_length():
     env = WalkingEnv(TaskConfig(num_envs=2, num_threads=1, episode_length_s=0.2))  # 10 control periods
     steps = [env.step(torch.zeros(2, 10)) for _ in range(20)]

@@ -67,7 +67,7 @@ TINY = {
     "steps": steps.Config(steps=6, settle_s=1.0),
     "duration": duration.Config(step_durations_s=(0.2, 0.4), seconds=2.0, settle_s=1.0),
     "cot": cot.Config(steps=8, settle_s=1.0),
-    "push": push.Config(pushes=3, max_impulses_ns=(0.0, 40.0), recover_s=1.5, settle_s=1.0),
+    "push": push.Config(pushes=3, max_impulses_ns=(0.0, 20.0), recover_s=1.5, settle_s=1.0),
     "tiles": tiles.Config(start_s=1.0, tiles=2, width_px=32, height_px=32),
     "rough": rough.Config(amplitudes_m=(0.0, 0.03), trials=2, seconds=1.5, settle_s=0.5),
     "gaps": gaps.Config(widths_m=(0.1,), trials=2, seconds=3.0, settle_s=0.5),
@@ -104,7 +104,7 @@ def test_physics_of_the_tiny_experiments(tmp_path):
     data = run_experiment("push", "ls", "mujoco", TINY["push"], tmp_path, show_progress=False)
     rates = data["summary"]["per_impulse"]
     assert rates["0"]["success_rate"] == 1.0  # no push: stays up
-    assert rates["40"]["success_rate"] < 1.0  # 40 N s is 8.6 m/s on a 4.6 kg robot: it goes over
+    assert rates["20"]["success_rate"] < 1.0  # 20 N s is 4.3 m/s on a 4.6 kg robot: it goes over
 
 
 def test_a_resumed_run_keeps_only_finished_results_of_the_same_experiment(tmp_path):
@@ -235,11 +235,33 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     velocity_rows = text[positions[0]:positions[1]]
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
     sections = dict(zip(EXPERIMENTS, (text[p:q] for p, q in zip(positions, positions[1:] + [len(text)]))))
-    for label, sim, name in runs:  # every policy the report ran shows in that experiment's table
+    for label, sim, name in runs:  # every policy the report ran shows in that experiment's table of that simulator
         if not EXPERIMENTS[name].report_section(EXPERIMENTS[name].Config()).rows:
             continue
-        header = next(line for line in sections[name].splitlines() if line.startswith("| metric |"))
-        assert f"{label} {sim}" in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
+        table = sections[name].split(f"\n{report.SIM_NAMES[sim]}:\n")[1]
+        header = next(line for line in table.splitlines() if line.startswith("| metric |"))
+        column = next(report._column(key, reg) for lab, key, reg, _ in report.ENTRIES if lab == label)
+        assert column in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
+
+
+def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys):
+    """report/README.md is what its JSON files render to (`footfall report --out report --render
+    --force`), and `footfall report` refuses to write into it without --force."""
+    from pathlib import Path
+
+    from footfall.cli import main
+    from footfall.experiments import report
+
+    root = Path(__file__).parent.parent / "report"
+    runs = report.stored_runs(root)
+    text = report.render_markdown(runs, report.ran_quick(runs), sum(d.get("wall_clock_s", 0.0) for d in runs.values()),
+                                  root, report._read_study(root / "study"))
+    assert text == (root / "README.md").read_text()
+    single_seed = text.split("ranks nothing on its own")[1]
+    assert not any(word in single_seed for word in (" better", "worse", "improves", "agrees with"))
+    assert report.committed_report(root)
+    assert main(["report", "--out", str(root), "--render"]) == 2
+    assert "holds a committed report" in capsys.readouterr().err
 
 
 def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():

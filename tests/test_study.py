@@ -1,24 +1,16 @@
 """`footfall study`: seeds, intervals, readings only where intervals separate, and resumability."""
 
 import json
-import math
 
 import pytest
 
 from footfall.cli import main
-from footfall.experiments.section import Row, mean_interval
+from footfall.experiments.intervals import positive
+from footfall.experiments.section import RATE, Row
 from footfall.experiments.study import CONFIGURATIONS, check_definition, separated, stability
 
 TINY = ("--num-envs 4 --ppo.num-steps-per-env 4 --ppo.num-mini-batches 1 --ppo.num-learning-epochs 1 "
         "--check-every 0")
-
-
-def test_the_interval_is_students_t_over_the_seeds():
-    """Three seeds 1, 2, 3: mean 2, std 1, t(0.975, 2) = 4.303, half-width 4.303 / sqrt(3)."""
-    mean, half = mean_interval([1.0, 2.0, 3.0])
-    assert mean == 2.0 and half == pytest.approx(4.303 / math.sqrt(3))
-    assert mean_interval([0.5, 0.5])[1] == 0.0
-    assert math.isnan(mean_interval([0.5])[1])
 
 
 def test_a_direction_is_read_only_where_the_intervals_separate():
@@ -28,10 +20,12 @@ def test_a_direction_is_read_only_where_the_intervals_separate():
     assert separated(mae, runs(0.030, 0.031, 0.029), runs(0.010, 0.011, 0.012)) == -1
     assert separated(mae, runs(0.010, 0.030, 0.020), runs(0.025, 0.015, 0.035)) == 0  # overlap
     assert separated(mae, runs(0.010), runs(0.030)) == 0  # one seed has no interval
-    success = Row("success", lambda s: s["v"], better="higher")
-    assert separated(success, runs(0.9, 0.95, 0.92), runs(0.2, 0.25, 0.22)) == 1
-    cell = mae.cell(runs(1.0, 2.0, 3.0))
-    assert cell == f"2.0000 +- {4.303 / math.sqrt(3):.4f}"
+    assert separated(mae, runs(0.010, 0.010, 0.010), runs(0.030, 0.031, 0.029)) == 0  # no spread: no interval
+    success = Row("success", lambda s: s["v"], ".2f", better="higher", domain=RATE, trials=lambda s: 20)
+    assert separated(success, runs(0.9, 0.95, 0.9), runs(0.2, 0.25, 0.2)) == 1
+    assert separated(success, runs(0.9, 0.9, 0.9), runs(0.85, 0.9, 0.85)) == 0  # identical seeds still have an interval
+    i = positive([1.0, 2.0, 3.0])
+    assert mae.cell(runs(1.0, 2.0, 3.0)) == f"{i.estimate:.4f} [{i.low:.4f}, {i.high:.4f}]"
 
 
 def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
@@ -44,11 +38,14 @@ def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
     assert sorted(seeds) == ["0", "1"]
     assert all(s["samples"] == 2 * 4 * 4 and s["summaries"]["velocity"] is not None for s in seeds.values())
     readme = (out / "README.md").read_text()
-    assert "+-" in readme and "| tiny |" in readme and (out / "study.png").is_file()
+    assert "| MAE [m/s] | t on the log |" in readme and "| tiny |" in readme and (out / "study.png").is_file()
     assert "## Stability analysis beside the measured tracking" in readme
+    (out / "README.md").unlink()
+    assert main(["study", "--out", str(out), "--render"]) == 0  # the tables from study.json alone
+    assert (out / "README.md").read_text() == readme
     from footfall.experiments import report
     section = "\n".join(report._study_section(report._read_study(out)))  # `footfall report --study`
-    assert "tiny: 2 seeds each" in section and "comparisons of ranked rows" in section
+    assert "tiny: 2 seeds each" in section and "[study/README.md](study/README.md)" in section
     velocity = out / "tiny" / "seed_0" / "eval_pybullet" / "velocity.json"
     stamp = velocity.stat().st_mtime_ns
     log = (out / "tiny" / "seed_0" / "train.log").read_text()
@@ -86,3 +83,22 @@ def test_a_configuration_with_a_bad_flag_fails_before_any_run(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err == "footfall study: error: configuration 'x': --ls.kp -3.0 3.0: must be >= 0"
     assert not out.exists()
+
+
+def test_the_committed_study_renders_from_its_json():
+    """report/study/README.md is what its study.json renders to: the paper's questions answered
+    first, the paper's figures beside ours, and a walker that runs away shown as diverging."""
+    from pathlib import Path
+
+    from footfall.experiments.study import config_from_data, render
+
+    root = Path(__file__).parent.parent / "report" / "study"
+    data = json.loads((root / "study.json").read_text())
+    text = render(config_from_data(data), data)
+    assert text == (root / "README.md").read_text(), "`footfall study --out report/study --render` redraws it"
+    order = [text.index(h) for h in ("### LS against LIPM", "### LS with its Raibert-type regulator",
+                                     "### Every other pair", "## Training")]
+    assert order == sorted(order)
+    assert "| MAE [m/s] | t on the log |" in text and "| 0.0136 / 0.0767 |" in text
+    lipm = next(line for line in text.splitlines() if line.startswith("| lipm | 0.48"))
+    assert "diverges" in lipm and "e+" not in lipm

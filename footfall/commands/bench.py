@@ -5,20 +5,23 @@ from __future__ import annotations
 import argparse
 import json
 
+from footfall.commands.train import check_batch
 from footfall.errors import UsageError
-from footfall.validation import int_at_least
+from footfall.validation import check_config, int_at_least
 from footfall.training.bench import run_bench
 
 
 def _main(args: argparse.Namespace) -> int:
-    if any(args.num_envs % p for p in args.procs):
-        raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
-    print(f"benchmarking {args.num_envs} environments ...", flush=True)
     from footfall.cli_config import apply_fields
     from footfall.training.ppo_config import PPOConfig
 
-    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, apply_fields(args, PPOConfig(), "ppo."),
-                  tuple(args.procs))
+    ppo = apply_fields(args, PPOConfig(), "ppo.")
+    check_config(ppo, "ppo.")  # the same domains and batch rules as footfall train's
+    check_batch(args.num_envs, ppo)
+    if any(args.num_envs % p for p in args.procs):
+        raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
+    print(f"benchmarking {args.num_envs} environments ...", flush=True)
+    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, ppo, tuple(args.procs))
     print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
     print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
           f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")
@@ -27,6 +30,10 @@ def _main(args: argparse.Namespace) -> int:
     base = r["training_samples_per_s_by_procs"][str(args.procs[0])]
     for p, sps in r["training_samples_per_s_by_procs"].items():
         print(f"training, {p} process(es) {sps / 1e3:6.1f}k samples/s  ({sps / base:.2f}x)")
+    u = r["update_network_samples_per_s"]
+    print(f"update networks   {u['fp32'] / 1e3:8.1f}k samples/s in fp32, {u['bf16'] / 1e3:.1f}k in bf16 "
+          f"(actor + critic, forward and backward, mini-batch {r['update_mini_batch']}, CPU {r['cpu_capability']}); "
+          f"auto: {r['precision_auto']}")
     print(f"ratios: task / physics {r['task_over_physics']:.2f}, "
           f"training samples / task env steps {r['training_over_task_env_steps']:.2f}")
     print(f"the task's own cost: physics is {r['physics_share_of_task_walking']:.3f} of a task step with the "
@@ -41,7 +48,7 @@ def add_parser(sub) -> None:
     p.add_argument("--num-envs", type=int_at_least(1), default=1024)
     p.add_argument("--steps", type=int_at_least(1), default=50, help="control steps timed per rate (default: 50)")
     p.add_argument("--iterations", type=int_at_least(1), default=3, help="PPO iterations timed (default: 3)")
-    p.add_argument("--threads", type=int, default=0, help="physics threads, 0 = all cores")
+    p.add_argument("--threads", type=int_at_least(0), default=0, help="physics threads, 0 = all cores")
     p.add_argument("--procs", type=int_at_least(1), nargs="+", default=[1, 2],
                    help="training process counts to time (default: 1 2; the first is the reference)")
     from footfall.cli_config import add_fields

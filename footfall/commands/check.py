@@ -9,8 +9,9 @@ from pathlib import Path
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.experiments.section import fmt
-from footfall.experiments.walking_bar import run_check, walking_bar
+from footfall.experiments.walking_bar import COMMANDS, bar_description, run_check, walking_bar
 from footfall.io import write_atomic
+from footfall.policies import SHIPPED
 from footfall.validation import check_output_file, finite
 
 
@@ -48,9 +49,12 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="walk a policy under fixed commands; print falls and errors",
-                       description="Runs the walking bar's commands side by side and prints falls, per-step "
-                                   "velocity error and footstep error, as a table and as JSON.")
-    p.add_argument("checkpoint", help="a checkpoint written by `footfall train`, or ls / lipm (shipped)")
+                       description="Runs the walking bar's commands side by side (" + ", ".join(c[0] for c in COMMANDS)
+                                   + ") and prints falls, per-step velocity error and footstep error, as a table and "
+                                     "as JSON, then the walking bar's verdict. " + bar_description(),
+                       epilog="Example: `footfall check ls --sim pybullet --require-bar`.")
+    p.add_argument("checkpoint", help="a checkpoint written by `footfall train`, or a shipped policy: "
+                                      + ", ".join(SHIPPED))
     p.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: mujoco)")
     p.add_argument("--seconds", type=finite, default=20.0, help="seconds per command (default: 20)")
     p.add_argument("--settle", type=finite, default=2.0, help="seconds ignored at the start (default: 2)")

@@ -12,6 +12,7 @@ from footfall.evaluation.rollout import SIMULATORS
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.run import run_experiment
 from footfall.planners import LIPMConfig, LSConfig
+from footfall.policies import SHIPPED
 from footfall.validation import int_at_least
 
 
@@ -37,12 +38,15 @@ def _main(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("eval", help="run one of the paper's experiments: " + ", ".join(EXPERIMENTS),
                        description="Run one experiment with the paper's protocol as defaults; every number is "
-                                   "an option (see footfall eval EXPERIMENT --help). Writes OUT/EXPERIMENT.json and .png.")
+                                   "an option (`footfall eval velocity --help` lists the velocity experiment's). "
+                                   "Writes OUT/EXPERIMENT.json and .png.",
+                       epilog="Example: `footfall eval push --policy lipm --sim mujoco --pushes 100 --out eval`.")
     exp = p.add_subparsers(dest="experiment", required=True, metavar="EXPERIMENT")
     for name, module in EXPERIMENTS.items():
         e = exp.add_parser(name, help=(module.__doc__ or "").split(":", 1)[-1].strip().split("\n")[0],
                            description=(module.__doc__ or "").strip())
-        e.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
+        e.add_argument("--policy", default="ls",
+                       help=f"a shipped policy ({', '.join(SHIPPED)}) or a checkpoint path (default: ls)")
         e.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
         e.add_argument("--out", default="eval", help="output directory (default: eval)")
         e.add_argument("--workers", type=int_at_least(1), default=None,

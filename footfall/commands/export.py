@@ -4,13 +4,21 @@ from __future__ import annotations
 
 import argparse
 
+from footfall.errors import PolicyError
 from footfall.validation import check_output_dir
 
 
 def _main(args: argparse.Namespace) -> int:
-    from footfall.controller.policy import export_policy
+    from footfall.controller.policy import export_policy, policy_from_checkpoint, read_checkpoint
 
-    paths = export_policy(args.checkpoint, check_output_dir(args.out, "--out"), onnx=args.onnx)
+    out = check_output_dir(args.out, "--out")
+    # everything the export reads, checked before it writes: the actor's weights and the metadata
+    # that runs them (a policy that loads)
+    ckpt = read_checkpoint(args.checkpoint)
+    if "actor_state_dict" not in ckpt:
+        raise PolicyError(f"{args.checkpoint} has no actor weights (actor_state_dict): nothing to export")
+    policy_from_checkpoint(ckpt, args.checkpoint)
+    paths = export_policy(args.checkpoint, out, onnx=args.onnx)
     print("wrote " + ", ".join(map(str, paths)))
     return 0
 

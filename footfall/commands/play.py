@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -11,7 +10,8 @@ import torch
 from footfall.validation import number_at_least, check_output_file, finite
 from footfall.controller.policy import load_policy
 from footfall.evaluation.rollout import SIMULATORS, check_commands, make_sim, rollout
-from footfall.policies import resolve
+from footfall.io import write_atomic
+from footfall.policies import SHIPPED, resolve
 
 MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch to measure
 
@@ -50,9 +50,9 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
                "footstep_error_mean_m": float(np.mean(out.footstep_error_m[0])) if out.footstep_error_m[0] else None}
     if gif:
         import imageio.v2 as imageio
-        Path(gif).parent.mkdir(parents=True, exist_ok=True)
-        imageio.mimsave(gif, [frames[k] for k in sorted(frames)], duration=1000.0 * every * policy.meta["control_dt_s"],
-                        loop=0)  # ms per frame
+        write_atomic(gif, lambda tmp: imageio.mimsave(tmp, [frames[k] for k in sorted(frames)], format="GIF",
+                                                      duration=1000.0 * every * policy.meta["control_dt_s"],
+                                                      loop=0))  # ms per frame
         summary["gif"] = gif
     return summary
 
@@ -75,8 +75,11 @@ def _main(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("play", help="run a policy under one command, optionally as a GIF",
                        description="Walk a policy in MuJoCo or PyBullet; --gif writes a headless rendering "
-                                   "with the right (red) and left (blue) footstep targets.")
-    p.add_argument("--policy", default="ls", help="ls, lipm (shipped) or a checkpoint path (default: ls)")
+                                   "with the right (red) and left (blue) footstep targets.",
+                       epilog="Examples: `footfall play --policy ls --vx 0.5 --gif walk.gif`; "
+                              "`footfall play --policy ls_gaps --vx 0.6 --gap-m 0.3 --gif gap.gif`.")
+    p.add_argument("--policy", default="ls",
+                   help=f"a shipped policy ({', '.join(SHIPPED)}) or a checkpoint path (default: ls)")
     p.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
     p.add_argument("--vx", type=finite, default=0.5, help="forward velocity command, m/s (default: 0.5)")
     p.add_argument("--vy", type=finite, default=0.0, help="lateral velocity command, m/s (default: 0)")

@@ -5,15 +5,20 @@ from __future__ import annotations
 import argparse
 import json
 
-from footfall.experiments.report import ENTRIES, run_report
+from footfall.experiments.report import ENTRIES, render_report, run_report
+from footfall.io import sole_writer
 from footfall.validation import int_at_least
 
 
 def _main(args: argparse.Namespace) -> int:
     policies = {key: getattr(args, key) for key in _policy_keys()}
+    if args.render:
+        print(json.dumps({"report": str(render_report(args.out, args.study, args.force))}))
+        return 0
     try:
-        path = run_report(args.out, args.quick, args.workers, policies=policies, resume=args.resume,
-                          study=args.study)
+        with sole_writer(args.out, "--out"):
+            path = run_report(args.out, args.quick, args.workers, policies=policies, resume=args.resume,
+                              study=args.study, force=args.force)
     except KeyboardInterrupt:
         print("interrupted: experiments finished so far are in their JSON files; --resume goes on from them")
         return 130
@@ -29,15 +34,26 @@ def add_parser(sub) -> None:
     p = sub.add_parser("report", help="run every experiment for both policies in both simulators; write a README",
                        description="Runs every experiment (velocity, steps, duration, cot, push, tiles, rough, gaps) "
                                    "for the LIPM and LS policies in PyBullet and MuJoCo (and the LS comparisons), "
-                                   "and writes OUT/README.md.")
-    p.add_argument("--out", default="report", help="output directory (default: report)")
+                                   "and writes OUT/README.md. A folder holding a committed report (its README.md "
+                                   "tracked by git, such as the repository's report/) is refused unless --force: "
+                                   "its JSON files are the data the committed README is drawn from.",
+                       epilog="Examples: `footfall report --quick --out report-quick` (a first look); "
+                              "`footfall report --study study` (with a finished study's intervals); "
+                              "`footfall report --out report --render --force` (the committed report's README "
+                              "again from its JSON files).")
+    p.add_argument("--out", default="report-local",
+                   help="output directory (default: report-local, which git ignores)")
+    p.add_argument("--force", action="store_true", help="write into --out even if it holds a committed report")
+    p.add_argument("--render", action="store_true",
+                   help="run nothing: write OUT/README.md and OUT/rough_comparison.png again from the finished "
+                        "experiments' JSON files in OUT (with OUT/study, or --study, where there is one)")
     p.add_argument("--quick", action="store_true", help="smaller protocols: a first look in a few minutes")
     p.add_argument("--resume", action="store_true",
                    help="keep the finished experiments already in OUT (same protocol, policy file and planner) "
                         "and run the rest: for a report cut short, not after a code change")
     p.add_argument("--study", default=None, metavar="DIR",
-                   help="a finished `footfall study --out DIR`: its means over seeds with 95 %% intervals and its "
-                        "readings join the report (in OUT/study)")
+                   help="a finished `footfall study --out DIR`: its estimates over seeds with 95 %% intervals "
+                        "and its answers to the paper's questions join the report (in OUT/study)")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
     for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...

@@ -1,14 +1,16 @@
-"""`footfall study`: configurations from scratch with k seeds, every experiment, means with intervals."""
+"""`footfall study`: configurations from scratch with k seeds, every experiment, estimates with intervals."""
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 from footfall.experiments.study import (CONFIGURATIONS, DEFAULT_CONFIGURATIONS, NUMERIC_EXPERIMENTS, StudyConfig,
-                                        parse_definition, run_study)
+                                        parse_definition, run_study, write_tables)
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
+from footfall.io import sole_writer
 from footfall.validation import int_at_least
 
 
@@ -23,8 +25,12 @@ def _main(args: argparse.Namespace) -> int:
     cfg = StudyConfig(configurations=configurations, seeds=args.seeds, iterations=args.iterations, sim=args.sim,
                       experiments=tuple(args.experiments), quick=args.quick, parallel=args.parallel,
                       workers=args.workers)
+    if args.render:
+        print(json.dumps({"study": str(write_tables(Path(args.out)))}))
+        return 0
     try:
-        path = run_study(cfg, args.out)
+        with sole_writer(args.out, "--out"):
+            path = run_study(cfg, args.out)
     except KeyboardInterrupt:
         print("interrupted: every run saved its checkpoint; run the same command again to go on")
         return 130
@@ -34,18 +40,24 @@ def _main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "study", help="train configurations from scratch with k seeds, run the experiments, report mean +- 95 %",
+        "study", help="train configurations from scratch with k seeds, run the experiments, report 95 %% intervals",
         description="Trains every configuration from scratch with --seeds seeds on the same budget (footfall "
                     "train runs, --parallel at a time), runs the paper's experiments on each seed, and writes "
-                    "OUT/README.md (mean +- 95 %% interval per metric, a reading only where intervals separate), "
-                    "OUT/study.json (every seed) and OUT/study.png. Resumable: run the same command again. "
-                    "Built-in configurations: " + "; ".join(f"{k} = '{v}'" for k, v in CONFIGURATIONS.items()) + ".")
+                    "OUT/README.md (per metric the estimate over seeds with its 95 % interval, Wilson for "
+                    "proportions and Student's t on the log for positive quantities; a direction only where two "
+                    "intervals separate), OUT/study.json (every seed) and OUT/study.png. Resumable: run the same "
+                    "command again. Built-in configurations: "
+                    + "; ".join(f"{k} = '{v}'" for k, v in CONFIGURATIONS.items()) + ".",
+        epilog="Examples: `footfall study --out study --configurations ls lipm` (the paper's pair); "
+               "`footfall study --out study --define \"ls_kp=--planner ls --ls.kp 0.5 0.5\" --configurations ls ls_kp` "
+               "(a configuration of your own); `footfall study --out study --render` (README.md and study.png "
+               "again from study.json).")
     p.add_argument("--out", default="study", help="study directory (default: study)")
     p.add_argument("--configurations", nargs="+", metavar="NAME", default=None,
                    help=f"which to train (default: {' '.join(DEFAULT_CONFIGURATIONS)} and every --define)")
     p.add_argument("--define", action="append", default=[], metavar="NAME=FLAGS",
                    help="a configuration: footfall train flags on top of the defaults, e.g. "
-                        "ls_kp=\"--planner ls --ls.kp 0.3\" (repeatable)")
+                        "ls_kp=\"--planner ls --ls.kp 0.5 0.5\" (repeatable)")
     p.add_argument("--seeds", type=int_at_least(2), default=3, help="seeds per configuration (default: 3)")
     p.add_argument("--iterations", type=int_at_least(1), default=600,
                    help="PPO iterations per run, the same for all (default: 600 = 14.7 M samples)")
@@ -56,4 +68,7 @@ def add_parser(sub) -> None:
     p.add_argument("--parallel", type=int_at_least(1), default=1,
                    help="training runs at a time, sharing the cores (default: 1)")
     p.add_argument("--workers", type=int_at_least(1), default=None, help="evaluation worker processes (default: all cores)")
+    p.add_argument("--render", action="store_true",
+                   help="only write OUT/README.md and OUT/study.png again from OUT/study.json: no training, no "
+                        "evaluation (the tables after a change to how they are drawn)")
     p.set_defaults(func=_main)

@@ -3,14 +3,24 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import shlex
 import signal
 import sys
+from pathlib import Path
 
 from footfall.cli_config import add_fields, apply_fields
-from footfall.errors import UsageError
+from footfall.errors import RunError, UsageError
+from footfall.io import sole_writer
 from footfall.planners import PLANNERS
-from footfall.validation import check_config, check_output_dir, int_at_least
+from footfall.validation import check_config, check_fits_in_memory, check_output_dir, int_at_least
+
+# Measured: about 10.6 KB per environment for the task (its MuJoCo world, controller and task
+# tensors), and 142 floats per environment and rollout step in PPO's storage (observations of
+# actor and critic, actions, their distribution, values, returns, advantages).
+_TASK_BYTES_PER_ENV = 10_000
+_STORAGE_BYTES_PER_ENV_STEP = 142 * 4
 
 
 def _interrupt(signum, frame):
@@ -29,16 +39,27 @@ def configs_from_args(args: argparse.Namespace):
     return task, ppo
 
 
+def check_batch(num_envs: int, ppo, share: float = 1.0) -> None:
+    """Refuse an iteration's batch that PPO cannot split or this machine cannot hold (`share`: the
+    part of the environments that runs here), before anything is built."""
+    if num_envs * ppo.num_steps_per_env < ppo.num_mini_batches:
+        raise UsageError(f"--ppo.num-mini-batches {ppo.num_mini_batches}: more than the "
+                         f"{num_envs * ppo.num_steps_per_env} samples of an iteration")
+    per_env = _TASK_BYTES_PER_ENV + _STORAGE_BYTES_PER_ENV_STEP * ppo.num_steps_per_env
+    check_fits_in_memory("--num-envs", num_envs, num_envs * share * per_env)
+
+
 def _main(args: argparse.Namespace) -> int:
-    from footfall.training.distributed import from_torchrun, spawn
+    from footfall.training.distributed import from_torchrun
 
     task, ppo = configs_from_args(args)
     iterations = args.iterations if args.iterations is not None else ppo.max_iterations
     if args.until_bar and not args.check_every:
         raise UsageError("--until-bar needs --check-every N > 0")
-    if task.num_envs * ppo.num_steps_per_env < ppo.num_mini_batches:
-        raise UsageError(f"--ppo.num-mini-batches {ppo.num_mini_batches}: more than the "
-                         f"{task.num_envs * ppo.num_steps_per_env} samples of an iteration")
+    # the memory of this machine holds its processes' part of the environments (under torchrun),
+    # and none of them with Warp on a GPU
+    here = int(os.environ.get("LOCAL_WORLD_SIZE", 1)) / int(os.environ.get("WORLD_SIZE", 1))
+    check_batch(task.num_envs, ppo, here if task.device == "cpu" else 0.0)
     run_dir = check_output_dir(args.run_dir or f"runs/{task.planner}", "--run-dir")
     command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     kwargs = dict(resume=args.resume, command=command, keep_every=args.keep_every, init_from=args.init_from,
@@ -48,19 +69,47 @@ def _main(args: argparse.Namespace) -> int:
         raise UsageError("under torchrun the processes come from torchrun: leave --procs at 1")
     if task.num_envs % (args.procs if rank is None else rank.world_size):
         raise UsageError(f"--num-envs {task.num_envs} does not split evenly over the processes")
+    with sole_writer(run_dir, "--run-dir") if rank is None or rank.is_main else contextlib.nullcontext():
+        return _run(args.procs, rank, task, ppo, run_dir, iterations, kwargs)  # rank 0 alone writes there
+
+
+def _run(procs: int, rank, task, ppo, run_dir: Path, iterations: int, kwargs: dict) -> int:
+    from footfall.training.distributed import RankFailed, lost_peers, spawn
+
     # A kill (or a batch scheduler) saves like Ctrl-C; SIGINT too in a background job (nohup ... &),
     # which starts with SIGINT ignored.
     signal.signal(signal.SIGTERM, _interrupt)
     signal.signal(signal.SIGINT, _interrupt)
     try:
-        if args.procs > 1:
-            spawn(_train_process, args.procs, task, ppo, run_dir, iterations, kwargs)
+        if procs > 1:
+            spawn(_train_process, procs, task, ppo, run_dir, iterations, kwargs)
         else:
             _train_process(rank, task, ppo, run_dir, iterations, kwargs)
     except KeyboardInterrupt:
         return 130
+    except RankFailed as err:
+        raise RunError(f"{err}; {_resume_hint(run_dir)}") from None
+    except RuntimeError as err:  # under torchrun: this process lost the others
+        if rank is None or not lost_peers(err):
+            raise
+        hint = _resume_hint(run_dir) if rank.is_main else "process 0 keeps the run's checkpoint"
+        raise RunError(f"process {rank.rank} of {rank.world_size} lost the others "
+                       f"({str(err).splitlines()[0]}); {hint}") from None
     print(f"saved {run_dir / 'checkpoint.pt'}")
     return 0
+
+
+def _resume_hint(run_dir: Path) -> str:
+    """The checkpoint a failed run leaves to go on from (saves are atomic: it is whole)."""
+    from footfall.controller.policy import read_checkpoint
+    from footfall.errors import PolicyError
+    from footfall.training.train import CHECKPOINT
+
+    try:
+        iteration = read_checkpoint(run_dir / CHECKPOINT)["meta"]["iterations"]
+    except PolicyError:
+        return "no checkpoint was saved yet: start the run again"
+    return f"{run_dir / CHECKPOINT} (iteration {iteration}) is the last checkpoint, safe to go on from with --resume"
 
 
 def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
@@ -76,8 +125,8 @@ def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
     trainer = Trainer(task, ppo, run_dir, rank=rank, **kwargs)
     if rank.is_main:
         print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps over "
-              f"{rank.world_size} process(es), {trainer.env.sim.num_threads} physics thread(s) each, run dir {run_dir}",
-              flush=True)
+              f"{rank.world_size} process(es), {trainer.env.sim.num_threads} physics thread(s) each, run dir {run_dir}; "
+              f"{trainer.precision.reason}", flush=True)
     trainer.learn(iterations, log=lambda line: print(line, flush=True))
 
 

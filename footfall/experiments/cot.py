@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section, lookup
+from footfall.experiments.section import SIGNED, Row, Section, lookup
 from footfall.evaluation.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.robot import constants as C
@@ -101,9 +101,12 @@ def report_section(cfg: Config) -> Section:
         Row("mechanical [J/(kg m)]", lambda s: s["mechanical_j_per_kg_m"], ".3f"),
         Row("electrical [J/(kg m)]", lambda s: s["electrical_j_per_kg_m"], ".3f"),
         Row("mechanical power [W]", lambda s: s.get("mechanical_power_w"), ".1f"),
-        Row("mean speed [m/s]", lambda s: s["mean_speed_mps"], ".3f"),
+        Row("mean speed [m/s]", lambda s: s["mean_speed_mps"], ".3f", domain=SIGNED),
     ], note="The paper's figures (labelled J/(kg m)) compare with our dimensionless rows: read as J/(kg m), "
             "its 0.35 at 0.6 m/s would be 0.35 x 4.65 kg x 0.6 m/s = 1 W for BRUCE, a tenth of the mechanical "
             "power its joints deliver. The electrical figure adds each actuator's copper loss R (tau / k_t)^2, "
             "linear in the winding resistance R, which BEAR's data sheet does not give: the rows show it for a "
-            "range of R; the mechanical figure does not depend on it.", figures="pair")
+            "range of R; the mechanical figure does not depend on it.", figures="pair",
+            caption="Left: the mechanical and electrical cost at the assumed resistance; right: the electrical "
+                    "cost against that resistance, the paper's figure dashed: where the line crosses it is the "
+                    "resistance at which ours would match.")

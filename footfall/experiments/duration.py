@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section, lookup
+from footfall.experiments.section import COUNT, Row, Section, lookup
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -55,6 +55,9 @@ def report_section(cfg: Config) -> Section:
     def mae_at(t_d):
         return Row(f"MAE at T_d = {t_d:.2f} s", lambda s: lookup(s["per_duration"], "step_duration_s", t_d, "mae_mps"))
     return Section("Step duration", [
-        Row("falls", lambda s: s["falls"], "g", paper=lambda p: p.get("falls"), better="lower"),
+        Row("falls", lambda s: s["falls"], "g", paper=lambda p: p.get("falls"), better="lower", domain=COUNT,
+            trials=lambda s: len(s["per_duration"])),
         Row("worst velocity MAE [m/s]", lambda s: s["worst_mae_mps"], better="lower"),
-    ] + [mae_at(t) for t in cfg.step_durations_s])
+    ] + [mae_at(t) for t in cfg.step_durations_s],
+        caption="Per-step velocity error at each step duration, a red bar where the walk fell: look for the "
+                "durations where the bar grows.")

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, lookup
+from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, gaps
@@ -112,7 +112,10 @@ def plot(data: dict, axes) -> None:
 def report_section(cfg: Config) -> Section:
     def rate(width, mode):
         return Row(f"{100 * width:g} cm, {mode}", lambda s: lookup(s["per_width"], "width_m", width, f"success_{mode}"),
-                   ".2f", better="higher" if mode == "map" else "")
+                   ".2f", better="higher" if mode == "map" else "", domain=RATE, trials=lambda s: cfg.trials)
     return Section("Gaps, with the height map (figure 8)", [rate(w, m) for w in cfg.widths_m for m in ("map", "blind")],
                    note="Success: no fall and the base past the gap. `map`: height map and gap-aware footsteps; "
-                        "`blind`: neither. The paper: LS crosses gaps up to the maximum step length, 30 cm.")
+                        "`blind`: neither. The paper: LS crosses gaps up to the maximum step length, 30 cm.",
+                   caption="Left: success per gap width with the height map (solid) and blind (dashed); right: the "
+                           "footsteps commanded over the widest gap crossed, the trench dark: look for the step that "
+                           "spans the trench.")

@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section
+from footfall.experiments.section import RATE, Row, Section
 from footfall.evaluation.metrics import impulses_in_disk, success_rate
 from footfall.evaluation.trials import RunSpec, Trial
+from footfall.robot.constants import MAX_PUSH_IMPULSE_NS, MAX_PUSH_VELOCITY_MPS
+from footfall.validation import check_fits_in_memory
 
 NAME = "push"
 QUICK = {"pushes": 30}  # footfall report --quick: a first look in a few minutes
 PAPER = {"lipm": {"7": 0.43, "5": 0.68}, "ls": {"7": 0.55, "5": 0.81}}  # success rate per max impulse, N s
 PARTIAL = True  # summarize() copes with trials missing after Ctrl-C
+_BYTES_PER_TRIAL = 1000  # measured: 670 B for a trial and its record, before its result
 
 
 @dataclass
@@ -26,6 +30,10 @@ class Config:
     settle_s: float = 1.5
     seed: int = 0
 
+    HELP: ClassVar = {"max_impulses_ns": f"N s, each at most {MAX_PUSH_IMPULSE_NS:.1f}: a change of "
+                                         f"{MAX_PUSH_VELOCITY_MPS:g} m/s of BRUCE's 4.65 kg, 3.4x what its "
+                                         f"longest step catches; beyond it a robot can only fall"}
+
 
 def panels(protocol: dict) -> int:
     return len(protocol["max_impulses_ns"])
@@ -36,8 +44,12 @@ def validate(cfg: Config) -> None:
         raise ValueError(f"--pushes must be at least 1, got {cfg.pushes}")
     if not cfg.max_impulses_ns or min(cfg.max_impulses_ns) < 0:
         raise ValueError("maximum impulses must be non-negative")
+    if max(cfg.max_impulses_ns) > MAX_PUSH_IMPULSE_NS:
+        raise ValueError(f"--max-impulses-ns {max(cfg.max_impulses_ns):g}: at most {MAX_PUSH_IMPULSE_NS:.1f} N s, "
+                         f"a {MAX_PUSH_VELOCITY_MPS:g} m/s change of BRUCE's velocity (see --help)")
     if cfg.pulse_s <= 0 or cfg.recover_s <= cfg.pulse_s:
         raise ValueError("need --pulse-s > 0 and --recover-s > --pulse-s")
+    check_fits_in_memory("--pushes", cfg.pushes, cfg.pushes * len(cfg.max_impulses_ns) * _BYTES_PER_TRIAL)
 
 
 def _key(impulse: float) -> str:
@@ -79,5 +91,8 @@ def plot(data: dict, axes) -> None:
 def report_section(cfg: Config) -> Section:
     def rate(key):
         return Row(f"success at {key} N s", lambda s: s["per_impulse"][key]["success_rate"], ".2f",
-                   paper=lambda p: p.get(key), better="higher")
-    return Section("Push recovery (table 5, figure 5)", [rate(_key(i)) for i in cfg.max_impulses_ns])
+                   paper=lambda p: p.get(key), better="higher", domain=RATE,
+                   trials=lambda s: s["per_impulse"][key]["trials"])
+    return Section("Push recovery (table 5, figure 5)", [rate(_key(i)) for i in cfg.max_impulses_ns],
+                   caption="Every push at its impulse (x, y), green where the robot recovered, red where it fell: "
+                           "the green disk around the origin is what it withstands, from every direction.")

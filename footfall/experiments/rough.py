@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from footfall.experiments.section import Row, Section, lookup
+from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
 from footfall.terrain import TerrainError, rough
@@ -69,13 +69,18 @@ def plot(data: dict, axes) -> None:
 def report_section(cfg: Config) -> Section:
     def rate(amplitude):
         return Row(f"success at +-{100 * amplitude:g} cm",
-                   lambda s: lookup(s["per_level"], "amplitude_m", amplitude, "success_rate"), ".2f")
+                   lambda s: lookup(s["per_level"], "amplitude_m", amplitude, "success_rate"), ".2f", domain=RATE,
+                   trials=lambda s: lookup(s["per_level"], "amplitude_m", amplitude, "trials"))
     return Section("Rough terrain, blind (figure 7)",
                    [rate(a) for a in cfg.amplitudes_m]
-                   + [Row("mean success", lambda s: s["mean_success_rate"], ".2f", better="higher")],
+                   + [Row("mean success", lambda s: s["mean_success_rate"], ".2f", better="higher", domain=RATE,
+                          trials=lambda s: sum(r["trials"] for r in s["per_level"]))],
                    note="The paper: LS has about 60 % more successes than LIPM (no per-level figures).",
                    figures="",
                    extra="`LS trained on rough ground` is the LS policy fine-tuned with `--terrain.levels` (lanes of "
                          "rough blocks up to +-4 cm, a curriculum), and `LS trained with pushes on rough ground` the "
                          "same with the push curriculum too (`--push-curriculum.levels`): beyond the paper, whose "
-                         "policies only saw flat ground.\n\n![rough terrain](rough_comparison.png)")
+                         "policies only saw flat ground.\n\n![rough terrain](rough_comparison.png)\n\n"
+                         "*Success per roughness level, one bar per policy and simulator (hatched: MuJoCo): look "
+                         "for the level at which each policy's bars drop.*",
+                   caption="Success per roughness level for one policy.")

@@ -61,4 +61,5 @@ def report_section(cfg: Config) -> Section:
     return Section("Footstep tracking (table 3)", [
         Row("footstep MAE [m]", lambda s: s["mae_m"], paper=lambda p: p.get("mae_m"), paper_spec=".3f", better="lower"),
         Row("largest error [m]", lambda s: s["max_m"]),
-    ])
+    ], caption="Footstep targets (squares) and touchdowns (crosses), right red, left blue: a cross inside its "
+               "square is a step that landed on its target.")

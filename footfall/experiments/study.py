@@ -1,5 +1,6 @@
 """`footfall study`: configurations trained from scratch with k seeds on one budget, the paper's
-experiments run on every seed, and a README of means with 95 % intervals.
+experiments run on every seed, and a README of estimates with 95 % intervals that stay in each
+metric's domain (footfall.experiments.intervals).
 
 Layout: STUDY/NAME/seed_S/ is a `footfall train` run directory (checkpoint.pt, progress.jsonl,
 train.log) with the experiments in STUDY/NAME/seed_S/eval_SIM/EXPERIMENT.json; STUDY/study.json
@@ -8,8 +9,10 @@ reached the budget is skipped, an interrupted one resumes from its checkpoint, a
 JSON matches the protocol and the checkpoint is not run again. So a study can be carried out in
 several stretches; run the same command again.
 
-A configuration is a planner and the `footfall train` flags on top of the defaults. The readings
-rank two configurations only where their intervals separate.
+A configuration is a planner and the `footfall train` flags on top of the defaults. The reading
+answers the paper's questions first (LS against LIPM; LS with its regulator against without) and
+states a direction only where two intervals separate. README.md and study.png render from
+study.json alone (`footfall study --out STUDY --render`).
 """
 
 from __future__ import annotations
@@ -27,11 +30,13 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from footfall.errors import FootfallError, UsageError
 from footfall.experiments import EXPERIMENTS
+from footfall.experiments.intervals import METHODS
 from footfall.experiments.run import run_experiment
-from footfall.experiments.section import Row, mean_interval, protocol_line
+from footfall.experiments.section import COUNT, YES_NO, Row, protocol_line
 from footfall.io import git_commit, read_jsonl, save_json_atomic
 from footfall.machine import usable_cores
 from footfall.validation import check_output_dir
@@ -73,7 +78,7 @@ def parse_definition(text: str) -> tuple[str, str]:
     """'NAME=FLAGS' -> (NAME, FLAGS); the name becomes a folder, so letters, digits, '_' and '-'."""
     name, sep, flags = text.partition("=")
     if not sep or not name or not all(c.isalnum() or c in "_-" for c in name):
-        raise UsageError(f"--define {text!r}: expected NAME=FLAGS, e.g. ls_kp=\"--planner ls --ls.kp 0.3\"")
+        raise UsageError(f"--define {text!r}: expected NAME=FLAGS, e.g. ls_kp=\"--planner ls --ls.kp 0.5 0.5\"")
     return name, flags.strip()
 
 
@@ -256,94 +261,179 @@ TRAINING_ROWS = [
     Row("samples to the walking bar [M]", lambda r: None if r["bar_samples"] is None else r["bar_samples"] / 1e6,
         ".2f", better="lower"),
     Row("training minutes to the walking bar", lambda r: r["bar_training_min"], ".1f"),
-    Row("seeds that passed the walking bar", lambda r: r["bar_samples"] is not None, "yes/no"),
+    Row("seeds that passed the walking bar", lambda r: r["bar_samples"] is not None, domain=YES_NO),
 ]
 
+# The paper's questions, asked of the built-in configurations: (a, b, question, with the paper's
+# figures). The paper's LS runs its regulator, so its figures only stand beside the planner pair.
+QUESTIONS = (
+    ("ls", "lipm", "LS against LIPM, the paper's comparison", True),
+    ("ls_regulator", "ls", "LS with its Raibert-type regulator against without (the paper credits LS's tracking "
+                           "to the regulator)", False),
+)
 
-def _table(rows: list[Row], per_config: dict[str, list[dict]]) -> list[str]:
-    lines = ["| metric | " + " | ".join(per_config) + " |", "|---" * (len(per_config) + 1) + "|"]
-    for row in rows:
-        lines.append(f"| {row.metric} | " + " | ".join(row.cell(s) for s in per_config.values()) + " |")
-    return lines
+
+class StudySection(NamedTuple):
+    title: str
+    rows: list[Row]
+    per_config: dict[str, list[dict]]
+    """Per configuration, its seeds' summaries."""
+    protocol: str
+    paper: dict[str, dict]
+    """The experiment module's PAPER figures by planner ({} for training)."""
+
+
+def _short(title: str) -> str:
+    return title.split(" (")[0]
 
 
 def separated(row: Row, a: list[dict], b: list[dict]) -> int:
-    """+1 if a is better than b by row with the 95 % intervals apart, -1 if worse, 0 if they
-    overlap (or either has fewer than two seeds)."""
-    va, vb = ([float(v) for v in (row.value(s) for s in x) if v is not None] for x in (a, b))
-    if len(va) < 2 or len(vb) < 2:
+    """+1 if a is better than b by row with their 95 % intervals apart, -1 if worse, 0 if they
+    overlap (or either has fewer than two seeds, or no spread)."""
+    ia, ib = row.interval(a), row.interval(b)
+    if ia is None or ib is None:
         return 0
-    (ma, ha), (mb, hb) = mean_interval(va), mean_interval(vb)
-    if ma + ha < mb - hb:
-        lower = 1
-    elif mb + hb < ma - ha:
-        lower = -1
-    else:
-        return 0
-    return lower if row.better == "lower" else -lower
+    above = ia.separates(ib)
+    return -above if row.better == "lower" else above
 
 
-def readings(sections: list[tuple[str, list[Row], dict[str, list[dict]]]]) -> list[str]:
-    """Sentences for the pairs of configurations whose intervals separate on a ranked row."""
-    out, open_pairs = [], 0
-    for title, rows, per_config in sections:
-        for row in rows:
-            if not row.better:
-                continue
-            for a, b in itertools.combinations(per_config, 2):
-                sign = separated(row, per_config[a], per_config[b])
+def _question(sections: list[StudySection], a: str, b: str, with_paper: bool) -> tuple[str, list[str]]:
+    """One question's answer: a sentence naming the metrics with a direction, and a table of every
+    ranked metric with both configurations' intervals, the direction where they separate (and the
+    paper's figures)."""
+    head = ["metric", a, b, "direction"] + (["paper LS / LIPM"] if with_paper else [])
+    lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    found, ranked = [], 0
+    for sec in sections:
+        for row in (r for r in sec.rows if r.better):
+            ranked += 1
+            sign = separated(row, sec.per_config[a], sec.per_config[b])
+            best = a if sign > 0 else b
+            metric = f"{_short(sec.title)}: {row.metric}"
+            if sign:
+                found.append(f"{metric}, {best} {row.better}")
+            cells = [metric, row.cell(sec.per_config[a]), row.cell(sec.per_config[b]),
+                     f"**{best}** {row.better}" if sign else "overlap"]
+            lines.append("| " + " | ".join(cells + ([row.paper_pair(sec.paper) or "-"] if with_paper else [])) + " |")
+    summary = (f"A direction on {len(found)} of {ranked} metrics ({'; '.join(found)}); on the rest the intervals "
+               "overlap." if found else f"No direction on any of the {ranked} metrics: the intervals overlap.")
+    return summary, lines
+
+
+def _asked(names: list[str]):
+    """The QUESTIONS whose two configurations the study has."""
+    return [q for q in QUESTIONS if q[0] in names and q[1] in names]
+
+
+def answers(data: dict) -> list[str]:
+    """The paper's questions answered in one sentence each, for `footfall report --study`."""
+    sections = _sections(config_from_data(data), data)
+    return [f"- **{question}**: {_question(sections, a, b, paper)[0]}"
+            for a, b, question, paper in _asked(list(data["configurations"]))]
+
+
+def readings(sections: list[StudySection]) -> list[str]:
+    """The paper's questions first (QUESTIONS, for the configurations the study has), then every
+    other pair of configurations whose intervals separate on a ranked row, as one table."""
+    names = list(sections[0].per_config) if sections else []
+    out, asked = [], set()
+    for a, b, question, with_paper in _asked(names):
+        asked.add(frozenset((a, b)))
+        summary, table = _question(sections, a, b, with_paper)
+        out += [f"### {question}", "", summary, "", *table, ""]
+    rest, open_pairs = [], 0
+    for sec in sections:
+        for row in (r for r in sec.rows if r.better):
+            for a, b in itertools.combinations(names, 2):
+                if frozenset((a, b)) in asked:
+                    continue
+                sign = separated(row, sec.per_config[a], sec.per_config[b])
                 if sign == 0:
                     open_pairs += 1
                     continue
                 best, worst = (a, b) if sign > 0 else (b, a)
-                out.append(f"- {title}, {row.metric}: **{best}** is better than {worst} "
-                           f"({row.cell(per_config[best])} vs {row.cell(per_config[worst])}).")
-    out.append(f"- {open_pairs} {'other ' if out else ''}comparisons of ranked rows: the intervals overlap, "
-               "no direction.")
+                rest.append(f"| {_short(sec.title)}: {row.metric} | **{best}** {row.better} | {worst} | "
+                            f"{row.cell(sec.per_config[best])} vs {row.cell(sec.per_config[worst])} |")
+    if rest or open_pairs:
+        out += ["### Every other pair of configurations", "",
+                f"Where the intervals separate; on the other {open_pairs} comparisons they overlap. Among this many "
+                "95 % intervals a few separate by chance alone.", ""]
+        if rest:
+            out += ["| metric | direction | than | intervals |", "|---|---|---|---|", *rest, ""]
     return out
 
 
-def _sections(cfg: StudyConfig, data: dict) -> tuple[dict[str, tuple[str, list[Row], dict[str, list[dict]]]], dict]:
-    """Keyed "training" and by experiment name: (title, rows, per-configuration seed summaries);
-    and each title's protocol line."""
+def _sections(cfg: StudyConfig, data: dict) -> list[StudySection]:
+    """Training, then the experiments in cfg's order, each with every configuration's seed summaries."""
     configs = data["configurations"]
     training = {name: list(c["seeds"].values()) for name, c in configs.items()}
-    sections = {"training": ("Training", TRAINING_ROWS, training)}
-    protocols = {"Training": "samples and the training clock at the first checkpoint that passed the walking bar "
-                             "(footfall train --check-every)"}
+    sections = [StudySection("Training", TRAINING_ROWS, training,
+                             "samples and the training clock at the first checkpoint that passed the walking bar "
+                             "(footfall train --check-every)", {})]
     for exp in cfg.experiments:
         protocol = _experiment_config(cfg, exp)
         section = EXPERIMENTS[exp].report_section(protocol)
         per_config = {name: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
                       for name, c in configs.items()}
-        sections[exp] = (section.title, section.rows, per_config)
-        protocols[section.title] = protocol_line(protocol)
-    return sections, protocols
+        sections.append(StudySection(section.title, section.rows, per_config, protocol_line(protocol),
+                                     EXPERIMENTS[exp].PAPER))
+    return sections
+
+
+def _table(sec: StudySection) -> list[str]:
+    """The section's rows, one column per configuration, the interval's method, and the paper's
+    figures where it gives any."""
+    with_paper = any(row.paper_pair(sec.paper) for row in sec.rows)
+    names = list(sec.per_config)
+    head = ["metric", "interval", *names] + (["paper LS / LIPM"] if with_paper else [])
+    lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    for row in sec.rows:
+        cells = [row.metric, row.method, *(row.cell(sec.per_config[n]) for n in names)]
+        lines.append("| " + " | ".join(cells + ([row.paper_pair(sec.paper) or "-"] if with_paper else [])) + " |")
+    return lines
+
+
+def config_from_data(data: dict) -> StudyConfig:
+    """The StudyConfig a study.json was written with, as far as its tables need it."""
+    seeds = [s for c in data["configurations"].values() for s in c["seeds"].values()]
+    ran = {exp for s in seeds for exp in s["summaries"]}
+    return StudyConfig(configurations={name: c["flags"] for name, c in data["configurations"].items()},
+                       seeds=max(len(c["seeds"]) for c in data["configurations"].values()),
+                       iterations=data["iterations"], sim=data["sim"],
+                       experiments=tuple(e for e in NUMERIC_EXPERIMENTS if e in ran), quick=data["quick"])
 
 
 def render(cfg: StudyConfig, data: dict) -> str:
     configs = data["configurations"]
-    sections, protocols = _sections(cfg, data)
+    sections = _sections(cfg, data)
     lines = [
         "# footfall study", "",
         f"Generated by `footfall study` at commit {data['git_commit']}: {len(configs)} configurations, "
         f"{cfg.seeds} seeds each, {cfg.iterations} iterations each from scratch, evaluated in {cfg.sim}"
-        f"{' (quick protocols)' if cfg.quick else ''}. Cells: the mean over seeds +- the half-width of its "
-        "95 % interval (Student's t); seed-level numbers are in study.json. In all it took "
-        f"{data['training_min']:.0f} min of training (each run's own clock; runs side by side share the cores) "
-        f"and {data['evaluation_min']:.0f} min of evaluation.", "",
+        f"{' (quick protocols)' if cfg.quick else ''}. In all it took {data['training_min']:.0f} min of training "
+        "(each run's own clock; runs side by side share the cores) and "
+        f"{data['evaluation_min']:.0f} min of evaluation; every seed's numbers are in study.json.", "",
+        "Cells: over the seeds, the estimate and its 95 % interval [low, high], by what the metric is (each "
+        "table's interval column):", "",
+        *[f"- {method}: {text};" for method, text in METHODS.items()],
+        "- proportions show the events out of the pooled trials where they count runs (falls, yes/no per seed); "
+        "a continuous metric on which every seed gave the same number shows \"(every seed)\": no interval, and "
+        "no direction from it.", "",
+        "A direction (one configuration better than another) is stated only where the two intervals do not overlap.",
+        "",
         "| configuration | `footfall train` flags |", "|---|---|",
         *[f"| {name} | `{c['flags']}` |" for name, c in configs.items()], "",
-        "## Reading", "", *data["readings"], "",
+        "## Reading", "", *readings(sections),
     ]
-    for title, rows, per_config in sections.values():
-        lines += [f"## {title}", "", f"Protocol: {protocols[title]}.", "", *_table(rows, per_config), ""]
-    velocity = None
-    if "velocity" in sections:
-        _, rows, per_config = sections["velocity"]
-        velocity = (next(r for r in rows if r.metric == "MAE [m/s]"), per_config)
+    for sec in sections:
+        lines += [f"## {sec.title}", "", f"Protocol: {sec.protocol}.", "", *_table(sec), ""]
+    velocity = next(((next(r for r in sec.rows if r.metric == "MAE [m/s]"), sec.per_config)
+                     for sec in sections if sec.title.startswith("Velocity")), None)
     lines += _stability_table(configs, velocity)
-    lines += ["![every seed](study.png)", ""]
+    lines += ["![every seed](study.png)", "",
+              "*Every ranked metric: one dot per seed, and the estimate with its 95 % interval beside them; a "
+              "count k/n under a configuration where only k of its n seeds have the number. Look for intervals "
+              "that do not overlap.*", ""]
     return "\n".join(lines)
 
 
@@ -352,55 +442,77 @@ def _stability_table(configs: dict, velocity: tuple[Row, dict[str, list[dict]]] 
     velocity experiment's MAE row and its per-configuration summaries, if it was run)."""
     durations = " / ".join(f"{t:.2f}" for t in STABILITY_STEP_DURATIONS_S)
 
-    def numbers(xs):
+    def factors(xs):
         return " / ".join(f"{x:.2g}" if math.isfinite(x) else "overflow" for x in xs)
+
+    def speeds(xs, factor):
+        # a walker whose speed error grows from step to step has no speed to speak of after 40 steps
+        return " / ".join(f"{x:.2g}" if f < 1 else "diverges" for x, f in zip(xs, factor))
 
     lines = ["## Stability analysis beside the measured tracking", "",
              "What each configuration's planner asks of a walker that lands exactly on its targets "
-             "(`footfall.planners.stability`; README, \"The regulator\"): the per-step factor on a speed error "
+             "(`footfall.planners.stability`): the per-step factor on a speed error "
              f"(< 1: it dies out) at T_d = {durations} s, {STABILITY_CMD_MPS} m/s from 0.05 m/s too fast, on a "
              "point-foot LIPM (speed set by the foot against the CoM) and on a kinematic walker (speed = step "
-             "length / T_d, a policy that tracks footsteps and nothing else), and the kinematic walker's speed "
-             "after 40 steps. Beside it the trained policies' measured velocity MAE.", "",
+             "length / T_d, a policy that tracks footsteps and nothing else), and the speed the kinematic walker "
+             "settles at after 40 steps (\"diverges\" where its factor is 1 or more). Beside it the trained "
+             "policies' measured velocity MAE.", "",
              "| configuration | LIPM walker: factor per step | kinematic walker: factor per step | "
              "kinematic walker: speed after 40 steps [m/s] | measured velocity MAE [m/s] |", "|---|---|---|---|---|"]
     for name, c in configs.items():
         st = c["stability"]
         measured = "-" if velocity is None else velocity[0].cell(velocity[1].get(name, []))
-        lines.append(f"| {name} | {numbers(st['lipm']['factor'])} | {numbers(st['kinematic']['factor'])} | "
-                     f"{numbers(st['kinematic']['speed_mps'])} | {measured} |")
+        lines.append(f"| {name} | {factors(st['lipm']['factor'])} | {factors(st['kinematic']['factor'])} | "
+                     f"{speeds(st['kinematic']['speed_mps'], st['kinematic']['factor'])} | {measured} |")
     return lines + [""]
 
 
 def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
-    """Every ranked row: one dot per seed, the mean and its interval, per configuration."""
+    """Every ranked row: one dot per seed, the estimate and its interval, per configuration."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    panels = [(row, per_config) for _, rows, per_config in _sections(cfg, data)[0].values()
-              for row in rows if row.better]
+    panels = [(row, sec.per_config) for sec in _sections(cfg, data) for row in sec.rows if row.better]
     cols = 4
     rows = -(-len(panels) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.4 * rows), constrained_layout=True, squeeze=False)
     for ax, (row, per_config) in zip(axes.flat, panels):
         for k, (name, summaries) in enumerate(per_config.items()):
-            values = [float(v) for v in (row.value(s) for s in summaries) if v is not None]
+            values = [v for v in (row.on_scale(s) for s in summaries) if v is not None]
             ax.plot([k] * len(values), values, "o", alpha=0.5, color=f"C{k}")
             if len(values) < len(summaries):  # seeds without a value: never passed the bar, or not evaluated
                 ax.annotate(f"{len(values)}/{len(summaries)}", (k, 0.02), xycoords=("data", "axes fraction"),
                             ha="center", fontsize=7, color=f"C{k}")
-            if len(values) > 1:
-                mean, half = mean_interval(values)
-                ax.errorbar(k + 0.15, mean, yerr=half, fmt="s", color=f"C{k}", capsize=3)
+            interval = row.interval(summaries)
+            if interval is not None:
+                est = interval.estimate
+                ax.errorbar(k + 0.15, est, yerr=[[est - interval.low], [interval.high - est]], fmt="s",
+                            color=f"C{k}", capsize=3)
         ax.set_xticks(range(len(per_config)), list(per_config), fontsize=7, rotation=20)
-        ax.set_title(row.metric, fontsize=8)
+        ax.set_title(row.metric + (" (rate of the trials)" if row.domain == COUNT else ""), fontsize=8)
     for ax in list(axes.flat)[len(panels):]:
         ax.axis("off")
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
+
+
+def write_tables(root: Path, data: dict | None = None) -> Path:
+    """README.md and study.png of the study in root from its study.json (or from data, which is
+    saved there first): no training and no evaluation."""
+    if data is None:
+        path = root / "study.json"
+        if not path.is_file():
+            raise UsageError(f"--out {root}: no study.json there to render")
+        data = read_json(path)
+    else:
+        save_json_atomic(data, root / "study.json")
+    cfg = config_from_data(data)
+    plot(cfg, data, root / "study.png")
+    (root / "README.md").write_text(render(cfg, data))
+    return root / "README.md"
 
 
 def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
@@ -415,9 +527,6 @@ def run_study(cfg: StudyConfig, out: str | Path, log=print) -> Path:
     evaluate_all(cfg, root, log)
     data = collect(cfg, root, tasks)
     data["stretch_wall_clock_s"] = round(time.perf_counter() - t0, 1)
-    data["readings"] = readings(list(_sections(cfg, data)[0].values()))  # for `footfall report --study`
-    save_json_atomic(data, root / "study.json")
-    plot(cfg, data, root / "study.png")
-    (root / "README.md").write_text(render(cfg, data))
-    log(f"wrote {root / 'README.md'} ({(time.perf_counter() - t0) / 60:.1f} min this stretch)")
-    return root / "README.md"
+    readme = write_tables(root, data)
+    log(f"wrote {readme} ({(time.perf_counter() - t0) / 60:.1f} min this stretch)")
+    return readme

@@ -55,4 +55,6 @@ def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | N
 
 
 def report_section(cfg: Config) -> Section:
-    return Section("Motion tiles (figure 3)", note="Right targets red, left blue.", figures="every")
+    return Section("Motion tiles (figure 3)", note="Right targets red, left blue.", figures="every",
+                   caption=f"{cfg.tiles} frames {cfg.interval_s:g} s apart at {cfg.vx_mps:g} m/s: look for each "
+                           "foot landing on its target.")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from footfall.experiments.section import Row, Section
+from footfall.experiments.section import SIGNED, YES_NO, Row, Section
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -79,6 +79,7 @@ def report_section(cfg: Config) -> Section:
     return Section("Velocity tracking (table 2, figure 4)", [
         Row("MAE [m/s]", lambda s: s["mae_mps"], paper=lambda p: p.get("mae_mps"), better="lower"),
         Row("std [m/s]", lambda s: s["std_mps"], paper=lambda p: p.get("std_mps"), better="lower"),
-        Row("mean v_x [m/s]", lambda s: s["mean_mps"], ".3f"),
-        Row("fell", lambda s: s["fell"], "yes/no"),
-    ])
+        Row("mean v_x [m/s]", lambda s: s["mean_mps"], ".3f", domain=SIGNED),
+        Row("fell", lambda s: s["fell"], domain=YES_NO),
+    ], caption="Left: the base's forward velocity (blue) under the stepped command (black); right: each step's "
+               "mean velocity against the constant command. Look for how closely and how soon blue follows black.")

@@ -59,6 +59,15 @@ BAR_FOOTSTEP_ERROR_M = 0.02
 BAR_STAND_DRIFT_M = 0.2
 
 
+def bar_description() -> str:
+    """The walking bar's criteria and thresholds, as `footfall check --help` states them."""
+    mae = " or ".join(f"{limit:g} m/s for {planner.upper()}" for planner, limit in BAR_VELOCITY_MAE_MPS.items())
+    return (f"The walking bar is four criteria: no fall under any of the {len(COMMANDS)} commands; per-step "
+            f"velocity MAE at 0.5 m/s (T_d 0.25 s) at most {mae}; mean footstep error at 0.6 m/s at most "
+            f"{BAR_FOOTSTEP_ERROR_M:g} m; drift when stepping in place (over --seconds, default 20 s) at most "
+            f"{BAR_STAND_DRIFT_M:g} m.")
+
+
 def walking_bar(report: dict) -> list[dict]:
     """Each criterion of the walking bar with its measured value and verdict."""
     rows = {r["command"]: r for r in report["results"]}

@@ -1,8 +1,8 @@
 """BRUCE facts: kinematic tree, inertias, limits, actuators and the nominal pose.
 
 Numbers are read from Westwood Robotics' published model (v0.0.3 URDF, v0.0.5 controller
-macros) as summarised in `shared/specs/bruce.md`; the model file itself is our own
-(`footfall/robot/urdf.py` writes `bruce.urdf` from these tables).
+macros) and the BRUCE data sheet; the model file itself is our own (`footfall/robot/urdf.py`
+writes `bruce.urdf` from these tables).
 
 Frames follow the Westwood URDF: every joint turns about its local z axis, legs hang straight
 down at zero angles; in the base frame hip yaw is +z, hip roll +x, hip pitch / knee / ankle -y.
@@ -162,3 +162,10 @@ SOLE_POINT_M = (SOLE_DEPTH_M, 0.0, 0.0)
 # Height of the base origin above flat ground at the nominal pose: the soles sit at
 # (0.04, +-0.07, -0.42) m in the base frame (checked by tests/test_robot.py).
 NOMINAL_BASE_HEIGHT_M = 0.42
+
+# The largest push worth asking for, as the velocity change it gives the base: 3.4x what one step
+# of the planners' longest length catches (capture point: 0.30 m x sqrt(9.81 / 0.42 m) = 1.45 m/s,
+# about the paper's largest push, 7 N s); beyond it a robot can only fall. As an impulse on
+# BRUCE's 4.65 kg: 23.2 N s.
+MAX_PUSH_VELOCITY_MPS = 5.0
+MAX_PUSH_IMPULSE_NS = MAX_PUSH_VELOCITY_MPS * TOTAL_MASS_KG

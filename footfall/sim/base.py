@@ -57,5 +57,10 @@ class SimBackend(Protocol):
     def set_friction_and_mass(self, friction_scale: Tensor, added_base_mass_kg: Tensor) -> None:
         """Per-robot ground-friction factor (N,) and mass added to the base (N,) kg, for the whole run."""
 
+    def model_fault(self, world: int) -> str | None:
+        """What is wrong with world's own model where a field of it randomised per robot (friction,
+        masses, PD gains) is not finite, by name; None where they all are. A state that goes
+        non-finite again right after every reset is such a fault, which no reset mends."""
+
     def close(self) -> None:
         """Release the engine's resources (worlds, connections, files); the backend is unusable after."""

@@ -81,6 +81,8 @@ class MujocoBatch:
         self._nominal_kp = np.array(physics.kp_nm_per_rad, dtype=np.float64)
         self._nominal_kd = np.array(physics.kd_nms_per_rad, dtype=np.float64)
         self._nominal_friction = self._friction.copy()
+        self._per_world = {"geom_friction": self._friction, "body_mass": self._mass,
+                           "actuator_gainprm": self._gain, "actuator_biasprm": self._bias}
         self._nominal_base_mass = float(m.body_mass[self._base_id])
         self._state: RobotState | None = None  # built once per state change: a step reads it 2-3 times
         self.reset_to_home(np.arange(num_envs))
@@ -147,6 +149,12 @@ class MujocoBatch:
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
         self._xfrc[:, self._base_id, :3] = force_n.numpy()
+
+    def model_fault(self, world: int) -> str | None:
+        for name, values in self._per_world.items():
+            if not np.isfinite(values[world]).all():
+                return f"its model's {name} is not finite"
+        return None
 
     def close(self) -> None:
         self.batch = None  # mjbatch frees its worlds and threads with the object

@@ -242,6 +242,15 @@ class PyBulletSim:
             pb.changeDynamics(r, -1, mass=self._masses[i, 0], physicsClientId=c)
         self._state = None
 
+    def model_fault(self, world: int) -> str | None:
+        c = self._clients[world]
+        friction = pb.getDynamicsInfo(self._grounds[world], -1, physicsClientId=c)[1]
+        for name, values in (("ground friction", [friction]), ("masses", self._masses[world]),
+                             ("kp", self.kp[world]), ("kd", self.kd[world])):
+            if not np.isfinite(values).all():
+                return f"its {name} is not finite"
+        return None
+
     def set_state(self, ids: Tensor, base_pos: Tensor, base_quat: Tensor, joint_pos: Tensor,
                   base_lin_vel: Tensor | None = None, joint_vel: Tensor | None = None) -> None:
         for row, i in enumerate(ids.tolist()):

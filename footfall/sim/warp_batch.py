@@ -156,6 +156,12 @@ class WarpBatch:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
         self._xfrc[:, self._base_id, :3] = force_n.to(self.device)
 
+    def model_fault(self, world: int) -> str | None:
+        for name in _PER_WORLD:
+            if not bool(torch.isfinite(wp.to_torch(getattr(self._m, name))[world]).all()):  # (N, ...) each
+                return f"its model's {name} is not finite"
+        return None
+
     def close(self) -> None:
         self._m = self._d = self._graph = None
 

@@ -13,6 +13,9 @@ from footfall.robot import constants as C
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of, within
 
+_PUSH_BOUND_HELP = (f"m/s per axis, at most {C.MAX_PUSH_VELOCITY_MPS:g}: 3.4x what BRUCE's longest step catches; "
+                    f"beyond it a robot can only fall")
+
 
 def training_physics() -> PhysicsConfig:
     """The MuJoCo model PPO trains on: 10 ms physics steps, UCLA's MJCF rotor inertia (10x the data
@@ -99,7 +102,8 @@ class Randomization:
     DOMAINS: ClassVar = {"friction": (POSITIVE, ORDERED), "added_base_mass_kg": (ORDERED,),
                          "kp_scale": (POSITIVE, ORDERED), "kd_scale": (NON_NEGATIVE, ORDERED),
                          "motor_strength": (POSITIVE, ORDERED), "push_interval_s": (POSITIVE,),
-                         "push_velocity_mps": (NON_NEGATIVE,)}
+                         "push_velocity_mps": (within(0, C.MAX_PUSH_VELOCITY_MPS),)}
+    HELP: ClassVar = {"push_velocity_mps": _PUSH_BOUND_HELP}
 
 
 @dataclass
@@ -148,7 +152,8 @@ class PushCurriculum:
     max_velocity_mps: float = 1.5
     """A 7 N s push, the test's largest, changes BRUCE's 4.65 kg by 1.5 m/s."""
 
-    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (NON_NEGATIVE,)}
+    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (within(0, C.MAX_PUSH_VELOCITY_MPS),)}
+    HELP: ClassVar = {"max_velocity_mps": _PUSH_BOUND_HELP}
 
     def velocities(self, base_mps: float) -> list[float]:
         """v_k per level, m/s."""

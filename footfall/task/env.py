@@ -11,6 +11,11 @@ One `step(actions)`:
 `extras["log"]` keys (means over environments this step): `rew/<term>` weighted reward terms,
 `metrics/velocity_error_mps`, `metrics/footstep_error_m` (touchdowns this step),
 `metrics/nonfinite_resets` (count), `metrics/falls` (count).
+
+A world whose simulation fails again right after each reset has a fault in its model (a randomised
+field gone non-finite), which no reset mends: it is taken out of the batch (`retired`: no longer
+stepped, reset or rewarded, never done, out of the means) and named once in `extras["retired"]`,
+{world: what is wrong}; if every world is out, the run cannot go on (RunError).
 """
 
 from __future__ import annotations
@@ -22,12 +27,19 @@ from torch import Tensor
 from footfall.controller.controller import FootstepController, Perception
 from footfall.controller.loop import ControlLoop
 from footfall.controller.observations import OBS_DIM, noise_scale
+from footfall.errors import RunError
 from footfall.planners import make_planner
 from footfall.geometry import from_heading_frame
 from footfall.robot import constants as C
 from footfall.sim.backends import make_backend
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
+
+# A world whose simulation fails within this many control steps of the reset that followed its
+# last failure, _FAULT_REPEATS failures in a row, is faulty: reset standing, a robot cannot fall,
+# let alone blow up honestly, within 0.1 s.
+_EARLY_STEPS = 5
+_FAULT_REPEATS = 3
 
 
 class WalkingEnv:
@@ -65,6 +77,9 @@ class WalkingEnv:
         self._resample_every = max(1, int(round(cfg.command_resample_s / self.dt_s)))
         self._push_every = max(1, int(round(cfg.randomization.push_interval_s / self.dt_s)))
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
+        self.retired = torch.zeros(n, dtype=torch.bool, device=dev)
+        self._any_retired = False  # a Python flag: the common case costs no device read per step
+        self._failure_streak = torch.zeros(n, dtype=torch.long, device=dev)
         self.actions = torch.zeros(n, C.NUM_JOINTS, device=dev)
         self.prev_actions = torch.zeros_like(self.actions)
         self.prev_prev_actions = torch.zeros_like(self.actions)
@@ -89,8 +104,10 @@ class WalkingEnv:
 
     def step(self, actions: Tensor) -> tuple[TensorDict, Tensor, Tensor, dict]:
         cfg = self.cfg
-        out = self.loop.step(actions)
+        out = self.loop.step(actions, ~self.retired if self._any_retired else None)
         state, events, nonfinite = out.state, out.events, out.sim_failed
+        log_nonfinite = nonfinite.sum().float()
+        retired_now = self._retire_faulty(nonfinite)
         self.prev_prev_actions, self.prev_actions, self.actions = self.prev_actions, self.actions, out.actions
         self.episode_length_buf += 1
         self._push()
@@ -100,7 +117,8 @@ class WalkingEnv:
         raw = torch.stack([term(inputs) for term in R.TERMS.values()])  # (terms, N)
         weighted = raw * self._weight_per_step  # one product and one mean for all terms
         reward = weighted.sum(0)
-        log = dict(zip(self._reward_keys, weighted.mean(1).tolist()))
+        in_batch = weighted[:, ~self.retired] if self._any_retired else weighted
+        log = dict(zip(self._reward_keys, in_batch.mean(1).tolist()))
         if cfg.command_curriculum.enabled:
             self._episode_velocity_reward += raw[list(R.TERMS).index("velocity_tracking")]
 
@@ -108,15 +126,22 @@ class WalkingEnv:
             reward = torch.clamp(reward, min=0.0)
         fell = out.fell
         time_out = self.episode_length_buf >= self.max_episode_length
+        if self._any_retired:
+            fell, time_out, nonfinite = fell & ~self.retired, time_out & ~self.retired, nonfinite & ~self.retired
+            reward[self.retired] = 0.0
         reward -= cfg.rewards.termination * fell.float()
         reward[nonfinite] = 0.0  # the state was replaced by the home pose: nothing to credit
         done = fell | time_out | nonfinite
 
         cmd_world = from_heading_frame(self.ctrl.cmd_vel, self.ctrl.heading)
-        log["metrics/velocity_error_mps"] = torch.linalg.norm(cmd_world - state.base_lin_vel[:, :2], dim=-1).mean()
-        if events.touchdown.any():
-            log["metrics/footstep_error_m"] = events.touchdown_error_m[events.touchdown].mean()
-        log["metrics/nonfinite_resets"] = nonfinite.sum().float()
+        velocity_error = torch.linalg.norm(cmd_world - state.base_lin_vel[:, :2], dim=-1)
+        touchdown = events.touchdown
+        if self._any_retired:
+            velocity_error, touchdown = velocity_error[~self.retired], touchdown & ~self.retired
+        log["metrics/velocity_error_mps"] = velocity_error.mean()
+        if touchdown.any():
+            log["metrics/footstep_error_m"] = events.touchdown_error_m[touchdown].mean()
+        log["metrics/nonfinite_resets"] = log_nonfinite
         log["metrics/falls"] = fell.sum().float()
 
         done_ids = torch.nonzero(done).squeeze(-1)
@@ -134,6 +159,8 @@ class WalkingEnv:
         self._sample_commands(torch.nonzero(resample).squeeze(-1))
         self._obs = self._observations()
         extras = {"time_outs": time_out & ~fell, "log": log}
+        if retired_now:
+            extras["retired"] = retired_now
         return self._obs, reward, done, extras
 
     def curriculum_state(self) -> dict:
@@ -151,6 +178,23 @@ class WalkingEnv:
         self.command_scale = float(state.get("command_scale", self.command_scale))
 
     # --- pieces --------------------------------------------------------------------------
+    def _retire_faulty(self, failed: Tensor) -> dict[int, str]:
+        """Take the worlds whose simulation keeps failing right after its reset out of the batch;
+        returns {world: what is wrong with its model} for those taken out now."""
+        streak = self._failure_streak
+        streak[failed] += 1
+        streak[~failed & (self.episode_length_buf > _EARLY_STEPS)] = 0  # it lived: that failure was its state's
+        faulty = torch.nonzero((streak >= _FAULT_REPEATS) & ~self.retired).squeeze(-1).tolist()
+        if not faulty:
+            return {}
+        found = {i: self.sim.model_fault(i) or "no randomised field of its model is non-finite" for i in faulty}
+        self.retired[faulty] = True
+        self._any_retired = True
+        if bool(self.retired.all()):
+            raise RunError(f"every world's simulation fails again right after its reset (world {faulty[0]}: "
+                           f"{found[faulty[0]]}): nothing is left to train on")
+        return found
+
     def _uniform(self, bounds: tuple[float, float], *shape: int) -> Tensor:
         lo, hi = bounds
         return lo + (hi - lo) * torch.rand(*shape, generator=self.generator, device=self.device)
@@ -226,7 +270,7 @@ class WalkingEnv:
         self.push_level[ids] = (self.push_level[ids] + step).clamp(0, self.cfg.push_curriculum.levels - 1)
 
     def _push(self) -> None:
-        due = (self.episode_length_buf % self._push_every == 0) & (self.episode_length_buf > 0)
+        due = (self.episode_length_buf % self._push_every == 0) & (self.episode_length_buf > 0) & ~self.retired
         ids = torch.nonzero(due).squeeze(-1)
         if len(ids) and self._push_velocity_mps.max() > 0:
             v = self._push_velocity_mps[self.push_level[ids]].unsqueeze(-1)  # (M, 1) per robot's level

@@ -37,13 +37,15 @@ from torch.utils.tensorboard import SummaryWriter
 from footfall.controller.observations import LAYOUT_ID, OBS_DIM
 from footfall.controller.policy import FORMAT, policy_from_checkpoint, read_checkpoint, save_atomic
 from footfall.errors import PolicyError
-from footfall.io import git_commit, read_jsonl
+from footfall.io import append_line, git_commit, read_jsonl, write_atomic
 from footfall.planners import planner_reading
 from footfall.robot import constants as C
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
 from footfall.training.distributed import SINGLE, Rank, broadcast_flag, threads_per_process
 from footfall.training.ppo_config import PPOConfig
+from footfall.training.precision import choose_precision
+from footfall.training.symmetry_update import LeanSymmetry
 
 CHECKPOINT = "checkpoint.pt"
 BAR_CHECKPOINT = "checkpoint_bar.pt"
@@ -72,7 +74,7 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
 
 
 # Settings a resumed run may change: they do not alter what is learned.
-_RESUMABLE = {"task.num_threads", "task.device", "ppo.max_iterations", "ppo.save_interval"}
+_RESUMABLE = {"task.num_threads", "task.device", "ppo.max_iterations", "ppo.save_interval", "ppo.mixed_precision"}
 
 
 def _config_changes(old_meta: dict, new_meta: dict, default_meta: dict | None = None) -> list[str]:
@@ -164,14 +166,19 @@ class Trainer:
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
         self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
-        rsl_cfg = ppo.rsl_rl_dict()
+        mini_batch = local.num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
+        self.precision = choose_precision(ppo.mixed_precision, self.env.device, OBS_DIM, C.NUM_JOINTS,
+                                          ppo.hidden_dims, mini_batch)
+        rsl_cfg = ppo.rsl_rl_dict(self.precision.mixed_precision)
         if rank.world_size > 1:
             rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
         with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints both networks
             self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, str(self.env.device))
+        if self.alg.symmetry is not None:
+            self.alg.symmetry = LeanSymmetry(self.alg.symmetry, self.alg.critic, ppo.symmetry_critic)
         self.meta = policy_meta(task, ppo)
         self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0,
-                         check_wall_clock_s=0.0, procs=rank.world_size)
+                         check_wall_clock_s=0.0, procs=rank.world_size, precision=self.precision.record())
         if loaded is not None:
             self.alg.load(loaded, None, True)
             for key in ("iterations", "samples", "wall_clock_s", "check_wall_clock_s", "walking_bar"):
@@ -208,6 +215,7 @@ class Trainer:
 
     def learn(self, iterations: int, log=print) -> dict:
         env, alg, n, main = self.env, self.alg, self.env.num_envs, self.rank.is_main
+        report = log  # every process names its own faulty worlds
         if not main:
             log = lambda _: None  # noqa: E731
         writer = SummaryWriter(str(self.run_dir / "tb")) if main else None
@@ -228,6 +236,9 @@ class Trainer:
                         actions = alg.act(obs)
                         obs, reward, done, extras = env.step(actions)
                         alg.process_env_step(obs, reward, done, extras)
+                        for world, fault in extras.get("retired", {}).items():
+                            report(f"world {n * self.rank.rank + world} taken out of training: its simulation "
+                                   f"fails again right after every reset; {fault}")
                         for key, value in extras["log"].items():
                             sums[key] = sums.get(key, 0.0) + float(value)
                             counts[key] = counts.get(key, 0) + 1
@@ -254,6 +265,7 @@ class Trainer:
                 last = {
                     "iteration": it, "samples": self.meta["samples"], "wall_clock_s": round(self.meta["wall_clock_s"], 2),
                     "samples_per_s": samples / t_iter, "collect_fraction": t_collect / t_iter,
+                    "mixed_precision": self.precision.mixed_precision,
                     "mean_reward": sum(done_rewards) / len(done_rewards) if done_rewards else float("nan"),
                     "mean_episode_length_s": (sum(done_lengths) / len(done_lengths) * env.dt_s) if done_lengths else float("nan"),
                     "action_std": float(alg.get_policy().output_std.detach().mean()),
@@ -272,8 +284,7 @@ class Trainer:
                             if key != "iteration":
                                 writer.add_scalar(key, value, it)
                         # after the checkpoint: a resume from it never repeats a row
-                        progress.write(json.dumps(last) + "\n")
-                        progress.flush()
+                        append_line(progress, json.dumps(last) + "\n")
                 if stop:
                     log(f"stopping at the walking bar (--until-bar): {self.run_dir / BAR_CHECKPOINT}")
                     break
@@ -295,8 +306,9 @@ class Trainer:
         path = self.run_dir / "progress.jsonl"
         if path.is_file():
             kept = [r for r in read_jsonl(path) if r.get("iteration", math.inf) <= self.meta["iterations"]]
-            path.write_text("".join(json.dumps(r) + "\n" for r in kept))
-        return open(path, "a")
+            text = "".join(json.dumps(r) + "\n" for r in kept)
+            write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+        return open(path, "ab", buffering=0)  # each row on disk at once, or cut back (append_line)
 
     def _check(self, row: dict, log) -> bool:
         """Walk the walking bar with the current policy; add its figures to the progress row and
