@@ -177,6 +177,15 @@ def save_json_atomic(obj, path: str | Path) -> Path:
     return write_atomic(path, write)
 
 
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    return write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def save_figure_atomic(fig, path: str | Path, dpi: int) -> Path:
+    """A matplotlib figure, its format from path's suffix (the temporary file has none)."""
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, format=Path(path).suffix.lstrip("."), dpi=dpi))
+
+
 def git_commit() -> str:
     """The short commit of the checkout footfall runs from, recorded with every result."""
     try:

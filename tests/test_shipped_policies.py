@@ -7,7 +7,10 @@ import torch
 from footfall.controller.observations import LAYOUT_ID
 from footfall.controller.policy import load_policy, training_cost
 from footfall.evaluation.rollout import make_sim, rollout
+from footfall.experiments.walking_bar import run_check, walking_bar
 from footfall.policies import SHIPPED, resolve
+
+BAR_HOLDERS = ("ls", "lipm")  # trained from scratch with the defaults, end of the default budget
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -21,7 +24,7 @@ def test_shipped_policy_metadata_records_how_it_was_made(name):
     assert (meta["task"].get("push_curriculum", {}).get("levels", 0) > 0) == (name == "ls_robust")
     assert meta["command"].startswith("footfall train") and meta["git_commit"]
     cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
-    assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] > 500
+    assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] >= 500
     assert list(meta["command_ranges"]["step_duration_s"]) == [0.2, 0.4]
 
 
@@ -35,3 +38,12 @@ def test_shipped_policy_walks_forward_without_falling(name, sim):
     advance = float(log.final_xy[0, 0] - log.start_xy[0, 0])
     assert advance > 0.6 * vx * (seconds - settle)  # at least 60 % of the commanded distance
     assert np.mean(log.footstep_error_m[0]) < 0.05  # it walks on its footsteps
+
+
+@pytest.mark.parametrize("sim", ["mujoco", pytest.param("pybullet", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("name", BAR_HOLDERS)
+def test_the_paper_policies_pass_the_walking_bar(name, sim):
+    """The contract of what ships: `footfall check NAME --require-bar`, all ten commands for 20 s."""
+    report = run_check(name, sim=sim)
+    failed = [c["criterion"] for c in walking_bar(report) if not c["passed"]]
+    assert not failed, failed

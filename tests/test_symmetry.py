@@ -97,8 +97,8 @@ def test_the_lean_update_learns_bit_for_bit_what_rsl_rls_symmetry_does(tmp_path)
     """Skipping rsl_rl's logging-only actor pass changes the cost, not the learning."""
     from rsl_rl.extensions import Symmetry
 
-    lean = _trainer(tmp_path, "lean")
-    plain = _trainer(tmp_path, "plain")
+    lean = _trainer(tmp_path, "lean", symmetry_critic=True)
+    plain = _trainer(tmp_path, "plain", symmetry_critic=True)
     s = plain.alg.symmetry
     plain.alg.symmetry = Symmetry(s.env, s.data_augmentation_func, True, False, 0.0)
     for trainer in (lean, plain):

@@ -59,8 +59,9 @@ def add_parser(sub) -> None:
                    help="a configuration: footfall train flags on top of the defaults, e.g. "
                         "ls_kp=\"--planner ls --ls.kp 0.5 0.5\" (repeatable)")
     p.add_argument("--seeds", type=int_at_least(2), default=3, help="seeds per configuration (default: 3)")
-    p.add_argument("--iterations", type=int_at_least(1), default=600,
-                   help="PPO iterations per run, the same for all (default: 600 = 14.7 M samples)")
+    p.add_argument("--iterations", type=int_at_least(1), default=StudyConfig.iterations,
+                   help=f"PPO iterations per run, the same for all (default: {StudyConfig.iterations}, "
+                        f"footfall train's)")
     p.add_argument("--sim", choices=list(SIMULATORS), default="pybullet", help="evaluation simulator (default: pybullet)")
     p.add_argument("--experiments", nargs="+", choices=list(NUMERIC_EXPERIMENTS), default=list(NUMERIC_EXPERIMENTS),
                    help="experiments run on every seed (default: all with numbers)")

@@ -25,6 +25,7 @@ from footfall.experiments import EXPERIMENTS, push, study as study_tables
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
 from footfall.policies import resolve
+from footfall.io import save_figure_atomic, write_text_atomic
 from footfall.validation import check_output_dir
 
 # (label, policy, LS regulator switched on at test time, experiments)
@@ -165,7 +166,7 @@ def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_d
     if study_data is not None:
         _attach_study(study, out)
     experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
-    (out / "README.md").write_text(render_markdown(runs, quick, experiment_s, out, study_data))
+    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data))
     return out / "README.md"
 
 
@@ -440,6 +441,6 @@ def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
     ax.set_xticks(range(len(levels)), [f"+-{100 * a:g}" for a in levels])
     ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate", ylim=(0, 1.05), title="blind walking on rough ground")
     ax.legend(fontsize=8, ncol=2)
-    fig.savefig(path, dpi=110)
+    save_figure_atomic(fig, path, dpi=110)
     plt.close(fig)
     return path

@@ -15,7 +15,7 @@ from footfall.errors import CommandError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.evaluation.trials import check_trial_commands, run_trials, trial_dicts
 from footfall.experiments import EXPERIMENTS
-from footfall.io import git_commit, save_json_atomic
+from footfall.io import git_commit, save_figure_atomic, save_json_atomic
 from footfall.policies import resolve
 from footfall.validation import check_config, check_output_dir
 
@@ -133,6 +133,6 @@ def plot_experiment(module, data: dict, path: Path) -> Path:
     module.plot(data, list(axes[0]))
     fig.suptitle(f"{data['experiment']}: {data['policy']} ({data['planner']}"
                  f"{', regulator on' if data['planner_config'].get('regulator') else ''}) in {data['sim']}")
-    fig.savefig(path, dpi=110)
+    save_figure_atomic(fig, path, dpi=110)
     plt.close(fig)
     return path

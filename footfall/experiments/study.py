@@ -33,11 +33,12 @@ from pathlib import Path
 from typing import NamedTuple
 
 from footfall.errors import FootfallError, UsageError
+from footfall.training.ppo_config import PPOConfig
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.intervals import METHODS
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import COUNT, YES_NO, Row, protocol_line
-from footfall.io import git_commit, read_jsonl, save_json_atomic
+from footfall.io import git_commit, read_jsonl, save_figure_atomic, save_json_atomic, write_text_atomic
 from footfall.machine import usable_cores
 from footfall.validation import check_output_dir
 
@@ -58,9 +59,9 @@ class StudyConfig:
     configurations: dict[str, str] = dataclasses.field(
         default_factory=lambda: {k: CONFIGURATIONS[k] for k in DEFAULT_CONFIGURATIONS})
     seeds: int = 3
-    iterations: int = 600
-    """PPO iterations per run, the same budget for every configuration (24,576 samples each at the
-    default 1024 environments x 24 steps: 600 are 14.7 M samples)."""
+    iterations: int = PPOConfig.max_iterations
+    """PPO iterations per run, the same budget for every configuration: `footfall train`'s default
+    (24,576 samples each at the default 1024 environments x 24 steps)."""
     sim: str = "pybullet"
     experiments: tuple[str, ...] = NUMERIC_EXPERIMENTS
     quick: bool = False
@@ -494,7 +495,7 @@ def plot(cfg: StudyConfig, data: dict, path: Path) -> Path:
         ax.set_title(row.metric + (" (rate of the trials)" if row.domain == COUNT else ""), fontsize=8)
     for ax in list(axes.flat)[len(panels):]:
         ax.axis("off")
-    fig.savefig(path, dpi=100)
+    save_figure_atomic(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -511,7 +512,7 @@ def write_tables(root: Path, data: dict | None = None) -> Path:
         save_json_atomic(data, root / "study.json")
     cfg = config_from_data(data)
     plot(cfg, data, root / "study.png")
-    (root / "README.md").write_text(render(cfg, data))
+    write_text_atomic(root / "README.md", render(cfg, data))
     return root / "README.md"
 
 

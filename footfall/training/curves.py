@@ -10,7 +10,7 @@ from pathlib import Path
 
 from footfall.errors import UsageError
 from footfall.experiments.walking_bar import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
-from footfall.io import read_jsonl
+from footfall.io import read_jsonl, save_figure_atomic
 
 
 PANELS = (
@@ -85,8 +85,7 @@ def plot_curves(runs: dict[str, list[dict]], out: str | Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
+    save_figure_atomic(fig, out, dpi=110)
     plt.close(fig)
     return out
 
