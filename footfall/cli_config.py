@@ -48,9 +48,14 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
             inner = finite if inner is float else inner
             fixed = Ellipsis not in typing.get_args(hint)
             kwargs.update(type=inner, nargs=len(value) if fixed else "+", metavar=("X",) * len(value) if fixed else "X")
+        elif value is None:  # "the robot's": the field's own type is the one beside None
+            inner = next(t for t in typing.get_args(hint) if t is not type(None))
+            kwargs.update(type=finite if inner is float else inner)
         else:
             kwargs.update(type=finite if isinstance(value, float) else type(value))
         shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
+        if value is None or value == ():
+            shown = "the robot description's"
         text = default_text or f"default: {shown}"
         parser.add_argument(flag_name(prefix, f.name), help=f"{notes[f.name]}; {text}" if f.name in notes else text,
                             **kwargs)

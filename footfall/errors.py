@@ -37,3 +37,7 @@ class RunError(FootfallError):
     exhausted. Its text names what failed and what on disk is still good."""
 
     exit_status = 1
+
+
+class RobotError(FootfallError):
+    """A robot description that cannot be used: a missing or malformed field, a name the model lacks."""

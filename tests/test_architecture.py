@@ -1,5 +1,5 @@
-"""The package's shape: module-level imports form no cycle, and loading a policy needs no
-physics engine or training library."""
+"""The package's shape: module-level imports form no cycle, every import (inside functions too)
+points down the layer order, and loading a policy needs no physics engine or training library."""
 
 import ast
 import subprocess
@@ -32,6 +32,40 @@ def _imports(path: Path, name: str, known: set[str]) -> set[str]:
             continue
         out |= {t for t in targets if t in known}
     return out
+
+
+# Packages from the bottom up: a module imports only from its own layer or the layers below.
+LAYERS = (
+    {"errors", "machine", "validation", "io", "geometry", "cli_config"},
+    {"robot", "terrain", "policies"},
+    {"sim", "planners"},
+    {"controller"},
+    {"task", "evaluation"},
+    {"training"},
+    {"experiments"},
+    {"commands"},
+    {"cli"},
+)
+
+
+def _layer(module: str) -> int:
+    package = module.split(".")[1] if "." in module else "footfall"
+    return next((k for k, layer in enumerate(LAYERS) if package in layer), len(LAYERS))
+
+
+def test_every_import_points_down_the_layer_order():
+    """Imports inside functions count: a deferred import is still a dependency."""
+    paths = {_module_name(p): p for p in ROOT.rglob("*.py")}
+    assert all(_layer(name) < len(LAYERS) for name in paths if name != "footfall"), "a package without a layer"
+    upward = []
+    for name, path in paths.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                       else [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level
+                       else [])
+            upward += [f"{name} -> {t}" for t in targets
+                       if t.startswith("footfall.") and name != "footfall" and _layer(t) > _layer(name)]
+    assert upward == []
 
 
 def test_module_imports_form_no_cycle():

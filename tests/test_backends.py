@@ -11,25 +11,27 @@ import torch
 from footfall.controller.controller import ControllerConfig, FootstepController
 from footfall.controller.loop import ControlLoop
 from footfall.planners import make_planner
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 from footfall.sim.base import SimBackend
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.physics import PhysicsConfig
 from footfall.sim.pybullet_backend import PyBulletSim
 
-HOME = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M])
+HOME = torch.tensor([0.0, 0.0, BRUCE.nominal_base_height_m])
 UPRIGHT = torch.tensor([1.0, 0.0, 0.0, 0.0])
-POSE = torch.tensor(C.NOMINAL_POSE_RAD)
+POSE = torch.tensor(BRUCE.nominal_pose_rad)
 
 
 def _make(name: str, n: int = 3):
     if name == "mujoco":
-        return MujocoBatch(n, 0.02, PhysicsConfig(), num_threads=1)
+        return MujocoBatch(BRUCE, n, 0.02, PhysicsConfig(), num_threads=1)
     if name == "warp":
         from footfall.sim.warp_batch import WarpBatch
 
         return WarpBatch(n, 0.02, PhysicsConfig(), device="cpu")
-    return PyBulletSim(n, 0.02)
+    return PyBulletSim(BRUCE, n, 0.02)
 
 
 # MuJoCo Warp (the `gpu` extra) on Warp's CPU device, where it is installed
@@ -101,7 +103,7 @@ def test_a_velocity_push_and_a_force_pulse_move_the_robot_as_newton_says(sim):
     com0 = sim.state().com_pos.clone()
     sim.add_base_velocity(torch.tensor([0]), torch.tensor([[0.4, 0.0]]))
     force = torch.zeros(3, 3)
-    force[1, 1] = 10.0 * C.TOTAL_MASS_KG  # 10 m/s^2 on the whole robot, for one control period
+    force[1, 1] = 10.0 * BRUCE.total_mass_kg  # 10 m/s^2 on the whole robot, for one control period
     sim.set_base_force(force)
     sim.step(POSE.repeat(3, 1))
     sim.set_base_force(torch.zeros(3, 3))
@@ -137,9 +139,9 @@ def test_the_reported_torque_is_the_clipped_pd_law_at_the_reported_state(sim):
     q_des = POSE + torch.tensor([0.05, -0.1, 0.2, -0.3, 0.5, 3.0, -3.0, 0.02, 0.0, -0.05])  # 3 rad: saturated
     sim.step(q_des.repeat(n, 1))
     s = sim.state()
-    law = (40.0 * (q_des - s.joint_pos) - 1.0 * s.joint_vel).clamp(-C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM)
+    law = (40.0 * (q_des - s.joint_pos) - 1.0 * s.joint_vel).clamp(-BRUCE.torque_limit_nm[0], BRUCE.torque_limit_nm[0])
     torch.testing.assert_close(s.joint_torque, law, atol=1e-3, rtol=1e-4)
-    assert (s.joint_torque.abs() == C.TORQUE_LIMIT_NM).any()
+    assert (s.joint_torque.abs() == BRUCE.torque_limit_nm[0]).any()
 
 
 def test_free_flight_joint_motion_agrees_between_backends():
@@ -157,9 +159,9 @@ def test_free_flight_joint_motion_agrees_between_backends():
 
 
 def test_the_loop_refuses_a_backend_at_another_control_period():
-    sim = MujocoBatch(1, 0.03, PhysicsConfig(timestep_s=0.01), num_threads=1)
+    sim = MujocoBatch(BRUCE, 1, 0.03, PhysicsConfig(timestep_s=0.01), num_threads=1)
     with pytest.raises(ValueError, match="control period"):
-        ControlLoop(sim, FootstepController(1, make_planner("ls"), ControllerConfig(control_dt_s=0.02)))
+        ControlLoop(sim, FootstepController(BRUCE, 1, make_planner("ls"), ControllerConfig(control_dt_s=0.02)))
 
 
 def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and_actions():
@@ -174,9 +176,9 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
     cfg = TaskConfig(num_envs=2, num_threads=1, randomization=still, start_at_command=False)  # set_state: at rest
     env = WalkingEnv(cfg)
     s = env.sim.state()
-    sim = MujocoBatch(2, cfg.controller.control_dt_s, cfg.physics, num_threads=1)
+    sim = MujocoBatch(BRUCE, 2, cfg.controller.control_dt_s, cfg.physics_for(BRUCE), num_threads=1)
     sim.set_state(torch.arange(2), s.base_pos.clone(), s.base_quat.clone(), s.joint_pos.clone())
-    ctrl = FootstepController(2, make_planner("ls", cfg.ls), cfg.controller)
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", cfg.ls), cfg.controller)
     ctrl.set_command(torch.arange(2), env.ctrl.cmd_vel.clone(), env.ctrl.step_duration_s.clone())
     ctrl.reset(torch.arange(2), sim.state())
     loop = ControlLoop(sim, ctrl, cfg.terminations)
@@ -191,7 +193,7 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
 def test_a_mujoco_error_in_one_simulation_resets_that_one_only():
     """mjbatch raises after stepping the others and leaves the failing simulation where it was;
     that, not the error's text, says which one failed."""
-    sim = MujocoBatch(3, 0.02, PhysicsConfig(), num_threads=1)
+    sim = MujocoBatch(BRUCE, 3, 0.02, PhysicsConfig(), num_threads=1)
     real = sim.batch
 
     class FailsOnOne:

@@ -7,20 +7,22 @@ import pytest
 import torch
 
 from footfall.controller.controller import FootstepController
-from footfall.controller.observations import OBS_DIM, TERMS, noise_scale, observation_terms, observe
+from footfall.controller.observations import obs_dim, terms, noise_scale, observation_terms, observe
 from footfall.planners import make_planner
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.state import LEFT, RIGHT
 
 
 @pytest.fixture(scope="module")
 def home_state():
-    return MujocoBatch(3, num_threads=1).state()
+    return MujocoBatch(BRUCE, 3, num_threads=1).state()
 
 
 def test_step_switches_follow_the_commanded_step_duration(home_state):
-    ctrl = FootstepController(3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.zeros(3, 2), torch.tensor([0.2, 0.3, 0.4]))
     ctrl.reset(ids, home_state)
@@ -36,7 +38,7 @@ def test_step_switches_follow_the_commanded_step_duration(home_state):
 
 
 def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_state):
-    ctrl = FootstepController(3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.tensor([[0.5, 0.0]] * 3), torch.full((3,), 0.2))
     ctrl.reset(ids, home_state)
@@ -57,35 +59,35 @@ def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_stat
 
 
 def test_joint_targets_are_nominal_plus_scaled_actions():
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     a = torch.tensor([[0.0] * 10, [2.0] * 10])
     q = ctrl.joint_targets(a)
-    torch.testing.assert_close(q[0], torch.tensor(C.NOMINAL_POSE_RAD))
-    torch.testing.assert_close(q[1], torch.tensor(C.NOMINAL_POSE_RAD) + 0.25 * 2.0)
+    torch.testing.assert_close(q[0], torch.tensor(BRUCE.nominal_pose_rad))
+    torch.testing.assert_close(q[1], torch.tensor(BRUCE.nominal_pose_rad) + 0.25 * 2.0)
 
 
 def test_observation_layout_is_defined_once_and_each_term_has_its_dimension(home_state):
-    ctrl = FootstepController(3, make_planner("lipm"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("lipm"))
     ctrl.reset(torch.arange(3), home_state)
-    terms = observation_terms(home_state, ctrl)
-    assert list(terms) == [t.name for t in TERMS]
-    for t in TERMS:
-        assert terms[t.name].shape == (3, t.dim), t.name
+    values = observation_terms(home_state, ctrl)
+    assert list(values) == [t.name for t in terms(BRUCE.num_joints)]
+    for t in terms(BRUCE.num_joints):
+        assert values[t.name].shape == (3, t.dim), t.name
     obs = observe(home_state, ctrl)
-    assert obs.shape == (3, OBS_DIM) == (3, 53)
-    assert noise_scale().shape == (OBS_DIM,)
+    assert obs.shape == (3, obs_dim(BRUCE.num_joints)) == (3, 53)
+    assert noise_scale(BRUCE.num_joints).shape == (obs_dim(BRUCE.num_joints),)
 
 
 def test_base_frame_observations_do_not_change_when_the_robot_is_turned_and_moved():
     """The same stance placed elsewhere and turned 90 degrees about z (MuJoCo computes the feet):
     feet, step targets and gravity in the base frame and the headings relative to the base are
     the same; only the base heading differs, by the turn."""
-    sim = MujocoBatch(2, num_threads=1)
+    sim = MujocoBatch(BRUCE, 2, num_threads=1)
     yaw = math.pi / 2
-    base = torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M], [1.5, -0.7, C.NOMINAL_BASE_HEIGHT_M]])
+    base = torch.tensor([[0.0, 0.0, BRUCE.nominal_base_height_m], [1.5, -0.7, BRUCE.nominal_base_height_m]])
     quat = torch.tensor([[1.0, 0.0, 0.0, 0.0], [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]])
-    sim.set_state(torch.arange(2), base, quat, torch.tensor(C.NOMINAL_POSE_RAD).repeat(2, 1))
-    ctrl = FootstepController(2, make_planner("ls"))
+    sim.set_state(torch.arange(2), base, quat, torch.tensor(BRUCE.nominal_pose_rad).repeat(2, 1))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     ctrl.set_command(torch.arange(2), torch.tensor([[0.3, 0.1]] * 2), torch.full((2,), 0.3), torch.tensor([0.0, yaw]))
     ctrl.reset(torch.arange(2), sim.state())
     t = observation_terms(sim.state(), ctrl)
@@ -100,7 +102,7 @@ def test_base_frame_observations_do_not_change_when_the_robot_is_turned_and_move
 
 
 def test_observation_values_at_the_nominal_stance(home_state):
-    ctrl = FootstepController(3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.tensor([[0.3, -0.1]] * 3), torch.full((3,), 0.35))
     ctrl.reset(ids, home_state)
@@ -113,6 +115,6 @@ def test_observation_values_at_the_nominal_stance(home_state):
     torch.testing.assert_close(t["velocity_command"][0], torch.tensor([0.3, -0.1, 0.0]))
     assert float(t["step_duration_command"][0]) == pytest.approx(0.35)
     torch.testing.assert_close(t["phase_sin_cos"][0], torch.tensor([0.0, 1.0]))
-    torch.testing.assert_close(t["joint_pos"][0], torch.tensor(C.NOMINAL_POSE_RAD), atol=1e-5, rtol=0)
-    assert float(t["base_height"][0]) == pytest.approx(C.NOMINAL_BASE_HEIGHT_M, abs=1e-4)
+    torch.testing.assert_close(t["joint_pos"][0], torch.tensor(BRUCE.nominal_pose_rad), atol=1e-5, rtol=0)
+    assert float(t["base_height"][0]) == pytest.approx(BRUCE.nominal_base_height_m, abs=1e-4)
     assert math.isclose(float(t["base_heading"][0]), 0.0, abs_tol=1e-6)

@@ -4,18 +4,21 @@ import numpy as np
 import pytest
 import torch
 
-from footfall.controller.observations import OBS_DIM
+from footfall.controller.observations import obs_dim
 from footfall.planners import PLANNERS
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
 def test_env_steps_with_vecenv_shapes_and_per_term_logs(planner):
     env = WalkingEnv(TaskConfig(planner=planner, num_envs=8, num_threads=1))
     obs = env.get_observations()
-    assert obs["policy"].shape == obs["critic"].shape == (8, OBS_DIM)
+    assert obs["policy"].shape == obs["critic"].shape == (8, obs_dim(BRUCE.num_joints))
     for _ in range(30):
         obs, reward, done, extras = env.step(0.3 * torch.randn(8, 10))
     assert reward.shape == done.shape == (8,) and torch.isfinite(reward).all()

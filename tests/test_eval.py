@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from footfall.robot.spec import load_robot
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.evaluation import trials as trials_module
 from footfall.experiments import EXPERIMENTS
@@ -38,7 +39,7 @@ def test_cost_of_transport_of_a_known_torque_velocity_trace():
     assert c["mechanical_j_per_kg_m"] == pytest.approx(6.0 / 3.0)
     assert c["copper_loss_j"] == pytest.approx(0.1225 * 4.0 / 0.35 ** 2)  # R I^2 t with I = 2 / 0.35 A
     assert c["electrical_j_per_kg_m"] == pytest.approx((6.0 + 4.0) / 3.0)
-    assert cost_of_transport(1.0, 1.0, 2.0, 0.0, 0.2)["mechanical_j_per_kg_m"] is None
+    assert cost_of_transport(1.0, 1.0, 2.0, 0.0, 0.2, 0.35)["mechanical_j_per_kg_m"] is None
 
 
 def test_impulses_are_uniform_over_the_disk():
@@ -86,7 +87,8 @@ def test_each_experiment_writes_its_json_and_figure(name, tmp_path):
         module = EXPERIMENTS[name]
         again = module.summarize(module.Config(**{k: tuple(v) if isinstance(v, list) else v
                                                   for k, v in written["protocol"].items()
-                                                  if not isinstance(v, dict)}), written["results"])
+                                                  if not isinstance(v, dict)}), written["results"],
+                                 load_robot("bruce"))
         assert json.loads(json.dumps(again)) == written["summary"]
         image = imageio.imread(tmp_path / f"{name}.png")
         assert image.ndim == 3 and image.shape[0] > 300 and image.shape[1] >= 500 * getattr(module, "PANELS", 1)
@@ -267,13 +269,16 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
 def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():
     """Copper loss is R (tau / k_t)^2: at R = 0 the electrical cost is the mechanical one, and each
     ohm adds integral tau^2 dt / k_t^2 / (m g d); power is energy over the walk's duration."""
-    from footfall.robot import constants as C
+    from footfall.robot.spec import load_robot
+
+    BRUCE = load_robot("bruce")
 
     cfg = cot.Config(steps=40, step_duration_s=0.25, winding_resistance_sweep_ohm=(0.0, 0.5, 1.0))
+    cfg = cot.for_robot(cfg, BRUCE)
     s = cot.summarize(cfg, {"walk": [{"mech_work_j": 30.0, "torque_sq_integral": 8.0, "distance_m": 6.0,
-                                      "fell": False}]})
+                                      "fell": False}]}, BRUCE)
     rows = s["electrical_by_winding_resistance"]
-    mgd = C.TOTAL_MASS_KG * cot.GRAVITY * 6.0
+    mgd = BRUCE.total_mass_kg * cot.GRAVITY * 6.0
     assert rows[0]["electrical_dimensionless"] == pytest.approx(s["mechanical_dimensionless"])
     per_ohm = 8.0 / cfg.torque_constant_nm_per_a ** 2 / mgd
     assert rows[2]["electrical_dimensionless"] - rows[1]["electrical_dimensionless"] == pytest.approx(0.5 * per_ohm)

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from footfall.cli import build_parser
-from footfall.experiments import walking_bar
+from footfall.evaluation import walking_bar
 from footfall.experiments.study import check_definition, parse_definition
 from footfall.policies import SHIPPED
 

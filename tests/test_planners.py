@@ -518,7 +518,9 @@ def test_the_hip_reading_is_raiberts_placement_from_the_hip_predicted_at_touchdo
 def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it():
     """Hip yaw joint origin (0.029216, +-0.075856, -0.039765) in the base frame, rotated with the base."""
     from footfall.controller.controller import ControllerConfig, FootstepController
-    from footfall.robot import constants as C
+    from footfall.robot.spec import load_robot
+
+    BRUCE = load_robot("bruce")
     from footfall.sim.state import RobotState
 
     seen = {}
@@ -528,7 +530,7 @@ def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it()
             seen["hip"], seen["left"] = inp.swing_hip_pos.clone(), inp.swing_is_left.clone()
             return super().plan(inp)
 
-    ctrl = FootstepController(1, Spy(), ControllerConfig())
+    ctrl = FootstepController(BRUCE, 1, Spy(), ControllerConfig())
     z = torch.zeros
     quat = torch.tensor([[math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)]])  # yaw 90 degrees
     state = RobotState(base_pos=torch.tensor([[1.0, 2.0, 0.4]]), base_quat=quat, base_lin_vel=z(1, 3),
@@ -536,5 +538,5 @@ def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it()
                        foot_pos=z(1, 2, 3), foot_yaw=z(1, 2), foot_force_z=z(1, 2), com_pos=z(1, 3),
                        knee_height=z(1, 2))
     ctrl.reset(torch.arange(1), state)
-    x, y, zz = C.HIP_OFFSET_M["l" if bool(seen["left"][0]) else "r"]
+    x, y, zz = BRUCE.legs[1 if bool(seen["left"][0]) else 0].hip_m
     torch.testing.assert_close(seen["hip"][0], torch.tensor([1.0 - y, 2.0 + x, 0.4 + zz]))

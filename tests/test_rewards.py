@@ -8,7 +8,9 @@ import torch
 
 from footfall.controller.controller import FootstepController
 from footfall.planners import make_planner
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
 from footfall.task.config import RewardParams, RewardWeights
@@ -16,16 +18,16 @@ from footfall.task.config import RewardParams, RewardWeights
 
 @pytest.fixture
 def standing():
-    sim = MujocoBatch(2, num_threads=1)
+    sim = MujocoBatch(BRUCE, 2, num_threads=1)
     for _ in range(25):
-        sim.step(torch.tensor(C.NOMINAL_POSE_RAD).repeat(2, 1))
+        sim.step(torch.tensor(BRUCE.nominal_pose_rad).repeat(2, 1))
     state = sim.state()
     # detach from the simulator's live buffers so tests can edit freely
     return type(state)(**{k: v.clone() for k, v in vars(state).items()})
 
 
 def _inputs(state, ctrl=None, actions=None, prev=None, prev2=None):
-    ctrl = ctrl or FootstepController(2, make_planner("ls"))
+    ctrl = ctrl or FootstepController(BRUCE, 2, make_planner("ls"))
     z = torch.zeros(2, 10)
     return R.RewardInputs(state, ctrl, z if actions is None else actions, z if prev is None else prev,
                           z if prev2 is None else prev2, 0.02, 0.25, RewardParams(velocity_error_scale_mps=1.0,
@@ -42,7 +44,7 @@ def test_every_table_1_term_has_a_weight_and_a_function():
 
 def test_velocity_tracking_is_two_when_exact_and_falls_with_error(standing):
     s = standing
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     s.base_lin_vel[:] = 0.0
     s.base_lin_vel[:, 0] = torch.tensor([0.5, 0.0])
     ctrl.cmd_vel[:] = torch.tensor([0.5, 0.0])
@@ -54,7 +56,7 @@ def test_velocity_tracking_is_two_when_exact_and_falls_with_error(standing):
 
 def test_velocity_error_scale_sharpens_the_penalty_on_a_slow_drift(standing):
     s = standing
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     s.base_lin_vel[:] = 0.0
     s.base_lin_vel[:, 0] = 0.07  # the drift of a robot told to step in place
     ctrl.cmd_vel[:] = 0.0
@@ -82,7 +84,7 @@ def test_base_height_and_tilt_and_heading_are_one_at_their_optimum(standing):
 def test_joint_limit_penalty_is_zero_inside_the_soft_range_and_linear_outside(standing):
     s = standing
     assert torch.all(R.joint_limits(_inputs(s)) == 0)
-    knee = C.LEG_JOINTS.index("knee_pitch_r")
+    knee = BRUCE.joint_names.index("knee_pitch_r")
     lo, hi = -2.50, 0.25
     soft_hi = (lo + hi) / 2 + 0.9 * (hi - lo) / 2
     s.joint_pos[0, knee] = soft_hi + 0.1
@@ -92,8 +94,8 @@ def test_joint_limit_penalty_is_zero_inside_the_soft_range_and_linear_outside(st
 def test_torque_limit_penalty_starts_at_80_percent(standing):
     s = standing
     s.joint_torque[:] = 0.0
-    s.joint_torque[0, 0] = 0.8 * C.TORQUE_LIMIT_NM + 1.0
-    s.joint_torque[1, 0] = 0.8 * C.TORQUE_LIMIT_NM - 1.0
+    s.joint_torque[0, 0] = 0.8 * BRUCE.torque_limit_nm[0] + 1.0
+    s.joint_torque[1, 0] = 0.8 * BRUCE.torque_limit_nm[0] - 1.0
     r = R.joint_torque_limits(_inputs(s))
     assert r.tolist() == pytest.approx([-1.0, 0.0], abs=1e-5)
 
@@ -111,7 +113,7 @@ def test_action_smoothness_divides_set_point_differences_by_the_baselines_period
 
 def test_contact_schedule_rewards_the_scheduled_stance_foot(standing):
     s = standing
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     ctrl.targets[:, :, :2] = s.foot_pos[:, :, :2]  # stance foot on its target: distance ~ 0
     ctrl.phase[:] = torch.tensor([0.25, 0.75])  # right stance, then left stance
     s.foot_force_z[:] = torch.tensor([[30.0, 0.0], [30.0, 0.0]])  # only the right foot loaded
@@ -124,7 +126,7 @@ def test_contact_schedule_rewards_the_scheduled_stance_foot(standing):
 
 def test_footstep_error_scale_sizes_the_contact_schedule_kernel(standing):
     s = standing
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     ctrl.targets[:, :, :2] = s.foot_pos[:, :, :2]
     ctrl.phase[:] = 0.25  # right stance
     s.foot_force_z[:] = torch.tensor([[30.0, 0.0], [30.0, 0.0]])
@@ -142,7 +144,7 @@ def test_hip_regularization_is_one_at_zero_hip_yaw_and_roll(standing):
     s.joint_pos[:] = 0.0
     assert torch.allclose(R.hip_joint_regularization(_inputs(s)), torch.ones(2))
     # only the four hip yaw and roll joints enter, each a quarter of the mean
-    for j, name in enumerate(C.LEG_JOINTS):
+    for j, name in enumerate(BRUCE.joint_names):
         s.joint_pos[:] = 0.0
         s.joint_pos[0, j] = 0.5
         r = float(R.hip_joint_regularization(_inputs(s))[0])

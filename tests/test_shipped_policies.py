@@ -4,17 +4,20 @@ import numpy as np
 import pytest
 import torch
 
-from footfall.controller.observations import LAYOUT_ID
+from footfall.controller.observations import layout_id
 from footfall.controller.policy import load_policy, training_cost
 from footfall.evaluation.rollout import make_sim, rollout
 from footfall.policies import SHIPPED, resolve
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_policy_metadata_records_how_it_was_made(name):
     policy = load_policy(resolve(name))
     meta = policy.meta
-    assert meta["planner"] == name.split("_")[0] and meta["obs_layout"] == LAYOUT_ID
+    assert meta["planner"] == name.split("_")[0] and meta["obs_layout"] == layout_id(BRUCE.num_joints)
     assert meta["planner"] == "lipm" or policy.planner_config().regulator == (name == "ls_regulator")
     assert (meta["task"].get("terrain", {}).get("levels", 0) > 0) == (name in ("ls_rough", "ls_gaps", "ls_robust"))
     assert (meta["task"].get("terrain", {}).get("kind", "rough") == "gaps") == (name == "ls_gaps")

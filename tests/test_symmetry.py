@@ -3,13 +3,17 @@ onto the observation of its mirror image, built in the simulator."""
 
 import math
 
+import types
+
 import torch
 
 from footfall.controller.controller import FootstepController
-from footfall.controller.observations import OBS_DIM, TERMS, observe
+from footfall.controller.observations import obs_dim, terms, observe
 from footfall.controller.symmetry import augment_with_mirror, mirror_action, mirror_observation
 from footfall.planners import make_planner
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 
 
@@ -20,25 +24,26 @@ def _quat(roll: float, pitch: float, yaw: float) -> torch.Tensor:
 
 
 def test_mirroring_twice_is_the_identity():
-    obs = torch.randn(5, OBS_DIM)
-    actions = torch.randn(5, C.NUM_JOINTS)
-    torch.testing.assert_close(mirror_observation(mirror_observation(obs)), obs)
-    torch.testing.assert_close(mirror_action(mirror_action(actions)), actions)
-    assert not torch.allclose(mirror_observation(obs), obs)
+    obs = torch.randn(5, obs_dim(BRUCE.num_joints))
+    actions = torch.randn(5, BRUCE.num_joints)
+    torch.testing.assert_close(mirror_observation(mirror_observation(obs, BRUCE), BRUCE), obs)
+    torch.testing.assert_close(mirror_action(mirror_action(actions, BRUCE), BRUCE), actions)
+    assert not torch.allclose(mirror_observation(obs, BRUCE), obs)
 
 
 def test_the_nominal_pose_is_its_own_mirror_image():
-    nominal = torch.tensor([C.NOMINAL_POSE_RAD])
-    torch.testing.assert_close(mirror_action(nominal), nominal)
+    nominal = torch.tensor([BRUCE.nominal_pose_rad])
+    torch.testing.assert_close(mirror_action(nominal, BRUCE), nominal)
 
 
 def test_augmentation_appends_the_mirror_image():
     from tensordict import TensorDict
 
-    obs = TensorDict({"policy": torch.randn(3, OBS_DIM), "critic": torch.randn(3, OBS_DIM)}, batch_size=[3])
-    aug_obs, aug_act = augment_with_mirror(obs=obs, actions=torch.randn(3, C.NUM_JOINTS))
-    assert aug_obs.batch_size[0] == 6 and aug_act.shape == (6, C.NUM_JOINTS)
-    torch.testing.assert_close(aug_obs["critic"][3:], mirror_observation(obs["critic"]))
+    obs = TensorDict({"policy": torch.randn(3, obs_dim(BRUCE.num_joints)), "critic": torch.randn(3, obs_dim(BRUCE.num_joints))}, batch_size=[3])
+    aug_obs, aug_act = augment_with_mirror(env=types.SimpleNamespace(robot=BRUCE), obs=obs,
+                                           actions=torch.randn(3, BRUCE.num_joints))
+    assert aug_obs.batch_size[0] == 6 and aug_act.shape == (6, BRUCE.num_joints)
+    torch.testing.assert_close(aug_obs["critic"][3:], mirror_observation(obs["critic"], BRUCE))
 
 
 def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
@@ -46,21 +51,21 @@ def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
     phase and footstep targets; after one control period of physics the observation of robot 1 is
     the mirror of robot 0's."""
     gen = torch.Generator().manual_seed(3)
-    sim = MujocoBatch(2, 0.02)
-    offsets = 0.15 * torch.randn(1, C.NUM_JOINTS, generator=gen)
-    joints0 = torch.tensor([C.NOMINAL_POSE_RAD]) + offsets
-    joints = torch.cat([joints0, mirror_action(joints0)])
+    sim = MujocoBatch(BRUCE, 2, 0.02)
+    offsets = 0.15 * torch.randn(1, BRUCE.num_joints, generator=gen)
+    joints0 = torch.tensor([BRUCE.nominal_pose_rad]) + offsets
+    joints = torch.cat([joints0, mirror_action(joints0, BRUCE)])
     base = torch.tensor([[0.05, 0.03, 0.43], [0.05, -0.03, 0.43]])
     q0 = _quat(0.06, 0.04, 0.3)
     quat = torch.stack([q0, q0 * torch.tensor([1.0, -1.0, 1.0, -1.0])])  # reflected rotation
     ids = torch.arange(2)
     sim.set_state(ids, base, quat, joints)
     sim.add_base_velocity(ids, torch.tensor([[0.2, 0.15], [0.2, -0.15]]))
-    targets = torch.cat([joints0 + 0.1, mirror_action(joints0 + 0.1)])
+    targets = torch.cat([joints0 + 0.1, mirror_action(joints0 + 0.1, BRUCE)])
     sim.step(targets)
     state = sim.state()
 
-    ctrl = FootstepController(2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
     ctrl.set_command(ids, torch.tensor([[0.3, 0.1], [0.3, -0.1]]), torch.tensor([0.3, 0.3]),
                      heading=torch.tensor([0.3, -0.3]))
     ctrl.reset(ids, state)
@@ -70,11 +75,11 @@ def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
     ctrl.targets[1] = mirrored
     obs = observe(state, ctrl)
 
-    expected = mirror_observation(obs[:1])[0]
+    expected = mirror_observation(obs[:1], BRUCE)[0]
     # Both sides' links differ by up to 1 % in mass (bruce.md), so one period of dynamics
     # agrees to about a millimetre and a few per cent of the speeds, not to machine precision.
     start = 0
-    for t in TERMS:
+    for t in terms(BRUCE.num_joints):
         got, want = obs[1, start:start + t.dim], expected[start:start + t.dim]
         dynamic = t.name in ("base_lin_vel_world", "base_ang_vel", "joint_vel")
         assert torch.allclose(got, want, atol=0.02 if dynamic else 2e-3, rtol=0.03 if dynamic else 0.0), \
@@ -133,7 +138,7 @@ def test_the_mirror_loss_reuses_the_ppo_means_and_matches_rsl_rls_definition(tmp
     batch = type("Batch", (), {"observations": obs})()
     actor(obs, stochastic_output=True)
     assert float(sym.compute_loss(actor, batch, 8).detach()) > 0  # a random network is not symmetric
-    mirrored = actor(obs.apply(mirror_observation))
-    expected = torch.nn.functional.mse_loss(mirrored, mirror_action(actor.output_mean))
+    mirrored = actor(obs.apply(lambda o: mirror_observation(o, BRUCE)))
+    expected = torch.nn.functional.mse_loss(mirrored, mirror_action(actor.output_mean, BRUCE))
     actor(obs, stochastic_output=True)
     torch.testing.assert_close(sym.compute_loss(actor, batch, 8), expected)

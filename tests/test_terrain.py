@@ -9,7 +9,9 @@ import torch
 from footfall.cli import main
 from footfall.planners import LinearStepPlanner, LSConfig, PlannerInput
 from footfall.geometry import from_heading_frame
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.pybullet_backend import PyBulletSim
@@ -57,8 +59,8 @@ def test_mujoco_and_pybullet_report_the_same_ground_height(terrain):
     rng = np.random.default_rng(0)
     (x0, y0), (sx, sy) = terrain.origin_xy, terrain.size_xy_m
     pts = rng.uniform([x0 + 0.05, y0 + 0.05], [x0 + sx - 0.05, y0 + sy - 0.05], size=(1, 300, 2))
-    mj = MujocoBatch(1, terrain=terrain, num_threads=1).ground_heights(torch.tensor(pts)).numpy()
-    pb = PyBulletSim(1, terrain=terrain).ground_heights(torch.tensor(pts)).numpy()
+    mj = MujocoBatch(BRUCE, 1, terrain=terrain, num_threads=1).ground_heights(torch.tensor(pts)).numpy()
+    pb = PyBulletSim(BRUCE, 1, terrain=terrain).ground_heights(torch.tensor(pts)).numpy()
     assert not np.isnan(mj).any() and not np.isnan(pb).any()
     # the two triangulations differ only on the 1-2 cm ramps between features
     assert np.mean(np.abs(mj - pb) < 1e-3) > 0.95 and np.abs(mj - pb).max() < 0.05
@@ -69,7 +71,7 @@ def test_mujoco_and_pybullet_report_the_same_ground_height(terrain):
 # --- the height-map sensor ----------------------------------------------------------------------
 
 def test_height_map_rays_see_the_ground_through_the_robot_and_turn_with_the_heading():
-    sim = MujocoBatch(2, terrain=GAPS, num_threads=1)
+    sim = MujocoBatch(BRUCE, 2, terrain=GAPS, num_threads=1)
     cfg = HeightMapConfig(length_m=0.4, width_m=0.2, forward_offset_m=0.2, resolution_m=0.05)
     center = torch.tensor([[0.3, 0.0], [0.3, 0.0]])
     heading = torch.tensor([0.0, math.pi / 2])
@@ -212,7 +214,7 @@ def test_gap_training_plans_footsteps_off_the_trenches():
     env.terrain_level[:] = 1  # the lane of 20 cm trenches, the first at x = 0.6-0.8 m
     env._reset(ids)
     env.ctrl.set_command(ids, torch.tensor([[0.6, 0.0]] * n), torch.full((n,), 0.25), torch.zeros(n))
-    foot = np.arange(C.HEEL_Y_M, C.TOE_Y_M + 1e-9, 0.005)  # heel to toe: the margins absorb the map's cells
+    foot = np.arange(-BRUCE.sole.heel_m, BRUCE.sole.toe_m + 1e-9, 0.005)  # heel to toe: the margins absorb the map's cells
     lowest, crossed = 0.0, 0
     for _ in range(150):
         env.loop.step(policy.act(env.loop.observe()))

@@ -8,13 +8,16 @@ import signal
 import pytest
 import torch
 
-from footfall.controller.observations import OBS_DIM
+from footfall.controller.observations import obs_dim
 from footfall.controller.policy import load_policy, read_checkpoint
 from footfall.errors import PolicyError
 from footfall.planners import LSConfig
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import CHECKPOINT, Trainer
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 
 TINY = PPOConfig(num_steps_per_env=8, num_mini_batches=2, num_learning_epochs=2, save_interval=1)
 
@@ -44,7 +47,7 @@ def test_smoke_training_has_finite_losses_and_a_progress_line(trained):
 
 def test_checkpoint_reloads_to_the_same_actions(trained):
     run, trainer, _, _ = trained
-    obs = torch.randn(16, OBS_DIM)
+    obs = torch.randn(16, obs_dim(BRUCE.num_joints))
     trainer.alg.eval_mode()
     with torch.no_grad():
         expected = trainer.alg.get_policy()(trainer.env.get_observations().__class__(
@@ -161,7 +164,7 @@ def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():
-    from footfall.experiments.walking_bar import COMMANDS, walking_bar
+    from footfall.evaluation.walking_bar import COMMANDS, walking_bar
 
     def row(name, **kw):
         base = {"command": name, "fell": False, "fall_time_s": None, "step_vx_mae_mps": 0.01,
@@ -187,7 +190,7 @@ def test_export_keeps_only_what_inference_needs(trained, tmp_path):
     slim = torch.load(path, weights_only=False)
     assert set(slim) == {"format", "meta", "actor_state_dict"}
     assert (tmp_path / "ls" / "policy.json").is_file()
-    obs = torch.randn(4, OBS_DIM)
+    obs = torch.randn(4, obs_dim(BRUCE.num_joints))
     torch.testing.assert_close(load_policy(path).act(obs), load_policy(run / CHECKPOINT).act(obs))
 
 
@@ -237,7 +240,7 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
     out of the training time."""
     import json
 
-    import footfall.experiments.walking_bar as check
+    import footfall.evaluation.walking_bar as check
     from footfall.training.curves import first_bar_pass, read_progress, time_to_walk_table
     from footfall.training.train import BAR_CHECKPOINT
 
@@ -314,7 +317,7 @@ def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp
     onnx_path = export_policy(run / CHECKPOINT, tmp_path / "ls", onnx=True)[1]
     assert onnx_path.name == "policy.onnx"
     session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
-    obs = 3.0 * torch.randn(7, OBS_DIM, generator=torch.Generator().manual_seed(0))
+    obs = 3.0 * torch.randn(7, obs_dim(BRUCE.num_joints), generator=torch.Generator().manual_seed(0))
     (actions,) = session.run(["actions"], {"obs": obs.numpy()})
     expected = load_policy(run / CHECKPOINT).act(obs)
     torch.testing.assert_close(torch.from_numpy(actions), expected, atol=1e-5, rtol=1e-4)

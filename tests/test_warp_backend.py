@@ -11,7 +11,9 @@ from footfall.cli import main  # noqa: E402
 from footfall.controller.policy import load_policy  # noqa: E402
 from footfall.evaluation.rollout import make_sim, rollout  # noqa: E402
 from footfall.policies import resolve  # noqa: E402
-from footfall.robot import constants as C  # noqa: E402
+from footfall.robot.spec import load_robot  # noqa: E402
+
+BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch  # noqa: E402
 from footfall.sim.warp_batch import WarpBatch  # noqa: E402
 from footfall.task.config import training_physics  # noqa: E402
@@ -24,16 +26,16 @@ def test_one_control_period_agrees_with_the_c_backend_from_the_same_state_and_se
     n, gen = 4, torch.Generator().manual_seed(0)
     ids = torch.arange(n)
     physics = training_physics()
-    sims = MujocoBatch(n, 0.02, physics, num_threads=1), WarpBatch(n, 0.02, physics, device="cpu")
+    sims = MujocoBatch(BRUCE, n, 0.02, physics, num_threads=1), WarpBatch(BRUCE, n, 0.02, physics, device="cpu")
     friction, mass = 0.5 + torch.rand(n, generator=gen), torch.rand(n, generator=gen)
     kp, kd = 0.9 + 0.2 * torch.rand(n, 10, generator=gen), 0.9 + 0.2 * torch.rand(n, 10, generator=gen)
     strength = (0.9 + 0.2 * torch.rand(n, 1, generator=gen)).expand(n, 10)
-    joints = torch.tensor(C.NOMINAL_POSE_RAD) + 0.05 * torch.randn(n, 10, generator=gen)
-    targets = torch.tensor(C.NOMINAL_POSE_RAD) + 0.1 * torch.randn(n, 10, generator=gen)
+    joints = torch.tensor(BRUCE.nominal_pose_rad) + 0.05 * torch.randn(n, 10, generator=gen)
+    targets = torch.tensor(BRUCE.nominal_pose_rad) + 0.1 * torch.randn(n, 10, generator=gen)
     for sim in sims:
         sim.set_friction_and_mass(friction, mass)
         sim.set_actuator_scales(ids, kp, kd, strength)
-        sim.set_state(ids, torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(n, 1),
+        sim.set_state(ids, torch.tensor([0.0, 0.0, BRUCE.nominal_base_height_m]).repeat(n, 1),
                       torch.tensor([1.0, 0.0, 0.0, 0.0]).repeat(n, 1), joints, torch.tensor([[0.3, 0.0, 0.0]] * n))
         sim.step(targets)
     c, w = sims[0].state(), sims[1].state()
@@ -47,7 +49,7 @@ def test_one_control_period_agrees_with_the_c_backend_from_the_same_state_and_se
 def test_the_shipped_policies_walk_five_seconds_in_it(name):
     policy = load_policy(resolve(name))
     n = 3
-    sim = WarpBatch(n, policy.meta["control_dt_s"], policy.physics_config(), device="cpu")
+    sim = WarpBatch(BRUCE, n, policy.meta["control_dt_s"], policy.physics_config(), device="cpu")
     vel = torch.tensor([[0.5, 0.0], [0.2, 0.1], [0.0, 0.0]])
     log = rollout(policy, sim, vel, torch.full((n,), 0.25), seconds=4.0, settle_s=1.0)
     assert not log.fell.any()
@@ -71,11 +73,11 @@ def test_terrain_height_fields_and_height_map_rays_are_the_c_backends():
     from footfall.terrain import gaps, rough
 
     for terrain in (rough(0.03, seed=3), gaps((0.2,), first_x_m=0.3)):
-        c, w = MujocoBatch(2, 0.02, training_physics(), 1, terrain), WarpBatch(2, 0.02, training_physics(), 0, terrain)
+        c, w = MujocoBatch(BRUCE, 2, 0.02, training_physics(), 1, terrain), WarpBatch(BRUCE, 2, 0.02, training_physics(), 0, terrain)
         xy = torch.stack(torch.meshgrid(torch.linspace(-0.4, 0.9, 14), torch.linspace(-0.3, 0.3, 5),
                                         indexing="ij"), -1).reshape(1, -1, 2).repeat(2, 1, 1)
         torch.testing.assert_close(w.ground_heights(xy), c.ground_heights(xy), atol=1e-4, rtol=0)
         for sim in (c, w):
             for _ in range(25):
-                sim.step(torch.tensor(C.NOMINAL_POSE_RAD).repeat(2, 1))
+                sim.step(torch.tensor(BRUCE.nominal_pose_rad).repeat(2, 1))
         torch.testing.assert_close(w.state().base_pos, c.state().base_pos, atol=5e-3, rtol=0)

@@ -9,7 +9,7 @@ from pathlib import Path
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.experiments.section import fmt
-from footfall.experiments.walking_bar import COMMANDS, bar_description, run_check, walking_bar
+from footfall.evaluation.walking_bar import COMMANDS, bar_description, run_check, walking_bar
 from footfall.io import write_atomic
 from footfall.policies import SHIPPED
 from footfall.validation import check_output_file, finite

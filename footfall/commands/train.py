@@ -10,11 +10,10 @@ import signal
 import sys
 from pathlib import Path
 
-from footfall.cli_config import add_fields, apply_fields
 from footfall.errors import RunError, UsageError
 from footfall.io import sole_writer
-from footfall.planners import PLANNERS
-from footfall.validation import check_config, check_fits_in_memory, check_output_dir, int_at_least
+from footfall.training.flags import add_train_arguments, configs_from_args
+from footfall.validation import check_fits_in_memory, check_output_dir
 
 # Measured: about 10.6 KB per environment for the task (its MuJoCo world, controller and task
 # tensors), and 142 floats per environment and rollout step in PPO's storage (observations of
@@ -25,18 +24,6 @@ _STORAGE_BYTES_PER_ENV_STEP = 142 * 4
 
 def _interrupt(signum, frame):
     raise KeyboardInterrupt
-
-
-def configs_from_args(args: argparse.Namespace):
-    """(TaskConfig, PPOConfig) from parsed `footfall train` arguments, checked against their domains."""
-    from footfall.task.config import TaskConfig
-    from footfall.training.ppo_config import PPOConfig
-
-    task = apply_fields(args, TaskConfig(planner=args.planner, seed=args.seed), "")
-    ppo = apply_fields(args, PPOConfig(), "ppo.")
-    task.validate()
-    check_config(ppo, "ppo.")
-    return task, ppo
 
 
 def check_batch(num_envs: int, ppo, share: float = 1.0) -> None:
@@ -131,27 +118,7 @@ def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
 
 
 def add_parser(sub) -> None:
-    from footfall.task.config import TaskConfig
-    from footfall.training.ppo_config import PPOConfig
-
     train = sub.add_parser("train", help="train a walking policy with PPO in batched MuJoCo",
                            description="Train a policy with rsl_rl PPO. Every config field is a flag below.")
-    train.add_argument("--planner", choices=PLANNERS, default="ls", help="step planner (default: ls)")
-    train.add_argument("--iterations", type=int_at_least(1), default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
-    train.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER)")
-    train.add_argument("--resume", action="store_true", help="continue the checkpoint in --run-dir")
-    train.add_argument("--init-from", metavar="CHECKPOINT", default=None,
-                       help="start from another run's networks (fine-tuning); its cost is kept in the metadata")
-    train.add_argument("--seed", type=int, default=1)
-    train.add_argument("--keep-every", type=int_at_least(0), default=0,
-                       help="also keep checkpoint_NNNNN.pt every N iterations (default: 0, latest only)")
-    train.add_argument("--check-every", type=int_at_least(0), default=25, metavar="N",
-                       help="walk the walking bar (footfall check) every N iterations, its figures in the progress "
-                            "log; the first pass is kept as checkpoint_bar.pt (default: 25, 0 = never)")
-    train.add_argument("--until-bar", action="store_true", help="stop the run when the walking bar is first passed")
-    train.add_argument("--procs", type=int_at_least(1), default=1,
-                       help="data-parallel training processes on this machine, sharing --num-envs and the cores "
-                            "(default: 1; across machines use torchrun, see README)")
-    add_fields(train, TaskConfig(), "", skip=("planner", "seed"))
-    add_fields(train, PPOConfig(), "ppo.")
+    add_train_arguments(train)
     train.set_defaults(func=_main)

@@ -26,7 +26,7 @@ from footfall.planners import PlannerInput, StepPlanner
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.planners.hold import update_anchor
 from footfall.geometry import from_heading_frame, quat_rotate
-from footfall.robot import constants as C
+from footfall.robot.spec import RobotSpec
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.terrain.heightmap import HeightMapConfig, sense
 from footfall.validation import ORDERED, POSITIVE, within
@@ -81,7 +81,7 @@ class Perception:
 class FootstepController:
     """Batched gait clock and footstep targets for N robots."""
 
-    def __init__(self, num_envs: int, planner: StepPlanner, cfg: ControllerConfig = ControllerConfig(),
+    def __init__(self, robot: RobotSpec, num_envs: int, planner: StepPlanner, cfg: ControllerConfig = ControllerConfig(),
                  device: str | torch.device = "cpu", perception: Perception | None = None):
         """perception None is a blind robot."""
         if perception is not None:
@@ -89,8 +89,9 @@ class FootstepController:
         self.num_envs, self.planner, self.cfg, self.device = num_envs, planner, cfg, device
         self.perception = perception
         n, dev = num_envs, device
-        self.nominal_pose = torch.tensor(C.NOMINAL_POSE_RAD, device=dev)
-        self._hip_offset = torch.tensor([C.HIP_OFFSET_M["r"], C.HIP_OFFSET_M["l"]], device=dev)  # [RIGHT, LEFT]
+        self.robot = robot
+        self.nominal_pose = torch.tensor(robot.nominal_pose_rad, device=dev)
+        self._hip_offset = torch.tensor([leg.hip_m for leg in robot.legs], device=dev)  # [RIGHT, LEFT]
         self.phase = torch.zeros(n, device=dev)
         self.cmd_vel = torch.zeros(n, 2, device=dev)  # heading frame, m/s
         self.heading = torch.zeros(n, device=dev)  # rad

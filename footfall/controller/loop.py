@@ -10,6 +10,7 @@ with `ControlLoop.observe` before each decision.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -18,6 +19,7 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController, StepEvents
 from footfall.controller.observations import observe, projected_gravity
+from footfall.robot.spec import RobotSpec
 from footfall.sim.base import SimBackend
 from footfall.sim.state import RobotState
 from footfall.validation import NON_NEGATIVE, POSITIVE, within
@@ -25,7 +27,8 @@ from footfall.validation import NON_NEGATIVE, POSITIVE, within
 
 @dataclass
 class Terminations:
-    """When a robot counts as fallen, in training and in every evaluation."""
+    """When a robot counts as fallen, in training and in every evaluation. The heights are BRUCE's;
+    `for_robot` gives another robot's from its description."""
 
     min_base_height_m: float = 0.25
     min_knee_height_m: float = 0.06
@@ -36,6 +39,14 @@ class Terminations:
     DOMAINS: ClassVar = {"min_base_height_m": (NON_NEGATIVE,), "min_knee_height_m": (NON_NEGATIVE,),
                          "max_gravity_xy": (within(0, 1),), "max_lin_vel_mps": (POSITIVE,),
                          "max_ang_vel_radps": (POSITIVE,)}
+
+    def for_robot(self, robot: RobotSpec) -> Terminations:
+        """The robot description's heights where these are the defaults (a height given is kept)."""
+        default = Terminations()
+        base, knee = self.min_base_height_m, self.min_knee_height_m
+        return dataclasses.replace(
+            self, min_base_height_m=robot.min_base_height_m if base == default.min_base_height_m else base,
+            min_knee_height_m=robot.min_knee_height_m if knee == default.min_knee_height_m else knee)
 
 
 def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
@@ -66,11 +77,11 @@ class ControlLoop:
         if abs(sim.control_dt_s - ctrl.cfg.control_dt_s) > 1e-9:
             raise ValueError(f"the simulator's control period ({sim.control_dt_s:g} s, whole physics steps) is not "
                              f"the controller's ({ctrl.cfg.control_dt_s:g} s)")
-        self.sim, self.ctrl, self.terminations = sim, ctrl, terminations
+        self.sim, self.ctrl, self.terminations = sim, ctrl, terminations.for_robot(ctrl.robot)
         self.dt_s = ctrl.cfg.control_dt_s
 
     def observe(self) -> Tensor:
-        """(N, OBS_DIM) the policy's clean observation of the current state."""
+        """(N, obs_dim) the policy's clean observation of the current state."""
         return observe(self.sim.state(), self.ctrl)
 
     def step(self, actions: Tensor, active: Tensor | None = None) -> ControlStep:

@@ -1,7 +1,7 @@
-"""The policy's observation, defined once: layout, size, noise and metadata all come from `TERMS`.
+"""The policy's observation, defined once: layout, size, noise and metadata all come from `terms`.
 
-Adapted from the LIPM baseline (Lee et al. 2024) to BRUCE, plus the paper's step-duration
-command. Frames: world for base velocity and the velocity command (as the baseline), base frame
+Adapted from the LIPM baseline (Lee et al. 2024), plus the paper's step-duration command; the
+joint terms have one entry per joint of the robot's description. Frames: world for base velocity and the velocity command (as the baseline), base frame
 for angular velocity, gravity, feet and step targets.
 """
 
@@ -25,7 +25,7 @@ class ObsTerm:
     noise: float  # half-width of the uniform training noise, in the term's units
 
 
-TERMS: tuple[ObsTerm, ...] = (
+_BODY_TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("base_height", 1, 0.05),
     ObsTerm("base_lin_vel_world", 3, 0.05),
     ObsTerm("base_heading", 1, 0.01),
@@ -38,19 +38,28 @@ TERMS: tuple[ObsTerm, ...] = (
     ObsTerm("velocity_command", 3, 0.1),
     ObsTerm("step_duration_command", 1, 0.0),
     ObsTerm("phase_sin_cos", 2, 0.0),
-    ObsTerm("joint_pos", 10, 0.05),
-    ObsTerm("joint_vel", 10, 0.5),
 )
-OBS_DIM = sum(t.dim for t in TERMS)
-LAYOUT_ID = "footfall-obs-v1:" + ",".join(f"{t.name}:{t.dim}" for t in TERMS)
+
+
+def terms(num_joints: int) -> tuple[ObsTerm, ...]:
+    """The layout for a robot of `num_joints` driven joints."""
+    return _BODY_TERMS + (ObsTerm("joint_pos", num_joints, 0.05), ObsTerm("joint_vel", num_joints, 0.5))
+
+
+def obs_dim(num_joints: int) -> int:
+    return sum(t.dim for t in terms(num_joints))
+
+
+def layout_id(num_joints: int) -> str:
+    return "footfall-obs-v1:" + ",".join(f"{t.name}:{t.dim}" for t in terms(num_joints))
 
 
 _DOWN = torch.tensor([0.0, 0.0, -1.0])
 
 
-def noise_scale(device: str | torch.device = "cpu") -> Tensor:
-    """(OBS_DIM,) uniform noise half-widths in layout order."""
-    return torch.cat([torch.full((t.dim,), t.noise, device=device) for t in TERMS])
+def noise_scale(num_joints: int, device: str | torch.device = "cpu") -> Tensor:
+    """(obs_dim,) uniform noise half-widths in layout order."""
+    return torch.cat([torch.full((t.dim,), t.noise, device=device) for t in terms(num_joints)])
 
 
 def projected_gravity(base_quat: Tensor) -> Tensor:
@@ -59,7 +68,7 @@ def projected_gravity(base_quat: Tensor) -> Tensor:
 
 
 def observation_terms(state: RobotState, ctrl: FootstepController) -> dict[str, Tensor]:
-    """Each term of TERMS by name, (N, dim)."""
+    """Each term of `terms` by name, (N, dim)."""
     n = state.base_pos.shape[0]
     yaw = yaw_of(state.base_quat)
     # Feet, step targets (on the ground) and gravity rotated into the base frame in one call,
@@ -91,6 +100,6 @@ def observation_terms(state: RobotState, ctrl: FootstepController) -> dict[str, 
 
 
 def observe(state: RobotState, ctrl: FootstepController) -> Tensor:
-    """(N, OBS_DIM) noise-free observation, in the order of TERMS."""
+    """(N, obs_dim) noise-free observation, in the order of `terms`."""
     parts = observation_terms(state, ctrl)
-    return torch.cat([parts[t.name] for t in TERMS], -1)
+    return torch.cat([parts[t.name] for t in terms(ctrl.robot.num_joints)], -1)

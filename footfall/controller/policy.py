@@ -18,11 +18,11 @@ from tensordict import TensorDict
 from torch.torch_version import TorchVersion
 
 from footfall.controller.controller import CommandRanges, ControllerConfig
-from footfall.controller.observations import LAYOUT_ID, OBS_DIM
-from footfall.errors import ConfigError, PolicyError
+from footfall.controller.observations import layout_id, obs_dim
+from footfall.errors import ConfigError, PolicyError, RobotError
 from footfall.io import write_atomic
 from footfall.planners import PLANNERS, planner_config_class, planner_reading
-from footfall.robot import constants as C
+from footfall.robot.spec import RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import check_config
 
@@ -34,7 +34,7 @@ def save_atomic(obj: dict, path: Path) -> None:
 
 
 def read_checkpoint(path: str | Path) -> dict:
-    """Load a checkpoint and check it matches this code's observation layout and actions."""
+    """Load a checkpoint file (its robot is checked by `checkpoint_robot`)."""
     path = Path(path)
     if not path.is_file():
         raise PolicyError(f"checkpoint not found: {path}")
@@ -52,28 +52,55 @@ def read_checkpoint(path: str | Path) -> dict:
         raise PolicyError(f"cannot read checkpoint {path}: {type(err).__name__}") from None
     if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT or not isinstance(ckpt.get("meta"), dict):
         raise PolicyError(f"{path} is not a footfall checkpoint")
-    meta = ckpt["meta"]
-    if meta.get("obs_layout") != LAYOUT_ID:
-        raise PolicyError(f"{path} was trained with another observation layout ({meta.get('obs_layout', '?')[:40]}...)")
-    if meta.get("joints") != list(C.LEG_JOINTS):
-        raise PolicyError(f"{path} was trained for other joints")
     return ckpt
 
 
-def build_actor(hidden_dims, activation: str, init_std: float | None = None) -> MLPModel:
-    obs = TensorDict({"policy": torch.zeros(1, OBS_DIM)}, batch_size=[1])
+def robot_record(robot: RobotSpec) -> dict:
+    """What a checkpoint records of its robot: the name, where its description was, and its hash."""
+    return {"name": robot.name, "description": str(robot.model_path.parent), "digest": robot.digest}
+
+
+def checkpoint_robot(meta: dict, source: str | Path, robot: RobotSpec | None = None) -> RobotSpec:
+    """The robot a checkpoint was trained for, checked against `robot` when one is given (default:
+    its recorded description, the shipped one of its name first). Checkpoints from before robots
+    were recorded are BRUCE as described today."""
+    record = meta.get("robot") or {"name": "bruce"}
+    if robot is None:
+        try:
+            robot = load_robot(record["name"])
+        except RobotError:
+            try:
+                robot = load_robot(record.get("description", record["name"]))
+            except RobotError:
+                raise PolicyError(f"{source} was trained for robot {record['name']!r}, whose description is not "
+                                  f"found (looked for {record.get('description', record['name'])})") from None
+    if robot.name != record["name"]:
+        raise PolicyError(f"{source} was trained for robot {record['name']!r}, not {robot.name!r}")
+    if record.get("digest", robot.digest) != robot.digest:
+        raise PolicyError(f"{source} was trained on another description of {robot.name} (hash "
+                          f"{record['digest'][:12]}, now {robot.digest[:12]}): its model or robot.toml changed")
+    if meta.get("joints") != list(robot.joint_names):
+        raise PolicyError(f"{source} was trained for other joints than {robot.name}'s")
+    if meta.get("obs_layout") != layout_id(robot.num_joints):
+        raise PolicyError(f"{source} was trained with another observation layout ({meta.get('obs_layout', '?')[:40]}...)")
+    return robot
+
+
+def build_actor(robot: RobotSpec, hidden_dims, activation: str, init_std: float | None = None) -> MLPModel:
+    obs = TensorDict({"policy": torch.zeros(1, obs_dim(robot.num_joints))}, batch_size=[1])
     dist = None if init_std is None else {"class_name": "GaussianDistribution", "init_std": init_std,
                                           "std_type": "scalar"}
-    return MLPModel(obs, {"actor": ["policy"]}, "actor", C.NUM_JOINTS, list(hidden_dims), activation,
+    return MLPModel(obs, {"actor": ["policy"]}, "actor", robot.num_joints, list(hidden_dims), activation,
                     obs_normalization=True, distribution_cfg=dist)
 
 
 @dataclass
 class Policy:
-    """A trained policy: `act(obs (N, OBS_DIM)) -> actions (N, 10)`, deterministic."""
+    """A trained policy: `act(obs (N, obs_dim)) -> actions (N, J)`, deterministic, for `robot`."""
 
     net: torch.nn.Module
     meta: dict
+    robot: RobotSpec
 
     @property
     def planner(self) -> str:
@@ -100,7 +127,10 @@ class Policy:
 
     def physics_config(self) -> PhysicsConfig:
         """Simulation settings and PD gains of training."""
-        return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in self.meta["physics"].items()})
+        recorded = dict(self.meta["physics"])
+        if isinstance(recorded.get("armature_kgm2"), float):  # one figure for every joint, before descriptions
+            recorded["armature_kgm2"] = (recorded["armature_kgm2"],) * self.robot.num_joints
+        return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
 
     @torch.inference_mode()
     def act(self, obs: torch.Tensor) -> torch.Tensor:
@@ -118,18 +148,21 @@ def training_cost(meta: dict) -> dict:
     return total
 
 
-def load_policy(path: str | Path) -> Policy:
-    return policy_from_checkpoint(read_checkpoint(path), path)
+def load_policy(path: str | Path, robot: RobotSpec | None = None) -> Policy:
+    """The policy in a checkpoint file, for its own robot or, when given, for `robot` (which must be
+    the one it was trained for)."""
+    return policy_from_checkpoint(read_checkpoint(path), path, robot)
 
 
-def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
+def policy_from_checkpoint(ckpt: dict, source: str | Path, robot: RobotSpec | None = None) -> Policy:
     """The deterministic policy of a checkpoint dict (read from disk, or a training run's current
     state); `source` names it in errors."""
     meta = ckpt["meta"]
+    robot = checkpoint_robot(meta, source, robot)
     if meta.get("planner") not in PLANNERS:
         raise PolicyError(f"{source}: unknown planner {meta.get('planner')!r} in its metadata")
     try:
-        actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
+        actor = build_actor(robot, meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
         actor.load_state_dict(ckpt["actor_state_dict"])
     except (RuntimeError, KeyError, TypeError, ValueError) as err:
         raise PolicyError(f"{source}: weights do not match the recorded network ({type(err).__name__})") from None
@@ -137,10 +170,10 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
         raise PolicyError(f"{source} was trained on another reading of the {meta['planner']} planner "
                           f"({meta.get('planner_reading', 'an earlier one')}); this footfall implements "
                           f"{planner_reading(meta['planner'])!r}")
-    policy = Policy(net=actor.as_jit().eval(), meta=meta)  # normaliser + MLP, no distribution
+    policy = Policy(net=actor.as_jit().eval(), meta=meta, robot=robot)  # normaliser + MLP, no distribution
     try:
         check_config(policy.controller_config())
-        check_config(policy.physics_config(), "physics.")
+        check_config(policy.physics_config().for_robot(robot), "physics.")
         check_config(policy.planner_config(), f"{policy.planner}.")
     except (KeyError, TypeError, ValueError, AttributeError) as err:
         raise PolicyError(f"{source}: metadata does not match this version of footfall ({err!r})") from None
@@ -152,33 +185,34 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path) -> Policy:
 def export_policy(checkpoint: str | Path, out_dir: str | Path, onnx: bool = False) -> list[Path]:
     """Write what inference needs (actor weights, normaliser, metadata) as out_dir/policy.pt, the
     metadata as out_dir/policy.json for people and tools, and with `onnx` out_dir/policy.onnx: the
-    deterministic actor with the observation normaliser folded in, input "obs" (B, OBS_DIM) in
-    the layout of controller/observations.py, output "actions" (B, 10), what a robot's C++
+    deterministic actor with the observation normaliser folded in, input "obs" (B, obs_dim) in
+    the layout of controller/observations.py, output "actions" (B, J), what a robot's C++
     controller loads. Returns the paths written."""
     ckpt = read_checkpoint(checkpoint)
+    robot = checkpoint_robot(ckpt["meta"], checkpoint)
     out_dir = Path(out_dir)
     path = out_dir / "policy.pt"
     save_atomic({"format": FORMAT, "meta": ckpt["meta"], "actor_state_dict": ckpt["actor_state_dict"]}, path)
     written = [path]
     if onnx:
-        written.append(_export_onnx(ckpt, out_dir / "policy.onnx"))
+        written.append(_export_onnx(ckpt, robot, out_dir / "policy.onnx"))
     meta_path = out_dir / "policy.json"
     write_atomic(meta_path, lambda tmp: Path(tmp).write_text(json.dumps(ckpt["meta"], indent=2, default=str) + "\n"))
     load_policy(path)
     return written + [meta_path]
 
 
-def _export_onnx(ckpt: dict, path: Path) -> Path:
+def _export_onnx(ckpt: dict, robot: RobotSpec, path: Path) -> Path:
     import warnings
 
     meta = ckpt["meta"]
-    actor = build_actor(meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
+    actor = build_actor(robot, meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
     actor.load_state_dict(ckpt["actor_state_dict"])
     module = actor.as_onnx(verbose=False).eval()  # rsl_rl: normaliser + MLP + deterministic output
 
     def write(tmp):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # the TorchScript exporter: no onnxscript needed
-            torch.onnx.export(module, (torch.zeros(1, OBS_DIM),), tmp, input_names=["obs"], output_names=["actions"],
+            torch.onnx.export(module, (torch.zeros(1, obs_dim(robot.num_joints)),), tmp, input_names=["obs"], output_names=["actions"],
                               dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False)
     return write_atomic(path, write)

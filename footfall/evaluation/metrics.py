@@ -4,10 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-# BEAR actuator: output torque = 0.35 N m per A of q-axis current, at the joint (the BRUCE data sheet).
-TORQUE_CONSTANT_NM_PER_A = 0.35
-
-
 def velocity_tracking(step_vx_mps: np.ndarray, command_mps: float) -> dict:
     """Per-step mean forward velocities (S,) against the command: MAE and the velocities' std, m/s."""
     v = np.asarray(step_vx_mps, dtype=float)
@@ -25,8 +21,7 @@ def joint_energy(torque_nm: np.ndarray, joint_vel_rps: np.ndarray, dt_s: float) 
 
 
 def cost_of_transport(mech_work_j: float, torque_sq_integral: float, mass_kg: float, distance_m: float,
-                      winding_resistance_ohm: float,
-                      torque_constant_nm_per_a: float = TORQUE_CONSTANT_NM_PER_A) -> dict:
+                      winding_resistance_ohm: float, torque_constant_nm_per_a: float) -> dict:
     """Mechanical and electrical cost of transport, J/(kg m) (Torricelli et al. 2015, as the paper).
 
     mechanical = sum_j integral |tau_j w_j| dt / (m d);

@@ -7,12 +7,15 @@ in the paper's figure 3.
 
 from __future__ import annotations
 
+import tempfile
+
 import numpy as np
 import pybullet as pb
 import torch
 
 from footfall.evaluation.rollout import RolloutLog, make_sim, rollout
-from footfall.robot import constants as C
+from footfall.robot.pybullet_model import source_urdf
+from footfall.robot.spec import RobotSpec
 from footfall.sim.pybullet_backend import inertial_offset, reset_base_pose
 from footfall.sim.state import LEFT, RIGHT, RobotState
 
@@ -20,8 +23,8 @@ TARGET_RGBA = {RIGHT: (0.9, 0.1, 0.1, 0.85), LEFT: (0.1, 0.3, 0.95, 0.85)}
 
 
 class Viewer:
-    def __init__(self, width: int = 480, height: int = 360, distance_m: float = 1.3, yaw_deg: float = 50.0,
-                 pitch_deg: float = -15.0, terrain=None):
+    def __init__(self, robot: RobotSpec, width: int = 480, height: int = 360, distance_m: float = 1.3,
+                 yaw_deg: float = 50.0, pitch_deg: float = -15.0, terrain=None):
         """terrain: a gap course (footfall.terrain) whose trenches are drawn dark across the floor."""
         self.width, self.height = width, height
         self.distance_m, self.yaw_deg, self.pitch_deg = distance_m, yaw_deg, pitch_deg
@@ -35,12 +38,15 @@ class Viewer:
             pb.createMultiBody(0, -1, line, [float(x), 0, 0.0], physicsClientId=c)
         if terrain is not None:
             self._draw_trenches(terrain)
-        self._robot = pb.loadURDF(str(C.URDF_PATH), [0, 0, 0.42], flags=pb.URDF_USE_INERTIA_FROM_FILE,
-                                  physicsClientId=c)
+        self._urdf = tempfile.NamedTemporaryFile("w", suffix=".urdf", prefix="footfall-viewer-")
+        self._urdf.write(source_urdf(robot))
+        self._urdf.flush()
+        self._robot = pb.loadURDF(self._urdf.name, [0, 0, robot.nominal_base_height_m],
+                                  flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
         self._offset = inertial_offset(c, self._robot)
         names = {pb.getJointInfo(self._robot, j, physicsClientId=c)[1].decode(): j
                  for j in range(pb.getNumJoints(self._robot, physicsClientId=c))}
-        self._joints = [names[n] for n in C.LEG_JOINTS]
+        self._joints = [names[n] for n in robot.joint_names]
         self._targets = {}
         for foot, rgba in TARGET_RGBA.items():
             shape = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[0.045, 0.02, 0.002], rgbaColor=rgba, physicsClientId=c)
@@ -61,6 +67,7 @@ class Viewer:
 
     def close(self) -> None:
         pb.disconnect(self._client)
+        self._urdf.close()
 
     def frame(self, state: RobotState, targets: np.ndarray | None = None, row: int = 0,
               look_at: np.ndarray | None = None) -> np.ndarray:
@@ -93,7 +100,7 @@ def filmed_rollout(policy, sim_name: str, vel_xy: tuple[float, float], step_dura
     ctrl)` is called after every step as in `rollout`; terrain, height_map and start_xy are
     `rollout`'s (a gap course's trenches are drawn)."""
     frames = {}
-    cam = Viewer(**(viewer or {}), terrain=terrain)
+    cam = Viewer(policy.robot, **(viewer or {}), terrain=terrain)
 
     def step(k, state, ctrl):
         if film(k):

@@ -21,7 +21,7 @@ from footfall.evaluation.metrics import joint_energy
 from footfall.planners import make_planner
 from footfall.planners.gap_aware import GapAwareConfig
 from footfall.geometry import to_heading_frame
-from footfall.robot import constants as C
+from footfall.sim.backends import make_backend
 from footfall.terrain import Terrain
 from footfall.terrain.heightmap import HeightMapConfig
 
@@ -30,20 +30,14 @@ SIMULATORS = ("mujoco", "pybullet")
 
 
 def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None = None):
-    """A backend for `num_envs` robots at the policy's control rate and PD gains, on flat ground
-    or on `terrain`. MuJoCo is the policy's training model; PyBullet, the sim-to-sim check, models
-    the robot as its data sheet says: its rotor inertia is BRUCE's, whatever a policy trained with
-    (the gains are the controller's, so they go with the policy)."""
-    physics = policy.physics_config()
-    if name == "mujoco":
-        from footfall.sim.mujoco_batch import MujocoBatch
-        return MujocoBatch(num_envs, policy.meta["control_dt_s"], physics, terrain=terrain)
-    if name == "pybullet":
-        from footfall.sim.pybullet_backend import PyBulletSim
-        return PyBulletSim(num_envs, policy.meta["control_dt_s"], kp_nm_per_rad=physics.kp_nm_per_rad,
-                           kd_nms_per_rad=physics.kd_nms_per_rad, armature_kgm2=C.ARMATURE_KGM2,
-                           ground_friction=physics.ground_friction, terrain=terrain)
-    raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
+    """A backend for `num_envs` of the policy's robots at its control rate and PD gains, on flat
+    ground or on `terrain`. MuJoCo is the policy's training model; PyBullet, the sim-to-sim check,
+    models the robot as its description says: its rotor inertia is the description's, whatever a
+    policy trained with (the gains are the controller's, so they go with the policy)."""
+    if name not in SIMULATORS:
+        raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
+    return make_backend(name, policy.robot, num_envs, policy.meta["control_dt_s"], policy.physics_config(),
+                        terrain=terrain)
 
 
 def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightMapConfig | None = None,
@@ -54,9 +48,9 @@ def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightM
     planner = make_planner(policy.planner, policy.planner_config(planner_overrides))
     perception = None
     if height_map is not None:
-        perception = Perception(sim.ground_heights, height_map, footsteps or GapAwareConfig(),
+        perception = Perception(sim.ground_heights, height_map, footsteps or GapAwareConfig().for_robot(policy.robot),
                                 torch.Generator().manual_seed(seed))
-    return FootstepController(num_envs, planner, policy.controller_config(), perception=perception)
+    return FootstepController(policy.robot, num_envs, planner, policy.controller_config(), perception=perception)
 
 
 def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None:
@@ -107,7 +101,7 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     loop = ControlLoop(sim, ctrl, terminations)
     ids = torch.arange(n)
     ctrl.set_command(ids, vel, step_duration_s)
-    home = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]).repeat(n, 1)
+    home = torch.tensor([0.0, 0.0, policy.robot.nominal_base_height_m]).repeat(n, 1)
     if start_xy is not None:  # on level ground (terrain generators keep the start flat)
         home[:, :2] = start_xy
     sim.set_state(ids, home, torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), ctrl.nominal_pose.repeat(n, 1))

@@ -5,16 +5,17 @@ et al.) fit the dimensionless E / (m g d). Read as J/(kg m), 0.35 at 0.6 m/s wou
 0.35 x 4.65 kg x 0.6 m/s = 1 W for BRUCE, less than a tenth of what its joints do mechanically
 (`mechanical_power_w`). The electrical figure adds the copper loss R (tau / k_t)^2 of every
 actuator, linear in a winding resistance R that BEAR's data sheet does not give: the summary
-holds it for a range of R."""
+holds it for a range of R. The mass is the robot description's; k_t and R default to it too."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import SIGNED, Row, Section, lookup
-from footfall.evaluation.metrics import TORQUE_CONSTANT_NM_PER_A, cost_of_transport
+from footfall.evaluation.metrics import cost_of_transport
 from footfall.evaluation.trials import RunSpec, Trial
-from footfall.robot import constants as C
 
 GRAVITY = 9.81  # m/s^2
 NAME = "cot"
@@ -31,14 +32,24 @@ class Config:
     step_duration_s: float = 0.25
     steps: int = 100
     settle_s: float = 2.0
-    winding_resistance_ohm: float = 0.2
-    """Per actuator, assumed: BEAR's winding resistance is not in the BRUCE data sheet."""
-    torque_constant_nm_per_a: float = TORQUE_CONSTANT_NM_PER_A
+    winding_resistance_ohm: float | None = None
+    """Per actuator; default: the robot description's (BRUCE's 0.2 is assumed: not in its data sheet)."""
+    torque_constant_nm_per_a: float | None = None
+    """Default: the robot description's (BEAR: 0.35 N m per A at the joint)."""
     winding_resistance_sweep_ohm: tuple[float, ...] = (0.0, 0.1, 0.2, 0.4, 0.8)
     """The electrical figure at each of these resistances too (the same walk: copper loss is linear in R)."""
 
 
-def validate(cfg: Config) -> None:
+def for_robot(cfg: Config, robot: RobotSpec) -> Config:
+    """The config with the robot description's motor constants where none are given."""
+    return dataclasses.replace(
+        cfg, winding_resistance_ohm=robot.winding_resistance_ohm if cfg.winding_resistance_ohm is None
+        else cfg.winding_resistance_ohm,
+        torque_constant_nm_per_a=robot.torque_constant_nm_per_a if cfg.torque_constant_nm_per_a is None
+        else cfg.torque_constant_nm_per_a)
+
+
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.steps < 1 or cfg.winding_resistance_ohm < 0 or cfg.torque_constant_nm_per_a <= 0:
         raise ValueError("need --steps >= 1, --winding-resistance-ohm >= 0 and --torque-constant-nm-per-a > 0")
     if min(cfg.winding_resistance_sweep_ohm, default=0.0) < 0:
@@ -49,19 +60,20 @@ def trials(cfg: Config) -> dict:
     return {"walk": ([Trial(cfg.vx_mps, 0.0, cfg.step_duration_s)], RunSpec(cfg.steps * cfg.step_duration_s, cfg.settle_s))}
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     run = results["walk"][0]
-    out = cost_of_transport(run["mech_work_j"], run["torque_sq_integral"], C.TOTAL_MASS_KG, run["distance_m"],
-                            cfg.winding_resistance_ohm, cfg.torque_constant_nm_per_a)
+    k_t = cfg.torque_constant_nm_per_a
+    out = cost_of_transport(run["mech_work_j"], run["torque_sq_integral"], robot.total_mass_kg, run["distance_m"],
+                            cfg.winding_resistance_ohm, k_t)
     seconds = cfg.steps * cfg.step_duration_s
     # Torricelli et al. (the paper's reference) divide by m g d as well: the same figures without units
     dimensionless = {k.replace("_j_per_kg_m", "_dimensionless"): (v / GRAVITY if v is not None else None)
                      for k, v in out.items() if k.endswith("_j_per_kg_m")}
     sweep = []
-    for r_ohm in cfg.winding_resistance_sweep_ohm:
-        e = cost_of_transport(run["mech_work_j"], run["torque_sq_integral"], C.TOTAL_MASS_KG, run["distance_m"],
-                              r_ohm, cfg.torque_constant_nm_per_a)["electrical_j_per_kg_m"]
-        sweep.append({"winding_resistance_ohm": r_ohm, "electrical_j_per_kg_m": e,
+    for sweep_ohm in cfg.winding_resistance_sweep_ohm:
+        e = cost_of_transport(run["mech_work_j"], run["torque_sq_integral"], robot.total_mass_kg, run["distance_m"],
+                              sweep_ohm, k_t)["electrical_j_per_kg_m"]
+        sweep.append({"winding_resistance_ohm": sweep_ohm, "electrical_j_per_kg_m": e,
                       "electrical_dimensionless": None if e is None else e / GRAVITY})
     return {**out, **dimensionless, "electrical_by_winding_resistance": sweep,
             "mechanical_power_w": out["mechanical_work_j"] / seconds,
@@ -87,6 +99,10 @@ def plot(data: dict, axes) -> None:
     sweep.legend(fontsize=8)
 
 
+def _ohm(r_ohm: float | None) -> str:
+    return "the robot's" if r_ohm is None else f"{r_ohm:g} ohm"
+
+
 def report_section(cfg: Config) -> Section:
     def at_resistance(r_ohm):
         return Row(f"electrical E / (m g d), R = {r_ohm:g} ohm",
@@ -95,7 +111,7 @@ def report_section(cfg: Config) -> Section:
     return Section("Cost of transport (table 4)", [
         Row("mechanical E / (m g d)", lambda s: s["mechanical_dimensionless"], ".3f",
             paper=lambda p: p.get("mechanical_dimensionless"), paper_spec=".2f", better="lower"),
-        Row(f"electrical E / (m g d), R = {cfg.winding_resistance_ohm:g} ohm", lambda s: s["electrical_dimensionless"],
+        Row(f"electrical E / (m g d), R = {_ohm(cfg.winding_resistance_ohm)}", lambda s: s["electrical_dimensionless"],
             ".3f", paper=lambda p: p.get("electrical_dimensionless"), paper_spec=".2f", better="lower"),
         *[at_resistance(r) for r in cfg.winding_resistance_sweep_ohm if r != cfg.winding_resistance_ohm],
         Row("mechanical [J/(kg m)]", lambda s: s["mechanical_j_per_kg_m"], ".3f"),

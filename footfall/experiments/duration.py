@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import COUNT, Row, Section, lookup
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
@@ -22,7 +23,7 @@ class Config:
     settle_s: float = 2.0
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if not cfg.step_durations_s or cfg.seconds <= 0 or cfg.settle_s < 0:
         raise ValueError("need step durations, --seconds > 0 and --settle-s >= 0")
 
@@ -31,7 +32,7 @@ def trials(cfg: Config) -> dict:
     return {"walk": ([Trial(cfg.vx_mps, 0.0, t) for t in cfg.step_durations_s], RunSpec(cfg.seconds, cfg.settle_s))}
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     rows = []
     for t_d, run in zip(cfg.step_durations_s, results["walk"]):
         if run is not None:

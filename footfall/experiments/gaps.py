@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
@@ -36,7 +37,7 @@ class Config:
     """The gap-aware footsteps: edge margins, normal step and crossing reach (`--footsteps.*`)."""
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
     if not cfg.widths_m or min(cfg.widths_m) <= 0:
@@ -66,7 +67,7 @@ def trials(cfg: Config) -> dict:
     return groups
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     rows = {}
     for key, runs in results.items():
         width, mode = key.split()

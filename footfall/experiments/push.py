@@ -10,7 +10,7 @@ import numpy as np
 from footfall.experiments.section import RATE, Row, Section
 from footfall.evaluation.metrics import impulses_in_disk, success_rate
 from footfall.evaluation.trials import RunSpec, Trial
-from footfall.robot.constants import MAX_PUSH_IMPULSE_NS, MAX_PUSH_VELOCITY_MPS
+from footfall.robot.spec import RobotSpec
 from footfall.validation import check_fits_in_memory
 
 NAME = "push"
@@ -30,23 +30,23 @@ class Config:
     settle_s: float = 1.5
     seed: int = 0
 
-    HELP: ClassVar = {"max_impulses_ns": f"N s, each at most {MAX_PUSH_IMPULSE_NS:.1f}: a change of "
-                                         f"{MAX_PUSH_VELOCITY_MPS:g} m/s of BRUCE's 4.65 kg, 3.4x what its "
-                                         f"longest step catches; beyond it a robot can only fall"}
+    HELP: ClassVar = {"max_impulses_ns": "N s, each at most the robot's mass times its description's "
+                                         "largest push velocity (BRUCE: 5 m/s of 4.65 kg, 23.2 N s, 3.4x what "
+                                         "its longest step catches); beyond it a robot can only fall"}
 
 
 def panels(protocol: dict) -> int:
     return len(protocol["max_impulses_ns"])
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.pushes < 1:
         raise ValueError(f"--pushes must be at least 1, got {cfg.pushes}")
     if not cfg.max_impulses_ns or min(cfg.max_impulses_ns) < 0:
         raise ValueError("maximum impulses must be non-negative")
-    if max(cfg.max_impulses_ns) > MAX_PUSH_IMPULSE_NS:
-        raise ValueError(f"--max-impulses-ns {max(cfg.max_impulses_ns):g}: at most {MAX_PUSH_IMPULSE_NS:.1f} N s, "
-                         f"a {MAX_PUSH_VELOCITY_MPS:g} m/s change of BRUCE's velocity (see --help)")
+    if max(cfg.max_impulses_ns) > robot.max_push_impulse_ns:
+        raise ValueError(f"--max-impulses-ns {max(cfg.max_impulses_ns):g}: at most {robot.max_push_impulse_ns:.1f} N s, "
+                         f"a {robot.max_push_velocity_mps:g} m/s change of {robot.name}'s velocity (see --help)")
     if cfg.pulse_s <= 0 or cfg.recover_s <= cfg.pulse_s:
         raise ValueError("need --pulse-s > 0 and --recover-s > --pulse-s")
     check_fits_in_memory("--pushes", cfg.pushes, cfg.pushes * len(cfg.max_impulses_ns) * _BYTES_PER_TRIAL)
@@ -68,7 +68,7 @@ def trials(cfg: Config) -> dict:
     return groups
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     rates = {}
     for key, runs in results.items():
         fell = [r["fell"] for r in runs if r is not None]

@@ -21,10 +21,11 @@ from pathlib import Path
 
 from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError, UsageError
-from footfall.experiments import EXPERIMENTS, push, study as study_tables
+from footfall.experiments import EXPERIMENTS, protocol_for, push, study as study_tables
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
 from footfall.policies import resolve
+from footfall.robot.spec import load_robot
 from footfall.validation import check_output_dir
 
 # (label, policy, LS regulator switched on at test time, experiments)
@@ -361,8 +362,9 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "  and cross with up to 0.385 m, BRUCE's straight-leg stride, which clears 0.30 m;",
         "",
     ]
+    bruce = load_robot("bruce")  # the report's policies are the shipped BRUCE policies
     for name, module in EXPERIMENTS.items():
-        cfg = module.Config(**(module.QUICK if quick else {}))
+        cfg = protocol_for(name, bruce, module.Config(**(module.QUICK if quick else {})))
         parts += _section(runs, name, module.report_section(cfg), cfg)
     return "\n".join(parts) + "\n"
 

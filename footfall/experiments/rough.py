@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
 from footfall.evaluation.trials import RunSpec, Trial
@@ -29,7 +30,7 @@ class Config:
     seed: int = 0
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.trials < 1:
         raise ValueError(f"--trials must be at least 1, got {cfg.trials}")
     if not cfg.amplitudes_m or min(cfg.amplitudes_m) < 0:
@@ -50,7 +51,7 @@ def trials(cfg: Config) -> dict:
     return groups
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     rows = []
     for key, runs in results.items():
         fell = [r["fell"] for r in runs if r is not None]

@@ -14,7 +14,7 @@ from footfall.controller.policy import load_policy
 from footfall.errors import CommandError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.evaluation.trials import check_trial_commands, run_trials, trial_dicts
-from footfall.experiments import EXPERIMENTS
+from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.io import git_commit, save_json_atomic
 from footfall.policies import resolve
 from footfall.validation import check_config, check_output_dir
@@ -69,10 +69,11 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     module = EXPERIMENTS[name]
     cfg = cfg if cfg is not None else module.Config()
     check_config(cfg)
-    module.validate(cfg)
     out_dir = check_output_dir(out_dir, "--out")
     policy_path = resolve(policy_ref)
     policy = load_policy(policy_path)
+    cfg = protocol_for(name, policy.robot, cfg)
+    module.validate(cfg, policy.robot)
     named = {k: v for k, v in (planner_overrides or {}).items() if v}
     for other in set(named) - {policy.planner}:
         raise ValueError(f"--{other}.* overrides apply to {other.upper()} policies only; this policy's "
@@ -114,7 +115,7 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
         data["results"][key], data["interrupted"] = run_trials(policy_ref, sim_name, trials, spec, label, workers,
                                                                show_progress=show_progress)
     complete = not data["interrupted"] or getattr(module, "PARTIAL", False)
-    data["summary"] = module.summarize(cfg, data["results"]) if complete else None
+    data["summary"] = module.summarize(cfg, data["results"], policy.robot) if complete else None
     data["wall_clock_s"] = round(time.perf_counter() - t0, 1)
     save_json_atomic(data, out_dir / f"{name}.json")
     if data["summary"] is not None:

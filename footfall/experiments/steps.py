@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import Row, Section
 from footfall.evaluation.trials import RunSpec, Trial
 
@@ -23,7 +24,7 @@ class Config:
     settle_s: float = 2.0
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.steps < 1 or cfg.settle_s < 0:
         raise ValueError("need --steps >= 1 and --settle-s >= 0")
 
@@ -33,7 +34,7 @@ def trials(cfg: Config) -> dict:
                      RunSpec((cfg.steps + 2) * cfg.step_duration_s, cfg.settle_s))}
 
 
-def summarize(cfg: Config, results: dict) -> dict:
+def summarize(cfg: Config, results: dict, robot: RobotSpec) -> dict:
     run = results["walk"][0]
     err = np.array(run["footstep_error_m"][:cfg.steps])
     return {"steps": int(err.size), "mae_m": float(err.mean()) if err.size else None,

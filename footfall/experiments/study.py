@@ -33,12 +33,13 @@ from pathlib import Path
 from typing import NamedTuple
 
 from footfall.errors import FootfallError, UsageError
-from footfall.experiments import EXPERIMENTS
+from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.experiments.intervals import METHODS
 from footfall.experiments.run import run_experiment
 from footfall.experiments.section import COUNT, YES_NO, Row, protocol_line
 from footfall.io import git_commit, read_jsonl, save_json_atomic
 from footfall.machine import usable_cores
+from footfall.robot.spec import load_robot
 from footfall.validation import check_output_dir
 
 # name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
@@ -94,8 +95,7 @@ def check_definition(name: str, flags: str):
     """Parse a configuration's flags as `footfall train` would, and check the config domains,
     so that a typo fails before the first run rather than in the middle of the study. Returns its
     TaskConfig."""
-    from footfall.commands import train
-    from footfall.commands.train import configs_from_args
+    from footfall.training.flags import add_train_arguments, configs_from_args
 
     class Raising(argparse.ArgumentParser):
         def error(self, message):
@@ -105,10 +105,10 @@ def check_definition(name: str, flags: str):
     for word in words:
         if word.split("=")[0] in _STUDY_FLAGS:
             raise UsageError(f"configuration {name!r}: {word.split('=')[0]} is set by the study itself")
-    parser = Raising(prog="footfall")
-    train.add_parser(parser.add_subparsers(dest="command", parser_class=Raising))
+    parser = Raising(prog="footfall train")
+    add_train_arguments(parser)
     try:
-        task, _ = configs_from_args(parser.parse_args(["train", *words]))
+        task, _ = configs_from_args(parser.parse_args(words))
     except FootfallError as err:
         raise UsageError(f"configuration {name!r}: {err}") from None
     return task
@@ -211,7 +211,8 @@ def _last_iteration(d: Path) -> int:
 
 def _experiment_config(cfg: StudyConfig, name: str):
     module = EXPERIMENTS[name]
-    return module.Config(**(module.QUICK if cfg.quick else {}))
+    # the study trains BRUCE (its configurations are `footfall train` flags without --robot)
+    return protocol_for(name, load_robot("bruce"), module.Config(**(module.QUICK if cfg.quick else {})))
 
 
 def evaluate_all(cfg: StudyConfig, root: Path, log=print) -> None:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import Section
 from footfall.controller.policy import load_policy
 from footfall.evaluation.trials import RunSpec, Trial
@@ -28,7 +29,7 @@ class Config:
     height_px: int = 320
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.tiles < 1 or cfg.interval_s <= 0 or cfg.start_s < 0 or cfg.width_px < 16 or cfg.height_px < 16:
         raise ValueError("need --tiles >= 1, --interval-s > 0, --start-s >= 0 and images of at least 16 px")
 

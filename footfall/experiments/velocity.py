@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import SIGNED, YES_NO, Row, Section
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial
@@ -24,7 +25,7 @@ class Config:
     profile_seconds: float = 15.0
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.steps < 1 or cfg.settle_s < 0 or cfg.profile_seconds <= 0:
         raise ValueError("need --steps >= 1, --settle-s >= 0 and --profile-seconds > 0")
     if len(cfg.profile_times_s) != len(cfg.profile_vx_mps):
@@ -39,7 +40,7 @@ def trials(cfg: Config) -> dict[str, tuple[list[Trial], RunSpec]]:
             "profile": ([profile], RunSpec(cfg.profile_seconds, cfg.settle_s, keep_traces=True))}
 
 
-def summarize(cfg: Config, results: dict[str, list[dict]]) -> dict:
+def summarize(cfg: Config, results: dict[str, list[dict]], robot: RobotSpec) -> dict:
     run = results["steady"][0]
     out = velocity_tracking(run["step_vx_mps"][:cfg.steps], cfg.vx_mps)
     out["fell"] = run["fell"] or results["profile"][0]["fell"]

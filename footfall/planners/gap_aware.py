@@ -26,13 +26,14 @@ keeps the comparison about the planners.)
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
 import torch
 from torch import Tensor
 
-from footfall.robot import constants as C
+from footfall.robot.spec import RobotSpec
 from footfall.validation import NON_NEGATIVE, POSITIVE
 
 from footfall.geometry import from_heading_frame, to_heading_frame
@@ -43,8 +44,9 @@ from .base import PlannerInput, StepPlanner
 @dataclass(frozen=True)
 class GapAwareConfig:
     gap_depth_m: float = 0.05  # ground this far below the stance foot counts as a hole
-    toe_m: float = C.TOE_Y_M  # the foot reaches this far ahead of its sole point
-    heel_m: float = -C.HEEL_Y_M  # and this far behind it
+    # BRUCE's foot and steps; `for_robot` puts another robot's description here.
+    toe_m: float = 0.05  # the foot reaches this far ahead of its sole point
+    heel_m: float = 0.035  # and this far behind it
     edge_margin_m: float = 0.02  # clearance kept from a gap's edge at each end of the foot: the map's resolution
     l_max_m: float = 0.30  # a normal step: the paper's maximum step length, ankle to ankle
     reach_m: float = 0.385  # the crossing step: l_max as the span the foot clears (module docstring)
@@ -54,6 +56,11 @@ class GapAwareConfig:
     DOMAINS: ClassVar = {"gap_depth_m": (POSITIVE,), "toe_m": (NON_NEGATIVE,), "heel_m": (NON_NEGATIVE,),
                          "edge_margin_m": (NON_NEGATIVE,), "l_max_m": (POSITIVE,), "reach_m": (POSITIVE,),
                          "min_progress_m": (NON_NEGATIVE,), "search_step_m": (POSITIVE,)}
+
+    def for_robot(self, robot: RobotSpec) -> GapAwareConfig:
+        """These settings with the robot description's sole and footstep geometry."""
+        return dataclasses.replace(self, toe_m=robot.sole.toe_m, heel_m=robot.sole.heel_m,
+                                   l_max_m=robot.steps.l_max_m, reach_m=robot.steps.reach_m)
 
 
 class GapAwarePlanner(StepPlanner):

@@ -18,6 +18,7 @@ distance along the line from the stance foot (along the swing side if the two co
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -25,6 +26,7 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame
+from footfall.robot.spec import RobotSpec
 from footfall.validation import POSITIVE
 
 from .base import PlannerInput, StepPlanner, swing_side
@@ -45,6 +47,13 @@ class LIPMConfig(PositionHold):
     heading, on the swing foot's own side, with b_x along the velocity."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
+
+    def for_robot(self, robot: RobotSpec) -> LIPMConfig:
+        """These settings with the robot description's step width; the minimum foot distance keeps
+        its ratio to the width."""
+        width = robot.steps.nominal_width_m
+        return dataclasses.replace(self, step_width_m=width,
+                                   min_foot_distance_m=self.min_foot_distance_m * (width / self.step_width_m))
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:

@@ -51,6 +51,7 @@ training runs bear this out (see README, "The Raibert regulator").
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -58,6 +59,7 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame, to_heading_frame
+from footfall.robot.spec import RobotSpec
 from footfall.validation import NON_NEGATIVE, POSITIVE, one_of
 
 from .base import PlannerInput, StepPlanner, swing_side
@@ -70,6 +72,7 @@ GRAVITY_MPS2 = 9.81
 
 @dataclass
 class LSConfig(PositionHold):
+    # The paper's robot (BRUCE); `for_robot` puts another robot's description here.
     l_max_m: float = 0.30  # maximum step length (paper)
     w_nominal_m: float = 0.14  # nominal lateral foot separation: BRUCE's feet at +-0.07 m
     w_min_m: float = 0.04  # minimum step width; paper leaves it open, BRUCE uses 0.04-0.25 m
@@ -84,6 +87,12 @@ class LSConfig(PositionHold):
                          "kp": (NON_NEGATIVE,), "kd": (NON_NEGATIVE,), "max_offset_m": (NON_NEGATIVE,),
                          "kp_max_steps": (POSITIVE,), "regulator_reading": (one_of(*REGULATOR_READINGS),),
                          **PositionHold.HOLD_DOMAINS}
+
+    def for_robot(self, robot: RobotSpec) -> LSConfig:
+        """These settings with the robot description's footstep geometry."""
+        steps = robot.steps
+        return dataclasses.replace(self, l_max_m=steps.l_max_m, w_nominal_m=steps.nominal_width_m,
+                                   w_min_m=steps.min_width_m)
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:

@@ -22,14 +22,16 @@ import torch
 from torch import Tensor
 
 from footfall.planners.base import PlannerInput, StepPlanner
-from footfall.robot import constants as C
 
-COM_HEIGHT_M = 0.43  # BRUCE's CoM above the soles in its walking pose (nominal)
+# BRUCE's geometry, the paper's robot: its CoM above the soles in its walking pose (nominal); the
+# feet's width and the hips' lateral offset are `walk`'s defaults.
+COM_HEIGHT_M = 0.43
 GRAVITY_MPS2 = 9.81
 
 
 def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: float, steps: int = 40,
-         vx_error_mps: float = 0.05, width_m: float = 0.14, com_height_m: float = COM_HEIGHT_M) -> Tensor:
+         vx_error_mps: float = 0.05, width_m: float = 0.14, com_height_m: float = COM_HEIGHT_M,
+         hip_y_m: float = 0.075855745) -> Tensor:
     """Per-step mean forward velocity (N, steps) m/s, float64, for N step durations (N,) s, from the
     symmetric gait at the command with the base vx_error_mps too fast at the first step."""
     n = len(step_duration_s)
@@ -48,7 +50,7 @@ def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: 
     swing_left = torch.ones(n, dtype=torch.bool)
     step_vel, prev_step_vel = v.clone(), v.clone()
     cmd = torch.tensor([[cmd_vx_mps, 0.0]], dtype=t.dtype).expand(n, 2)
-    hip = torch.tensor([[0.0, C.HIP_OFFSET_M["r"][1]], [0.0, C.HIP_OFFSET_M["l"][1]]], dtype=t.dtype)  # the CoM under the hips
+    hip = torch.tensor([[0.0, -hip_y_m], [0.0, hip_y_m]], dtype=t.dtype)  # the CoM under the hips, right and left
     out = []
     zeros = torch.zeros(n, 1, dtype=t.dtype)
     for _ in range(steps):

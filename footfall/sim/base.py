@@ -28,7 +28,7 @@ class SimBackend(Protocol):
         are), so clone what must outlive a step."""
 
     def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
-        """Hold PD set-points (N, 10) rad for one control period, in the worlds where `active` (N,)
+        """Hold PD set-points (N, J) rad for one control period, in the worlds where `active` (N,)
         bool (default all; the others are not stepped). Returns (N,) bool: worlds whose state went
         non-finite (or that the engine flagged unstable). Those are already reset to the home pose,
         so the state stays finite; the caller decides what the failure means."""

@@ -1,4 +1,4 @@
-"""Many MuJoCo simulations of BRUCE stepped in C on all cores (`mjbatch`), as torch views.
+"""Many MuJoCo simulations of a robot stepped in C on all cores (`mjbatch`), as torch views.
 
 The backend owns physics only: it fills `RobotState` and takes joint-position targets, which
 MuJoCo's position actuators turn into clipped PD torques at every physics step.
@@ -12,8 +12,8 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from footfall.robot import constants as C
-from footfall.sim.mujoco_model import GROUND_GROUP, build_model, site_name
+from footfall.robot.spec import AXES, RobotSpec
+from footfall.sim.mujoco_model import GROUND_GROUP, SOLE_SITES, build_model
 from footfall.sim.physics import PhysicsConfig
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
@@ -40,28 +40,30 @@ _GROUND_ONLY = np.array([1 if g == GROUND_GROUP else 0 for g in range(6)], dtype
 
 
 class MujocoBatch:
-    """`num_envs` BRUCE simulations (a `SimBackend`, sim/base.py). `step()` advances one control
+    """`num_envs` robot simulations (a `SimBackend`, sim/base.py). `step()` advances one control
     period of `substeps` physics steps. Tensors returned by `state()` are live views of MuJoCo's
     buffers where the types allow."""
 
-    def __init__(self, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
+    def __init__(self, robot: RobotSpec, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
                  num_threads: int = 0, terrain: Terrain | None = None):
         if num_envs < 1:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
-        self.physics = physics
+        self.physics = physics = physics.for_robot(robot)
+        self.robot = robot
+        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
         self.num_envs = num_envs
         self.substeps = max(1, round(control_dt_s / physics.timestep_s))
         self.control_dt_s = self.substeps * physics.timestep_s
-        self.model = build_model(physics, terrain)
+        self.model = build_model(robot, physics, terrain)
         # forward=True: sites, CoM and sensors are current with qpos when the controller reads them.
         self.batch = mjbatch.Batch(self.model, num_envs, num_threads, forward=True)
         self.num_threads = self.batch.num_threads
         m = self.model
-        self._qpos_adr = _columns([m.joint(j).qposadr[0] for j in C.LEG_JOINTS])
-        self._dof_adr = _columns([m.joint(j).dofadr[0] for j in C.LEG_JOINTS])
-        self._base_id = m.body("base_link").id
-        self._sole_ids = _columns([m.site(site_name(f)).id for f in C.FOOT_LINKS])
-        self._knee_ids = _columns([m.body(f"knee_pitch_link_{s}").id for s in "rl"])
+        self._qpos_adr = _columns([m.joint(j).qposadr[0] for j in robot.joint_names])
+        self._dof_adr = _columns([m.joint(j).dofadr[0] for j in robot.joint_names])
+        self._base_id = m.body(robot.base_body).id
+        self._sole_ids = _columns([m.site(name).id for name in SOLE_SITES])
+        self._knee_ids = _columns([m.body(name).id for name in robot.knee_bodies])
         self._home = self.model.key("home").qpos.copy()
 
         b = self.batch
@@ -97,8 +99,9 @@ class MujocoBatch:
         q = torch.from_numpy(self._qpos64).float()  # the state rows are float64; copy to float32
         v = torch.from_numpy(self._qvel64).float()
         soles = self._site_xpos[:, self._sole_ids]
-        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 9): the sole's forward axis is its local y
-        foot_yaw = torch.atan2(mats[..., 4], mats[..., 1])  # row-major: y axis = (m[1], m[4], m[7])
+        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 9), row-major: column c is (m[c], m[3 + c], m[6 + c])
+        c, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
+        foot_yaw = torch.atan2(sign * mats[..., 3 + c], sign * mats[..., c])
         return RobotState(
             base_pos=q[:, 0:3], base_quat=q[:, 3:7], base_lin_vel=v[:, 0:3], base_ang_vel=v[:, 3:6],
             joint_pos=q[:, self._qpos_adr], joint_vel=v[:, self._dof_adr], joint_torque=self._force,
@@ -123,7 +126,7 @@ class MujocoBatch:
 
     # --- control -------------------------------------------------------------------------
     def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
-        """Hold `joint_targets` (N, 10) rad for one control period, for the robots where `active`
+        """Hold `joint_targets` (N, J) rad for one control period, for the robots where `active`
         (N,) bool (default all; evaluation stops stepping robots that fell). Returns (N,) bool:
         simulations whose state went non-finite or that MuJoCo flagged unstable; they are reset."""
         self._ctrl[:] = joint_targets.detach().numpy()

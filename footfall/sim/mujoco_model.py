@@ -1,8 +1,9 @@
-"""Builds the MuJoCo model of BRUCE from the shared URDF.
+"""Builds the MuJoCo model of a robot from its model file (URDF or MJCF) and its description.
 
-`mujoco.MjSpec` adds what a URDF cannot say: the free joint, the ground (a plane or a terrain
-height field), rotor inertia, PD
-position actuators (torque clipped to the BEAR limit), sole sites and foot touch sensors.
+`mujoco.MjSpec` adds what the task needs beyond the file: the free joint, the ground (a plane or
+a terrain height field), rotor inertia, PD position actuators (torque clipped to each joint's
+limit), sole sites and foot touch sensors. An MJCF's own actuators, sensors and keyframes are
+replaced by these.
 """
 
 from __future__ import annotations
@@ -10,7 +11,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from footfall.robot import constants as C
+from footfall.robot.mjcf_to_urdf import without_meshes
+from footfall.robot.spec import AXES, RobotSpec
 from footfall.sim.physics import PhysicsConfig
 from footfall.terrain import Terrain
 
@@ -19,8 +21,7 @@ _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
 _GROUND_CONTYPE, _GROUND_CONAFFINITY = 1, 2
 
 
-def site_name(foot_link: str) -> str:
-    return foot_link.replace("ankle_pitch_link", "sole")
+SOLE_SITES = ("sole_r", "sole_l")  # right, left
 
 
 GROUND_GROUP = 3  # geom group of the ground: height-map rays see only it
@@ -54,22 +55,36 @@ def _add_ground(spec: mujoco.MjSpec, cfg: PhysicsConfig, terrain: Terrain | None
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_NATIVECCD
 
 
-def build_spec(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjSpec:
-    spec = mujoco.MjSpec.from_file(str(C.URDF_PATH))
+def _load(robot: RobotSpec) -> mujoco.MjSpec:
+    """The model file as an MjSpec without a free joint, actuators, sensors or keyframes of its own."""
+    spec = without_meshes(mujoco.MjSpec.from_file(str(robot.model_path)))
+    for element in [*spec.actuators, *spec.sensors, *spec.keys]:
+        spec.delete(element)
+    for joint in spec.joints:
+        if joint.type == mujoco.mjtJoint.mjJNT_FREE:
+            spec.delete(joint)
+    return spec
+
+
+def build_spec(robot: RobotSpec, cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjSpec:
+    cfg = cfg.for_robot(robot)
+    spec = _load(robot)
     spec.option.timestep = cfg.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.iterations = cfg.solver_iterations
     spec.option.ls_iterations = cfg.ls_iterations
 
-    base = spec.body("base_link")
+    base = spec.body(robot.base_body)
     base.add_freejoint().name = "root"
     for geom in spec.geoms:
-        geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+        if geom.contype or geom.conaffinity:  # a model's visual-only geoms stay so
+            geom.contype, geom.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
 
     _add_ground(spec, cfg, terrain)
 
-    for name, kp, kd in zip(C.LEG_JOINTS, cfg.kp_nm_per_rad, cfg.kd_nms_per_rad):
-        spec.joint(name).armature = cfg.armature_kgm2
+    for joint, kp, kd, armature in zip(robot.joints, cfg.kp_nm_per_rad, cfg.kd_nms_per_rad, cfg.armature_kgm2):
+        name = joint.name
+        spec.joint(name).armature = armature
         act = spec.add_actuator()
         act.name = name
         act.target = name
@@ -80,21 +95,22 @@ def build_spec(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = N
         act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         act.biasprm[:3] = [0.0, -kp, -kd]
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM]
+        act.forcerange = [-joint.torque_limit_nm, joint.torque_limit_nm]
 
-    for link in C.FOOT_LINKS:
+    sole = robot.sole
+    for link, site_name in zip(robot.foot_bodies, SOLE_SITES):
         body = spec.body(link)
-        sole = body.add_site()
-        sole.name = site_name(link)
-        sole.pos = list(C.SOLE_POINT_M)
-        # Touch volume around both contact spheres; the sensor sums normal forces inside it.
+        point = body.add_site()
+        point.name = site_name
+        point.pos = list(sole.point_m)
+        # Touch volume around the sole, toe to heel; the sensor sums normal forces inside it.
         zone = body.add_site()
-        zone.name = site_name(link) + "_zone"
+        zone.name = site_name + "_zone"
         zone.type = mujoco.mjtGeom.mjGEOM_BOX
-        zone.pos = [C.SOLE_DEPTH_M - 0.006, (C.TOE_Y_M + C.HEEL_Y_M) / 2, 0.0]
-        zone.size = [0.012, (C.TOE_Y_M - C.HEEL_Y_M) / 2 + 0.015, 0.02]
+        zone.pos = list(sole.vector(sole.depth_m - 0.006, (sole.toe_m - sole.heel_m) / 2))
+        zone.size = _zone_size(sole)
         touch = spec.add_sensor()
-        touch.name = site_name(link) + "_touch"
+        touch.name = site_name + "_touch"
         touch.type = mujoco.mjtSensor.mjSENS_TOUCH
         touch.objtype = mujoco.mjtObj.mjOBJ_SITE
         touch.objname = zone.name
@@ -102,18 +118,27 @@ def build_spec(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = N
     key = spec.add_key()
     key.name = "home"
     model = spec.compile()
-    key.qpos = home_qpos(model)
+    key.qpos = home_qpos(robot, model)
     return spec
 
 
-def home_qpos(model: mujoco.MjModel) -> np.ndarray:
+def _zone_size(sole) -> list[float]:
+    """Half-sizes of the touch box along the foot frame's axes: 12 mm along down, the sole's
+    length plus 15 mm along forward, its width across."""
+    size = [sole.width_m / 2] * 3
+    size[AXES[sole.down_axis][0]] = 0.012
+    size[AXES[sole.forward_axis][0]] = (sole.toe_m + sole.heel_m) / 2 + 0.015
+    return size
+
+
+def home_qpos(robot: RobotSpec, model: mujoco.MjModel) -> np.ndarray:
     """Nominal standing configuration with the soles on flat ground."""
     qpos = model.qpos0.copy()
-    qpos[:7] = [0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M, 1.0, 0.0, 0.0, 0.0]
-    for name, q in zip(C.LEG_JOINTS, C.NOMINAL_POSE_RAD):
+    qpos[:7] = [0.0, 0.0, robot.nominal_base_height_m, 1.0, 0.0, 0.0, 0.0]
+    for name, q in zip(robot.joint_names, robot.nominal_pose_rad):
         qpos[model.joint(name).qposadr[0]] = q
     return qpos
 
 
-def build_model(cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjModel:
-    return build_spec(cfg, terrain).compile()
+def build_model(robot: RobotSpec, cfg: PhysicsConfig = PhysicsConfig(), terrain: Terrain | None = None) -> mujoco.MjModel:
+    return build_spec(robot, cfg, terrain).compile()

@@ -3,11 +3,8 @@
 One PyBullet world per robot (DIRECT, headless), 1 ms physics steps, PD torques
 tau = kp (q_des - q) - kd qdot, clipped, applied at every step as in MuJoCo.
 
-PyBullet has no joint armature, and without it BRUCE's foot (2.4e-5 kg m^2 about the ankle)
-makes an explicit PD unstable at any practical step. So PyBullet loads the same URDF with the
-rotor inertia folded into each leg link as a thin disk about its joint axis (`urdf_text(rotor_inertia_kgm2)`):
-exact for the joint's own inertia, slightly more for the joints above it (a few per cent of a
-leg's inertia about the hip). A real sim-to-sim difference, left for the policy to tolerate.
+PyBullet has no joint armature: it loads the robot's model with each rotor inertia folded into its
+link (robot/pybullet_model.py), a real sim-to-sim difference left for the policy to tolerate.
 """
 
 from __future__ import annotations
@@ -20,8 +17,8 @@ import pybullet as pb
 import torch
 from torch import Tensor
 
-from footfall.robot import constants as C
-from footfall.robot.urdf import urdf_text
+from footfall.robot.pybullet_model import pybullet_urdf
+from footfall.robot.spec import AXES, RobotSpec
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
 
@@ -69,10 +66,11 @@ class PyBulletSim:
     """`num_envs` independent PyBullet worlds stepped in turn (a `SimBackend`, sim/base.py), with
     explicit PD torques at every physics step."""
 
-    def __init__(self, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
-                 kp_nm_per_rad=C.KP_NM_PER_RAD, kd_nms_per_rad=C.KD_NMS_PER_RAD,
-                 armature_kgm2: float = C.ARMATURE_KGM2, ground_friction: float = 1.0,
-                 solver_iterations: int = 50, terrain: Terrain | None = None):
+    def __init__(self, robot: RobotSpec, num_envs: int, control_dt_s: float = 0.02, timestep_s: float = 0.001,
+                 kp_nm_per_rad: tuple[float, ...] = (), kd_nms_per_rad: tuple[float, ...] = (),
+                 ground_friction: float = 1.0, solver_iterations: int = 50, terrain: Terrain | None = None):
+        """Gains default to the robot description's; the rotor inertia is always the description's
+        (the robot as built)."""
         if num_envs < 1:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
         self.num_envs = num_envs
@@ -80,15 +78,19 @@ class PyBulletSim:
         self.substeps = max(1, round(control_dt_s / timestep_s))
         self.control_dt_s = self.substeps * timestep_s
         self.num_threads = 1
-        self._nominal_kp = np.asarray(kp_nm_per_rad, dtype=np.float64)
-        self._nominal_kd = np.asarray(kd_nms_per_rad, dtype=np.float64)
-        self.kp = np.tile(self._nominal_kp, (num_envs, 1))  # (N, 10) per robot, randomisable
+        self.robot = robot
+        self._nominal_kp = np.asarray(kp_nm_per_rad or robot.kp_nm_per_rad, dtype=np.float64)
+        self._nominal_kd = np.asarray(kd_nms_per_rad or robot.kd_nms_per_rad, dtype=np.float64)
+        self._torque_limit_nm = np.asarray(robot.torque_limit_nm)
+        self._sole_point_m = np.array(robot.sole.point_m)
+        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
+        self.kp = np.tile(self._nominal_kp, (num_envs, 1))  # (N, J) per robot, randomisable
         self.kd = np.tile(self._nominal_kd, (num_envs, 1))
         self._ground_friction = ground_friction
         self._clients, self._robots, self._grounds = [], [], []
         self._urdf_dir = tempfile.TemporaryDirectory(prefix="footfall-pybullet-")
-        urdf = Path(self._urdf_dir.name) / "bruce_rotors.urdf"
-        urdf.write_text(urdf_text(rotor_inertia_kgm2=armature_kgm2))
+        urdf = Path(self._urdf_dir.name) / f"{robot.name}_rotors.urdf"
+        urdf.write_text(pybullet_urdf(robot))
         for _ in range(num_envs):
             c = pb.connect(pb.DIRECT)
             pb.setGravity(0, 0, -9.81, physicsClientId=c)
@@ -96,17 +98,17 @@ class PyBulletSim:
                                          physicsClientId=c)
             ground = _add_ground(c, terrain)
             pb.changeDynamics(ground, -1, lateralFriction=ground_friction, physicsClientId=c)
-            robot = pb.loadURDF(str(urdf), [0, 0, C.NOMINAL_BASE_HEIGHT_M],
-                                flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            body = pb.loadURDF(str(urdf), [0, 0, robot.nominal_base_height_m],
+                               flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
             self._clients.append(c)
-            self._robots.append(robot)
+            self._robots.append(body)
             self._grounds.append(ground)
         c, r = self._clients[0], self._robots[0]
         names = {pb.getJointInfo(r, j, physicsClientId=c)[1].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
         links = {pb.getJointInfo(r, j, physicsClientId=c)[12].decode(): j for j in range(pb.getNumJoints(r, physicsClientId=c))}
-        self._joints = [names[n] for n in C.LEG_JOINTS]
-        self._feet = [links[f] for f in C.FOOT_LINKS]
-        self._knees = [links[f"knee_pitch_link_{s}"] for s in "rl"]
+        self._joints = [names[n] for n in robot.joint_names]
+        self._feet = [links[f] for f in robot.foot_bodies]
+        self._knees = [links[name] for name in robot.knee_bodies]
         self._num_links = pb.getNumJoints(r, physicsClientId=c)
         masses = np.array([pb.getDynamicsInfo(r, j, physicsClientId=c)[0] for j in range(-1, self._num_links)])
         self._masses = np.tile(masses, (num_envs, 1))  # (N, links + 1), the base first
@@ -119,7 +121,7 @@ class PyBulletSim:
             for foot in self._feet:
                 pb.changeDynamics(r, foot, lateralFriction=1.0, physicsClientId=c)
         self._force = np.zeros((num_envs, 3))
-        self._q_des = np.tile(np.asarray(C.NOMINAL_POSE_RAD), (num_envs, 1))  # PD set-points held
+        self._q_des = np.tile(np.asarray(robot.nominal_pose_rad), (num_envs, 1))  # PD set-points held
         self._state: RobotState | None = None
         self.reset_to_home(torch.arange(num_envs))
 
@@ -142,10 +144,11 @@ class PyBulletSim:
         links = pb.getLinkStates(r, list(range(self._num_links)), computeForwardKinematics=True, physicsClientId=c)
         link_com = np.array([com] + [link[0] for link in links])
         feet, yaws = [], []
+        column, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
         for f in self._feet:
             frame_rot = np.array(pb.getMatrixFromQuaternion(links[f][5])).reshape(3, 3)
-            feet.append(np.array(links[f][4]) + frame_rot @ np.array(C.SOLE_POINT_M))
-            yaws.append(np.arctan2(frame_rot[1, 1], frame_rot[0, 1]))  # the sole's forward axis is its local y
+            feet.append(np.array(links[f][4]) + frame_rot @ self._sole_point_m)
+            yaws.append(np.arctan2(sign * frame_rot[1, column], sign * frame_rot[0, column]))
         force = [sum(pt[9] for pt in pb.getContactPoints(r, linkIndexA=f, physicsClientId=c)) for f in self._feet]
         return {
             "base_pos": base, "base_quat": _to_wxyz(quat_xyzw), "base_lin_vel": v_base,
@@ -165,7 +168,7 @@ class PyBulletSim:
 
     # --- control -------------------------------------------------------------------------
     def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
-        """Hold `joint_targets` (N, 10) rad for one control period, in the worlds where `active`
+        """Hold `joint_targets` (N, J) rad for one control period, in the worlds where `active`
         (N,) bool (default all). Returns (N,) bool: worlds whose state went non-finite; they are
         reset to the home pose, as MuJoCo resets its own."""
         self._q_des[:] = joint_targets.detach().numpy().astype(np.float64)
@@ -194,14 +197,14 @@ class PyBulletSim:
     def reset_to_home(self, ids: Tensor) -> None:
         """Robots ids (M,) standing still in the nominal pose at the origin."""
         m = len(ids)
-        self.set_state(ids, torch.tensor([[0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M]]).repeat(m, 1),
-                       torch.tensor([[1.0, 0, 0, 0]]).repeat(m, 1), torch.tensor(C.NOMINAL_POSE_RAD).repeat(m, 1))
+        self.set_state(ids, torch.tensor([[0.0, 0.0, self.robot.nominal_base_height_m]]).repeat(m, 1),
+                       torch.tensor([[1.0, 0, 0, 0]]).repeat(m, 1), torch.tensor(self.robot.nominal_pose_rad).repeat(m, 1))
 
     def _pd_torque(self, i: int, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """World i's clipped PD torque at joint state (q, qd): what it applies from there, and what
         `state()` reports (MuJoCo's actuator force is the same law at the same state)."""
         tau = self.kp[i] * (self._q_des[i] - q) - self.kd[i] * qd
-        return np.clip(tau, -C.TORQUE_LIMIT_NM, C.TORQUE_LIMIT_NM)
+        return np.clip(tau, -self._torque_limit_nm, self._torque_limit_nm)
 
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""

@@ -20,9 +20,9 @@ class RobotState:
     base_quat: Tensor  # (N, 4) w, x, y, z
     base_lin_vel: Tensor  # (N, 3) world frame
     base_ang_vel: Tensor  # (N, 3) base frame
-    joint_pos: Tensor  # (N, 10) rad, order of robot.constants.LEG_JOINTS
-    joint_vel: Tensor  # (N, 10) rad/s
-    joint_torque: Tensor  # (N, 10) N m, as applied (after clipping)
+    joint_pos: Tensor  # (N, J) rad, J joints in the robot description's order
+    joint_vel: Tensor  # (N, J) rad/s
+    joint_torque: Tensor  # (N, J) N m, as applied (after clipping)
     foot_pos: Tensor  # (N, 2, 3)
     foot_yaw: Tensor  # (N, 2) rad
     foot_force_z: Tensor  # (N, 2) N, normal contact force on each foot

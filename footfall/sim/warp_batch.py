@@ -1,4 +1,4 @@
-"""Many BRUCE simulations in MuJoCo Warp (`pip install footfall[gpu]`), on a GPU or on Warp's CPU
+"""Many robot simulations in MuJoCo Warp (`pip install footfall[gpu]`), on a GPU or on Warp's CPU
 device, as torch views of Warp's arrays: no host copies between physics and the task.
 
 The same model (sim/mujoco_model.py), physics settings and contract (sim/base.py) as
@@ -17,8 +17,8 @@ import torch
 import warp as wp
 from torch import Tensor
 
-from footfall.robot import constants as C
-from footfall.sim.mujoco_model import GROUND_GROUP, build_model, site_name
+from footfall.robot.spec import AXES, RobotSpec
+from footfall.sim.mujoco_model import GROUND_GROUP, SOLE_SITES, build_model
 from footfall.sim.physics import PhysicsConfig
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
@@ -28,32 +28,34 @@ _RAY_TOP_M = 5.0  # height-map rays start this high, as MujocoBatch's
 
 
 class WarpBatch:
-    """`num_envs` BRUCE simulations in one MuJoCo Warp model (a `SimBackend`) on `device`
+    """`num_envs` robot simulations in one MuJoCo Warp model (a `SimBackend`) on `device`
     ("cpu" or "cuda[:k]"). Tensors of `state()` live on that device and are views of Warp's arrays."""
 
-    def __init__(self, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
+    def __init__(self, robot: RobotSpec, num_envs: int, control_dt_s: float = 0.02, physics: PhysicsConfig = PhysicsConfig(),
                  num_threads: int = 0, terrain: Terrain | None = None, device: str = "cpu"):
         if num_envs < 1:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
-        self.physics, self.num_envs = physics, num_envs
+        physics = physics.for_robot(robot)
+        self.physics, self.num_envs, self.robot = physics, num_envs, robot
+        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
         self.substeps = max(1, round(control_dt_s / physics.timestep_s))
         self.control_dt_s = self.substeps * physics.timestep_s
         self.num_threads = 1  # Warp schedules its own kernels; the argument is the C backend's
         self.device = torch.device(device)
         self._wp_device = wp.get_device(str(self.device))
-        self.model = mjm = build_model(physics, terrain)
-        assert all(mjm.body_rootid[1:] == mjm.body("base_link").id), "one robot, every other body its own"
+        self.model = mjm = build_model(robot, physics, terrain)
+        assert all(mjm.body_rootid[1:] == mjm.body(robot.base_body).id), "one robot, every other body its own"
         with self._scope():
             self._m = mjw.put_model(mjm, batch_sizes={name: num_envs for name in _PER_WORLD})
             # the solver stops at its iteration limits as MuJoCo C does, silently there: not a fault
             self._m.opt.warn_overflow &= ~(mjw.OverflowType.LS_ITERATIONS | mjw.OverflowType.ITERATIONS)
             self._d = mjw.make_data(mjm, nworld=num_envs)
         m, d, t = self._m, self._d, wp.to_torch
-        self._qpos_adr = [int(mjm.joint(j).qposadr[0]) for j in C.LEG_JOINTS]
-        self._dof_adr = [int(mjm.joint(j).dofadr[0]) for j in C.LEG_JOINTS]
-        self._base_id = mjm.body("base_link").id
-        self._sole_ids = [mjm.site(site_name(f)).id for f in C.FOOT_LINKS]
-        self._knee_ids = [mjm.body(f"knee_pitch_link_{s}").id for s in "rl"]
+        self._qpos_adr = [int(mjm.joint(j).qposadr[0]) for j in robot.joint_names]
+        self._dof_adr = [int(mjm.joint(j).dofadr[0]) for j in robot.joint_names]
+        self._base_id = mjm.body(robot.base_body).id
+        self._sole_ids = [mjm.site(name).id for name in SOLE_SITES]
+        self._knee_ids = [mjm.body(name).id for name in robot.knee_bodies]
         self._qpos, self._qvel, self._ctrl, self._time = t(d.qpos), t(d.qvel), t(d.ctrl), t(d.time)
         self._force, self._touch = t(d.actuator_force), t(d.sensordata)
         self._site_xpos, self._site_xmat = t(d.site_xpos), t(d.site_xmat)  # (N, nsite, 3), (N, nsite, 3, 3)
@@ -80,11 +82,12 @@ class WarpBatch:
     # --- state ---------------------------------------------------------------------------
     def state(self) -> RobotState:
         q, v = self._qpos, self._qvel
-        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 3, 3): the sole's forward axis is its local y
+        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 3, 3)
+        c, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
         return RobotState(
             base_pos=q[:, 0:3], base_quat=q[:, 3:7], base_lin_vel=v[:, 0:3], base_ang_vel=v[:, 3:6],
             joint_pos=q[:, self._qpos_adr], joint_vel=v[:, self._dof_adr], joint_torque=self._force,
-            foot_pos=self._site_xpos[:, self._sole_ids], foot_yaw=torch.atan2(mats[..., 1, 1], mats[..., 0, 1]),
+            foot_pos=self._site_xpos[:, self._sole_ids], foot_yaw=torch.atan2(sign * mats[..., 1, c], sign * mats[..., 0, c]),
             foot_force_z=self._touch, com_pos=self._robot_com(),
             knee_height=self._xpos[:, self._knee_ids, 2],
         )
@@ -116,7 +119,7 @@ class WarpBatch:
 
     # --- control -------------------------------------------------------------------------
     def step(self, joint_targets: Tensor, active: Tensor | None = None) -> Tensor:
-        """Hold `joint_targets` (N, 10) rad for one control period where `active` (N,) bool
+        """Hold `joint_targets` (N, J) rad for one control period where `active` (N,) bool
         (default all). Returns (N,) bool: worlds whose state went non-finite; they are reset."""
         self._ctrl.copy_(joint_targets)
         held = None if active is None or bool(active.all()) else ~active.to(self.device)

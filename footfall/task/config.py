@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -9,22 +10,26 @@ from footfall.controller.controller import ControllerConfig
 from footfall.controller.loop import Terminations
 from footfall.errors import ConfigError
 from footfall.planners import LIPMConfig, LSConfig
-from footfall.robot import constants as C
+from footfall.robot.spec import RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of, within
 
-_PUSH_BOUND_HELP = (f"m/s per axis, at most {C.MAX_PUSH_VELOCITY_MPS:g}: 3.4x what BRUCE's longest step catches; "
-                    f"beyond it a robot can only fall")
+_PUSH_BOUND_HELP = ("m/s per axis, at most the robot description's pushes.max_velocity_mps (BRUCE: 5, 3.4x what "
+                    "its longest step catches); beyond it a robot can only fall")
+
+# The model PPO trains on, against the robot's description: 10x its rotor inertia (UCLA's MJCF
+# of BRUCE), 5/8 of its stiffness and 0.8 of its damping (BRUCE: kp 25 N m/rad, kd 0.8 N m s/rad).
+# With them a policy learns to walk in fewer samples, and each sample costs half the physics
+# (README, "Time to walk"). The gains go with the policy everywhere; the PyBullet evaluation keeps
+# the description's rotor inertia, so every policy is still checked on the robot as built.
+TRAINING_ARMATURE_SCALE = 10.0
+TRAINING_KP_SCALE = 0.625
+TRAINING_KD_SCALE = 0.8
 
 
 def training_physics() -> PhysicsConfig:
-    """The MuJoCo model PPO trains on: 10 ms physics steps, UCLA's MJCF rotor inertia (10x the data
-    sheet's) and softer PD gains, kp 25 N m/rad and kd 0.8 N m s/rad. With them a policy learns to
-    walk in fewer samples, and each sample costs half the physics (README, "Time to walk"). The
-    gains go with the policy everywhere; the PyBullet evaluation keeps the data sheet's rotor
-    inertia, so every policy is still checked on the robot as built."""
-    return PhysicsConfig(timestep_s=0.01, armature_kgm2=10 * C.ARMATURE_KGM2,
-                         kp_nm_per_rad=(25.0,) * C.NUM_JOINTS, kd_nms_per_rad=(0.8,) * C.NUM_JOINTS)
+    """10 ms physics steps; gains and armature from the robot (`TaskConfig.physics_for`)."""
+    return PhysicsConfig(timestep_s=0.01)
 
 
 @dataclass
@@ -102,7 +107,7 @@ class Randomization:
     DOMAINS: ClassVar = {"friction": (POSITIVE, ORDERED), "added_base_mass_kg": (ORDERED,),
                          "kp_scale": (POSITIVE, ORDERED), "kd_scale": (NON_NEGATIVE, ORDERED),
                          "motor_strength": (POSITIVE, ORDERED), "push_interval_s": (POSITIVE,),
-                         "push_velocity_mps": (within(0, C.MAX_PUSH_VELOCITY_MPS),)}
+                         "push_velocity_mps": (NON_NEGATIVE,)}
     HELP: ClassVar = {"push_velocity_mps": _PUSH_BOUND_HELP}
 
 
@@ -152,7 +157,7 @@ class PushCurriculum:
     max_velocity_mps: float = 1.5
     """A 7 N s push, the test's largest, changes BRUCE's 4.65 kg by 1.5 m/s."""
 
-    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (within(0, C.MAX_PUSH_VELOCITY_MPS),)}
+    DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (NON_NEGATIVE,)}
     HELP: ClassVar = {"max_velocity_mps": _PUSH_BOUND_HELP}
 
     def velocities(self, base_mps: float) -> list[float]:
@@ -180,6 +185,8 @@ class CommandCurriculum:
 @dataclass
 class TaskConfig:
     planner: str = "ls"
+    robot: str = "bruce"
+    """The robot: a shipped description's name or a robot.toml (or its folder); docs/robots.md."""
     num_envs: int = 1024
     episode_length_s: float = 10.0
     start_at_command: bool = True
@@ -227,15 +234,37 @@ class TaskConfig:
         "num_envs": (at_least(1),), "episode_length_s": (POSITIVE,), "command_resample_s": (POSITIVE,),
         "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "num_threads": (NON_NEGATIVE,),
     }
+    HELP: ClassVar = {"robot": "NAME|PATH: a shipped robot (bruce) or a robot.toml or its folder (docs/robots.md)"}
 
     def planner_config(self) -> LSConfig | LIPMConfig:
-        """The config of the planner this task trains with."""
+        """The config of the planner this task trains with, as given (the robot's geometry is
+        `planner_config_for`'s)."""
         return self.ls if self.planner == "ls" else self.lipm
+
+    def planner_config_for(self, robot: RobotSpec) -> LSConfig | LIPMConfig:
+        """The planner's config with the robot's footstep geometry."""
+        return self.planner_config().for_robot(robot)
+
+    def physics_for(self, robot: RobotSpec) -> PhysicsConfig:
+        """The physics settings with the robot's training gains and armature where none are given."""
+        p = self.physics
+        return dataclasses.replace(
+            p, kp_nm_per_rad=p.kp_nm_per_rad or tuple(TRAINING_KP_SCALE * k for k in robot.kp_nm_per_rad),
+            kd_nms_per_rad=p.kd_nms_per_rad or tuple(TRAINING_KD_SCALE * k for k in robot.kd_nms_per_rad),
+            armature_kgm2=p.armature_kgm2 or tuple(TRAINING_ARMATURE_SCALE * a for a in robot.armature_kgm2),
+        ).for_robot(robot)
 
     def validate(self) -> None:
         """Raise ConfigError (naming the flag) for a field outside its domain or a physics step that
         does not divide the control period (the gait clock and the physics would disagree)."""
         check_config(self)
+        robot = load_robot(self.robot)
+        self.physics_for(robot)
+        for flag, value in (("--randomization.push-velocity-mps", self.randomization.push_velocity_mps),
+                            ("--push-curriculum.max-velocity-mps", self.push_curriculum.max_velocity_mps)):
+            if value > robot.max_push_velocity_mps:
+                raise ConfigError(flag, value, f"must be at most {robot.max_push_velocity_mps:g} for {robot.name} "
+                                               f"(its description's pushes.max_velocity_mps)")
         if self.backend not in ("mujoco", "warp"):
             raise ConfigError("--backend", self.backend, "must be mujoco or warp")
         if not (self.device == "cpu" or self.device == "cuda" or

@@ -26,11 +26,12 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController, Perception
 from footfall.controller.loop import ControlLoop
-from footfall.controller.observations import OBS_DIM, noise_scale
+from footfall.controller.observations import obs_dim, noise_scale
 from footfall.errors import RunError
 from footfall.planners import make_planner
+from footfall.planners.gap_aware import GapAwareConfig
 from footfall.geometry import from_heading_frame
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
 from footfall.sim.backends import make_backend
 from footfall.task import rewards as R
 from footfall.task.config import TaskConfig
@@ -53,10 +54,11 @@ class WalkingEnv:
         self.cfg = cfg
         self.device = dev = torch.device(cfg.device)
         self.num_envs = n = cfg.num_envs
-        self.num_actions = C.NUM_JOINTS
+        self.robot = robot = load_robot(cfg.robot)
+        self.num_actions = robot.num_joints
         self.generator = torch.Generator(dev).manual_seed(cfg.seed)
         terrain = cfg.terrain.terrain()
-        self.sim = make_backend(cfg.backend, n, cfg.controller.control_dt_s, cfg.physics, cfg.num_threads,
+        self.sim = make_backend(cfg.backend, robot, n, cfg.controller.control_dt_s, cfg.physics_for(robot), cfg.num_threads,
                                 terrain, cfg.device)
         self.terrain_level = torch.zeros(n, dtype=torch.long, device=dev)  # curriculum lane (rough-ground training)
         self.push_level = torch.zeros(n, dtype=torch.long, device=dev)  # push curriculum level
@@ -68,9 +70,9 @@ class WalkingEnv:
         self._episode_velocity_reward = torch.zeros(n, device=dev)  # unweighted sum over the episode, max 2 per step
         perception = None
         if terrain is not None and cfg.terrain.kind == "gaps":  # the evaluation's map and gap-aware footsteps
-            perception = Perception(self._terrain_heights(terrain))
-        self.ctrl = FootstepController(n, make_planner(cfg.planner, cfg.planner_config()), cfg.controller, dev,
-                                       perception)
+            perception = Perception(self._terrain_heights(terrain), footsteps=GapAwareConfig().for_robot(robot))
+        self.ctrl = FootstepController(robot, n, make_planner(cfg.planner, cfg.planner_config_for(robot)),
+                                       cfg.controller, dev, perception)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)
         self.dt_s = self.loop.dt_s
         self.max_episode_length = int(round(cfg.episode_length_s / self.dt_s))
@@ -80,10 +82,11 @@ class WalkingEnv:
         self.retired = torch.zeros(n, dtype=torch.bool, device=dev)
         self._any_retired = False  # a Python flag: the common case costs no device read per step
         self._failure_streak = torch.zeros(n, dtype=torch.long, device=dev)
-        self.actions = torch.zeros(n, C.NUM_JOINTS, device=dev)
+        self.actions = torch.zeros(n, robot.num_joints, device=dev)
         self.prev_actions = torch.zeros_like(self.actions)
         self.prev_prev_actions = torch.zeros_like(self.actions)
-        self._noise = noise_scale(dev) if cfg.randomization.observation_noise else torch.zeros(OBS_DIM, device=dev)
+        self._noise = (noise_scale(robot.num_joints, dev) if cfg.randomization.observation_noise
+                       else torch.zeros(obs_dim(robot.num_joints), device=dev))
         # (terms, 1): each term's Table 1 weight times the policy period
         self._weight_per_step = torch.tensor([[getattr(cfg.rewards, name) * self.dt_s] for name in R.TERMS], device=dev)
         self._reward_keys = [f"rew/{name}" for name in R.TERMS]
@@ -228,16 +231,16 @@ class WalkingEnv:
         if m == 0:
             return
         rnd = self.cfg.randomization
-        joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, C.NUM_JOINTS, generator=self.generator,
+        joints = self.ctrl.nominal_pose + 0.05 * (2 * torch.rand(m, self.robot.num_joints, generator=self.generator,
                                                                  device=self.device) - 1)
-        base = torch.tensor([0.0, 0.0, C.NOMINAL_BASE_HEIGHT_M], device=self.device).repeat(m, 1)
+        base = torch.tensor([0.0, 0.0, self.robot.nominal_base_height_m], device=self.device).repeat(m, 1)
         base[:, 1] = self.terrain_level[ids].float() * self.cfg.terrain.lane_width_m  # the lane's start pad
         self._episode_start_xy[ids] = base[:, :2]
         quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).repeat(m, 1)
         self.sim.set_state(ids, base, quat, joints)
-        self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, C.NUM_JOINTS),
-                                     self._uniform(rnd.kd_scale, m, C.NUM_JOINTS),
-                                     self._uniform(rnd.motor_strength, m, 1).expand(m, C.NUM_JOINTS))
+        self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, self.robot.num_joints),
+                                     self._uniform(rnd.kd_scale, m, self.robot.num_joints),
+                                     self._uniform(rnd.motor_strength, m, 1).expand(m, self.robot.num_joints))
         self.episode_length_buf[ids] = 0
         self._episode_velocity_reward[ids] = 0.0
         self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0

@@ -7,6 +7,7 @@ Helpers as the baseline: sigma = 0.25, negsqrd_exp(x, a) = exp(-(x/a)^2 / sigma)
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -17,7 +18,7 @@ from footfall.controller.controller import FootstepController
 from footfall.controller.observations import projected_gravity
 from footfall.geometry import wrap_angle, yaw_of
 from footfall.geometry import from_heading_frame
-from footfall.robot import constants as C
+from footfall.robot.spec import RobotSpec
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.task.config import RewardParams
 
@@ -28,9 +29,9 @@ SIGMA = 0.25
 class RewardInputs:
     state: RobotState
     ctrl: FootstepController
-    actions: Tensor  # (N, 10) a_t
-    prev_actions: Tensor  # (N, 10) a_{t-1}
-    prev_prev_actions: Tensor  # (N, 10) a_{t-2}
+    actions: Tensor  # (N, J) a_t
+    prev_actions: Tensor  # (N, J) a_{t-1}
+    prev_prev_actions: Tensor  # (N, J) a_{t-2}
     dt_s: float  # policy period
     action_scale_rad: float  # rad per action unit
     params: RewardParams = field(default_factory=RewardParams)
@@ -44,10 +45,18 @@ def _neg_exp(x: Tensor, a: float = 1.0) -> Tensor:
     return torch.exp(-(x / a) / SIGMA)
 
 
-_LOWER = torch.tensor([j.limit_rad[0] for j in C.JOINTS if j.limit_rad is not None])
-_UPPER = torch.tensor([j.limit_rad[1] for j in C.JOINTS if j.limit_rad is not None])
-_MID, _RANGE_HALF = (_LOWER + _UPPER) / 2, (_UPPER - _LOWER) / 2
-_HIP_YAW_ROLL = [i for i, n in enumerate(C.LEG_JOINTS) if n.startswith(("hip_yaw", "hip_roll"))]
+@functools.lru_cache(maxsize=8)
+def _joint_range(robot: RobotSpec) -> tuple[Tensor, Tensor]:
+    """(middle, half-width) of each joint's range, rad."""
+    lower = torch.tensor([j.limit_rad[0] for j in robot.joints])
+    upper = torch.tensor([j.limit_rad[1] for j in robot.joints])
+    return (lower + upper) / 2, (upper - lower) / 2
+
+
+@functools.lru_cache(maxsize=8)
+def _lateral_joints(robot: RobotSpec) -> list[int]:
+    """The joints whose angle changes sign in the mirror image: hip yaw and roll (and ankle roll)."""
+    return [k for k, sign in enumerate(robot.mirror_sign) if sign < 0]
 
 
 def joint_torques(r: RewardInputs) -> Tensor:
@@ -55,7 +64,9 @@ def joint_torques(r: RewardInputs) -> Tensor:
 
 
 def joint_torque_limits(r: RewardInputs) -> Tensor:
-    return -torch.clamp(r.state.joint_torque.abs() - r.params.torque_soft_limit * C.TORQUE_LIMIT_NM, min=0.0).sum(-1)
+    soft = torch.tensor([r.params.torque_soft_limit * t for t in r.ctrl.robot.torque_limit_nm],
+                        device=r.state.joint_torque.device)
+    return -torch.clamp(r.state.joint_torque.abs() - soft, min=0.0).sum(-1)
 
 
 def joint_velocity(r: RewardInputs) -> Tensor:
@@ -64,7 +75,7 @@ def joint_velocity(r: RewardInputs) -> Tensor:
 
 def joint_limits(r: RewardInputs) -> Tensor:
     q = r.state.joint_pos
-    mid, half = _MID.to(q.device), _RANGE_HALF.to(q.device)
+    mid, half = (x.to(q.device) for x in _joint_range(r.ctrl.robot))
     return -torch.clamp((q - mid).abs() - r.params.joint_soft_limit * half, min=0.0).sum(-1)
 
 
@@ -108,7 +119,7 @@ def velocity_tracking(r: RewardInputs) -> Tensor:
 
 
 def hip_joint_regularization(r: RewardInputs) -> Tensor:
-    return _negsqrd_exp(r.state.joint_pos[:, _HIP_YAW_ROLL]).mean(-1)
+    return _negsqrd_exp(r.state.joint_pos[:, _lateral_joints(r.ctrl.robot)]).mean(-1)
 
 
 def contact_schedule(r: RewardInputs) -> Tensor:

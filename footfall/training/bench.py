@@ -23,7 +23,6 @@ from pathlib import Path
 
 import torch
 
-from footfall.robot import constants as C
 
 
 def _rate(fn, repeats: int) -> float:
@@ -80,32 +79,34 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
               procs: tuple[int, ...] = (1, 2)) -> dict:
     from footfall.controller.policy import load_policy
     from footfall.policies import resolve
+    from footfall.robot.spec import load_robot
     from footfall.sim.mujoco_batch import MujocoBatch
     from footfall.task.config import TaskConfig
     from footfall.task.env import WalkingEnv
     from footfall.training.ppo_config import PPOConfig
 
     task = TaskConfig(num_envs=num_envs, num_threads=num_threads)
-    sim = MujocoBatch(num_envs, task.controller.control_dt_s, task.physics, num_threads)
-    nominal = torch.tensor(C.NOMINAL_POSE_RAD)
+    robot = load_robot(task.robot)
+    sim = MujocoBatch(robot, num_envs, task.controller.control_dt_s, task.physics_for(robot), num_threads)
+    nominal = torch.tensor(robot.nominal_pose_rad)
     gen = torch.Generator().manual_seed(0)
-    physics = _rate(lambda: sim.step(nominal + 0.1 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen)), steps)
+    physics = _rate(lambda: sim.step(nominal + 0.1 * torch.randn(num_envs, robot.num_joints, generator=gen)), steps)
     physics_sps = physics * num_envs * sim.substeps
 
     env = WalkingEnv(task)
-    task_rate = _rate(lambda: env.step(0.3 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen)), steps)
+    task_rate = _rate(lambda: env.step(0.3 * torch.randn(num_envs, robot.num_joints, generator=gen)), steps)
     task_sps = task_rate * num_envs * env.sim.substeps
-    falling = _physics_share(env, lambda _: 0.3 * torch.randn(num_envs, C.NUM_JOINTS, generator=gen), steps)
+    falling = _physics_share(env, lambda _: 0.3 * torch.randn(num_envs, robot.num_joints, generator=gen), steps)
     walker = load_policy(resolve("ls"))
     walking = _physics_share(WalkingEnv(task), walker.act, steps)
 
-    from footfall.controller.observations import OBS_DIM
+    from footfall.controller.observations import obs_dim
     from footfall.training.distributed import SINGLE, spawn
     from footfall.training.precision import choose_precision, update_samples_per_s
 
     ppo = ppo or PPOConfig()
     mini_batch = num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
-    shapes = (OBS_DIM, C.NUM_JOINTS, ppo.hidden_dims, mini_batch)
+    shapes = (obs_dim(robot.num_joints), robot.num_joints, ppo.hidden_dims, mini_batch)
     update = {"fp32": update_samples_per_s(False, *shapes), "bf16": update_samples_per_s(True, *shapes, repeats=1),
               "auto": choose_precision("auto", "cpu", *shapes).reason}
     training = {}

@@ -9,7 +9,7 @@ import statistics
 from pathlib import Path
 
 from footfall.errors import UsageError
-from footfall.experiments.walking_bar import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
+from footfall.evaluation.walking_bar import BAR_FOOTSTEP_ERROR_M, BAR_STAND_DRIFT_M, BAR_VELOCITY_MAE_MPS
 from footfall.io import read_jsonl
 
 

@@ -30,13 +30,14 @@ def _sync(device: str) -> None:
 
 def env_rates(device: str, worlds: int, steps: int) -> dict:
     """Env steps/s of physics alone and of the task's step, random set-points / actions."""
-    from footfall.robot import constants as C
+    from footfall.robot.spec import load_robot
     from footfall.sim.warp_batch import WarpBatch
     from footfall.task.config import TaskConfig
     from footfall.task.env import WalkingEnv
 
     task = TaskConfig(num_envs=worlds, backend="warp", device=device)
-    nominal = torch.tensor(C.NOMINAL_POSE_RAD, device=device)
+    robot = load_robot(task.robot)
+    nominal = torch.tensor(robot.nominal_pose_rad, device=device)
 
     def rate(step) -> float:
         for _ in range(3):  # compiles and captures first
@@ -48,11 +49,11 @@ def env_rates(device: str, worlds: int, steps: int) -> dict:
         _sync(device)
         return steps * worlds / (time.perf_counter() - t0)
 
-    sim = WarpBatch(worlds, task.controller.control_dt_s, task.physics, device=device)
-    physics = rate(lambda: sim.step(nominal + 0.1 * torch.randn(worlds, C.NUM_JOINTS, device=device)))
+    sim = WarpBatch(robot, worlds, task.controller.control_dt_s, task.physics_for(robot), device=device)
+    physics = rate(lambda: sim.step(nominal + 0.1 * torch.randn(worlds, robot.num_joints, device=device)))
     sim.close()
     env = WalkingEnv(task)
-    whole = rate(lambda: env.step(0.3 * torch.randn(worlds, C.NUM_JOINTS, device=device)))
+    whole = rate(lambda: env.step(0.3 * torch.randn(worlds, robot.num_joints, device=device)))
     return {"worlds": worlds, "physics_env_steps_per_s": physics, "task_env_steps_per_s": whole}
 
 

@@ -53,5 +53,6 @@ class LeanSymmetry(Symmetry):
         if self.use_data_augmentation:  # the actor's last pass covered both halves
             own, mirrored = means[:original_batch_size], means[original_batch_size:]
         else:
-            own, mirrored = means, actor(batch.observations.apply(mirror_observation))
-        return torch.nn.functional.mse_loss(mirrored, mirror_action(own).detach())
+            robot = self.env.robot
+            own, mirrored = means, actor(batch.observations.apply(lambda o: mirror_observation(o, robot)))
+        return torch.nn.functional.mse_loss(mirrored, mirror_action(own, self.env.robot).detach())

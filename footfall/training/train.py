@@ -34,12 +34,13 @@ import torch
 from rsl_rl.algorithms import PPO
 from torch.utils.tensorboard import SummaryWriter
 
-from footfall.controller.observations import LAYOUT_ID, OBS_DIM
-from footfall.controller.policy import FORMAT, policy_from_checkpoint, read_checkpoint, save_atomic
+from footfall.controller.observations import layout_id, obs_dim
+from footfall.controller.policy import (FORMAT, checkpoint_robot, policy_from_checkpoint, read_checkpoint,
+                                       robot_record, save_atomic)
 from footfall.errors import PolicyError
 from footfall.io import append_line, git_commit, read_jsonl, write_atomic
 from footfall.planners import planner_reading
-from footfall.robot import constants as C
+from footfall.robot.spec import load_robot
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
 from footfall.training.distributed import SINGLE, Rank, broadcast_flag, threads_per_process
@@ -55,18 +56,20 @@ _RANK_SEED_STRIDE = 7919
 
 def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     """What a checkpoint records so that evaluation can run it without the training code's config."""
+    robot = load_robot(task.robot)
     return {
+        "robot": robot_record(robot),
         "planner": task.planner,
         "planner_reading": planner_reading(task.planner),
-        "planner_config": dataclasses.asdict(task.planner_config()),
-        "obs_layout": LAYOUT_ID,
-        "obs_dim": OBS_DIM,
-        "joints": list(C.LEG_JOINTS),
+        "planner_config": dataclasses.asdict(task.planner_config_for(robot)),
+        "obs_layout": layout_id(robot.num_joints),
+        "obs_dim": obs_dim(robot.num_joints),
+        "joints": list(robot.joint_names),
         "control_dt_s": task.controller.control_dt_s,
         "action_scale_rad": task.controller.action_scale_rad,
         "action_clip": task.controller.action_clip,
         "command_ranges": dataclasses.asdict(task.controller.ranges),
-        "physics": dataclasses.asdict(task.physics),
+        "physics": dataclasses.asdict(task.physics_for(robot)),
         "task": dataclasses.asdict(task),
         "ppo": dataclasses.asdict(ppo),
         "torch": str(torch.__version__),  # a plain str: checkpoints hold tensors and plain data only
@@ -133,6 +136,7 @@ class Trainer:
             raise PolicyError("--resume continues a run; --init-from starts one: pass only one")
         if init_from is not None:
             parent = read_checkpoint(init_from)
+            checkpoint_robot(parent["meta"], init_from, load_robot(task.robot))
             if "critic_state_dict" not in parent:
                 raise PolicyError(f"--init-from {init_from}: an exported policy (actor only); fine-tuning "
                                   f"starts from a training checkpoint (a run's checkpoint.pt)")
@@ -141,13 +145,14 @@ class Trainer:
                     raise PolicyError(f"{init_from} has another network ({key} {parent['meta']['ppo'][key]})")
         if resume:
             loaded = read_checkpoint(ckpt_path)
+            checkpoint_robot(loaded["meta"], ckpt_path, load_robot(task.robot))
             if loaded["meta"]["planner"] != task.planner:
                 raise PolicyError(f"{ckpt_path} was trained with planner {loaded['meta']['planner']!r}, "
                                   f"not {task.planner!r}")
             if loaded["meta"].get("planner_reading") != planner_reading(task.planner):
                 raise PolicyError(f"{ckpt_path} was trained on another reading of the {task.planner} planner; "
                                   f"start a new run (--init-from {ckpt_path} to fine-tune it)")
-            defaults = policy_meta(TaskConfig(planner=task.planner, seed=task.seed), PPOConfig())
+            defaults = policy_meta(TaskConfig(planner=task.planner, robot=task.robot, seed=task.seed), PPOConfig())
             changed = _config_changes(loaded["meta"], policy_meta(task, ppo), defaults)
             if changed:
                 raise PolicyError(f"resume with the run's own settings; these differ: {', '.join(changed)}")
@@ -167,7 +172,8 @@ class Trainer:
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
         self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
         mini_batch = local.num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
-        self.precision = choose_precision(ppo.mixed_precision, self.env.device, OBS_DIM, C.NUM_JOINTS,
+        self.precision = choose_precision(ppo.mixed_precision, self.env.device, obs_dim(self.env.robot.num_joints),
+                                          self.env.robot.num_joints,
                                           ppo.hidden_dims, mini_batch)
         rsl_cfg = ppo.rsl_rl_dict(self.precision.mixed_precision)
         if rank.world_size > 1:
@@ -313,7 +319,7 @@ class Trainer:
     def _check(self, row: dict, log) -> bool:
         """Walk the walking bar with the current policy; add its figures to the progress row and
         record the first pass. Returns whether it passed."""
-        from footfall.experiments.walking_bar import bar_figures, run_check, walking_bar
+        from footfall.evaluation.walking_bar import bar_figures, run_check, walking_bar
 
         t0 = time.perf_counter()
         ckpt = self.checkpoint()

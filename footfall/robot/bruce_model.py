@@ -1,8 +1,9 @@
-"""BRUCE facts: kinematic tree, inertias, limits, actuators and the nominal pose.
+"""BRUCE's model tables: kinematic tree, inertias and joint limits, the source of
+`footfall/robots/bruce/bruce.urdf` (written by `footfall/robot/urdf.py`). What the task needs
+beyond the model (gains, sole, nominal pose, mirror map) is in `footfall/robots/bruce/robot.toml`.
 
 Numbers are read from Westwood Robotics' published model (v0.0.3 URDF, v0.0.5 controller
-macros) and the BRUCE data sheet; the model file itself is our own (`footfall/robot/urdf.py`
-writes `bruce.urdf` from these tables).
+macros) and the BRUCE data sheet; the model file itself is our own.
 
 Frames follow the Westwood URDF: every joint turns about its local z axis, legs hang straight
 down at zero angles; in the base frame hip yaw is +z, hip roll +x, hip pitch / knee / ankle -y.
@@ -13,9 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
-URDF_PATH = Path(__file__).with_name("bruce.urdf")
 
 HALF_PI = math.pi / 2
 
@@ -73,8 +72,6 @@ INERTIALS: dict[str, Inertial] = {
     "elbow_pitch_link_l": Inertial(0.05244037, (0.02178843, 0.0, 0.0003604),
                                    (7.53e-6, 0, 1.8e-7, 7.261e-5, 0, 7.103e-5)),
 }
-TOTAL_MASS_KG = 4.6459  # data sheet
-
 HIP_YAW = (-HALF_PI, HALF_PI)
 HIP_ROLL = (-math.pi / 4, math.pi / 4)
 HIP_PITCH = (-0.40, 2.50)
@@ -121,51 +118,10 @@ JOINTS: list[JointSpec] = (
            (-HALF_PI, 0.0, 0.0))
 )
 
-# Actuated joints in action / observation order: right leg, then left leg, hip to ankle.
-LEG_JOINTS: tuple[str, ...] = tuple(j.name for j in JOINTS if j.limit_rad is not None)
-NUM_JOINTS = len(LEG_JOINTS)
-
 # Arms welded at the nominal pose (shoulder pitch, shoulder roll, elbow).
 ARM_POSE_RAD = {
     "shoulder_pitch_r": -0.7, "shoulder_roll_r": 1.3, "elbow_pitch_r": 2.0,
     "shoulder_pitch_l": 0.7, "shoulder_roll_l": -1.3, "elbow_pitch_l": -2.0,
 }
 
-# Nominal leg pose: IK of feet at (0.04, +-0.07, -0.42) m in the base frame (bruce.md).
-_NOMINAL_RIGHT = (0.0, 0.0154, 0.51749, -0.98794, 0.47045)
-_NOMINAL_LEFT = (0.0, -0.0154, 0.51749, -0.98794, 0.47045)
-NOMINAL_POSE_RAD: tuple[float, ...] = _NOMINAL_RIGHT + _NOMINAL_LEFT
-
-# Actuators: Koala BEAR, gear 9, 0.35 N m per A at the joint, 10.5 N m peak.
-TORQUE_LIMIT_NM = 10.5
-TORQUE_CONSTANT_NM_PER_A = 0.35
-# Reflected rotor inertia at the joint (BEAR macros). UCLA's MJCF uses 10x this; the maker's
-# figure is the one we trust.
-ARMATURE_KGM2 = 0.00182
 JOINT_DAMPING_NMS = 0.002  # Gazebo's joint damping
-# PD gains of the ten leg joints (LEG_JOINTS order), applied at the simulation rate. 40 N m/rad
-# is the lowest uniform gain that holds the nominal pose under gravity without a policy (25 sags
-# and falls); UCLA's MJCF uses 65.
-KP_NM_PER_RAD = (40.0,) * NUM_JOINTS
-KD_NMS_PER_RAD = (1.0,) * NUM_JOINTS
-
-# Feet: line feet, two contact spheres per foot in the ankle link frame (x points to the sole,
-# y forward). Sole 0.024 m below the ankle axis; toe 0.05 m ahead of it, heel 0.035 m behind.
-FOOT_SPHERE_RADIUS_M = 0.008
-SOLE_DEPTH_M = 0.024
-TOE_Y_M = 0.05
-HEEL_Y_M = -0.035
-FOOT_LINKS = ("ankle_pitch_link_r", "ankle_pitch_link_l")
-# The sole point we report as "the foot position": under the ankle axis, on the sole.
-SOLE_POINT_M = (SOLE_DEPTH_M, 0.0, 0.0)
-
-# Height of the base origin above flat ground at the nominal pose: the soles sit at
-# (0.04, +-0.07, -0.42) m in the base frame (checked by tests/test_robot.py).
-NOMINAL_BASE_HEIGHT_M = 0.42
-
-# The largest push worth asking for, as the velocity change it gives the base: 3.4x what one step
-# of the planners' longest length catches (capture point: 0.30 m x sqrt(9.81 / 0.42 m) = 1.45 m/s,
-# about the paper's largest push, 7 N s); beyond it a robot can only fall. As an impulse on
-# BRUCE's 4.65 kg: 23.2 N s.
-MAX_PUSH_VELOCITY_MPS = 5.0
-MAX_PUSH_IMPULSE_NS = MAX_PUSH_VELOCITY_MPS * TOTAL_MASS_KG

@@ -1,12 +1,23 @@
 """`footfall check CHECKPOINT`: does a policy walk? Falls, velocity and footstep errors under the
 walking bar's fixed commands: ten trials on the evaluation engine of every experiment (trials.py:
-one batched MuJoCo call, or PyBullet worlds over the worker pool) with its metrics (metrics.py)."""
+one batched MuJoCo call, or PyBullet worlds over the worker pool) with its metrics (metrics.py).
+
+The bar is BRUCE's; another robot walks it scaled by Froude number (equal v^2 / (g L) for leg
+length L): commanded speeds and the velocity-error limit by sqrt(L / L_BRUCE), the footstep-error
+and drift limits by L / L_BRUCE (`BarScale`). Step durations are kept: they are the policy's
+trained command range.
+"""
 
 from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from footfall.controller.policy import Policy, load_policy
+from footfall.robot.spec import RobotSpec, load_robot
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial, run_trials
 from footfall.policies import resolve
@@ -32,13 +43,14 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
     """The walking bar's trials, on the evaluation engine every experiment uses (trials.py), of a
     checkpoint (path or shipped name) or of a loaded policy. `seconds` include the settling."""
     policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
-    trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in COMMANDS]
+    scale = bar_scale(policy.robot)
+    trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in scale.commands()]
     results, interrupted = run_trials(checkpoint, sim, trials, RunSpec(seconds - settle_s, settle_s), "check",
                                       show_progress=show_progress)
     if interrupted:
         raise KeyboardInterrupt
     rows = []
-    for (name, vx, vy, t_d), r in zip(COMMANDS, results):
+    for (name, vx, vy, t_d), r in zip(scale.commands(), results):
         v_x, v_y = velocity_tracking(r["step_vx_mps"], vx), velocity_tracking(r["step_vy_mps"], vy)
         rows.append({
             "command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": t_d,
@@ -49,8 +61,35 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
             "drift_m": r["distance_m"],
         })
     name = "current policy" if isinstance(checkpoint, Policy) else str(checkpoint)
-    return {"checkpoint": name, "planner": policy.planner, "sim": sim, "seconds": seconds,
+    return {"checkpoint": name, "planner": policy.planner, "robot": policy.robot.name,
+            "leg_length_ratio": scale.length_ratio, "sim": sim, "seconds": seconds,
             "settle_s": settle_s, "iterations": policy.meta.get("iterations"), "results": rows}
+
+
+@dataclass(frozen=True)
+class BarScale:
+    """The walking bar for a robot whose legs are `length_ratio` times BRUCE's."""
+
+    length_ratio: float = 1.0
+
+    @property
+    def speed_ratio(self) -> float:
+        return math.sqrt(self.length_ratio)
+
+    def commands(self) -> tuple[tuple[str, float, float, float], ...]:
+        """COMMANDS with the speeds scaled (names kept: they name the bar's criteria)."""
+        s = self.speed_ratio
+        return tuple((name, s * vx, s * vy, t_d) for name, vx, vy, t_d in COMMANDS)
+
+
+@functools.lru_cache(maxsize=1)
+def _reference_leg_length_m() -> float:
+    return load_robot("bruce").leg_length_m
+
+
+def bar_scale(robot: RobotSpec) -> BarScale:
+    """The bar's scale for `robot`, by its leg length (hip to sole at the nominal pose)."""
+    return BarScale(robot.leg_length_m / _reference_leg_length_m())
 
 
 # The walking bar of the shipped policies: (criterion, command, field, limit per planner).
@@ -69,8 +108,10 @@ def bar_description() -> str:
 
 
 def walking_bar(report: dict) -> list[dict]:
-    """Each criterion of the walking bar with its measured value and verdict."""
+    """Each criterion of the walking bar with its measured value and verdict, at the report's robot's
+    scale (reports from before robots were recorded: BRUCE's)."""
     rows = {r["command"]: r for r in report["results"]}
+    scale = BarScale(report.get("leg_length_ratio", 1.0))
     checks = [{"key": f"fell/{name}", "criterion": f"no fall: {name}", "value": r["fall_time_s"], "limit": None,
                "passed": not r["fell"]} for name, r in rows.items()]
 
@@ -79,10 +120,11 @@ def walking_bar(report: dict) -> list[dict]:
                        "passed": value is not None and value <= limit})
 
     at_most("velocity_mae_mps", "step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
-            BAR_VELOCITY_MAE_MPS[report["planner"]])
+            scale.speed_ratio * BAR_VELOCITY_MAE_MPS[report["planner"]])
     at_most("footstep_error_m", "footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"],
-            BAR_FOOTSTEP_ERROR_M)
-    at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"], BAR_STAND_DRIFT_M)
+            scale.length_ratio * BAR_FOOTSTEP_ERROR_M)
+    at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"],
+            scale.length_ratio * BAR_STAND_DRIFT_M)
     return checks
 
 

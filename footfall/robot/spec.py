@@ -1,0 +1,319 @@
+"""A robot as the walking task sees it: `RobotSpec`, read from one TOML file beside the robot's
+model file (docs/robots.md). The model file holds the dynamics; the description holds the facts a
+model cannot: which joints the policy drives and in what order, their gains, the legs, the sole,
+the nominal pose, the mirror map, the footstep geometry and the motor constants.
+
+Every field is checked on loading; an error names the file and the field in one line. The
+description's hash goes into every checkpoint, so a policy runs only on the robot it learnt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import tomllib
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from footfall.errors import RobotError
+
+ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
+DESCRIPTION_FILE = "robot.toml"
+AXES = {"+x": (0, 1.0), "-x": (0, -1.0), "+y": (1, 1.0), "-y": (1, -1.0), "+z": (2, 1.0), "-z": (2, -1.0)}
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    limit_rad: tuple[float, float]
+    nominal_rad: float
+    kp_nm_per_rad: float
+    kd_nms_per_rad: float
+    armature_kgm2: float
+    torque_limit_nm: float
+
+
+@dataclass(frozen=True)
+class Leg:
+    side: str  # "right" or "left"
+    joints: tuple[str, ...]  # hip to ankle
+    knee_body: str
+    foot_body: str
+    hip_m: tuple[float, float, float]  # the hip centre in the base frame
+
+
+@dataclass(frozen=True)
+class Sole:
+    """The foot's sole in the foot body's frame: `depth_m` below the ankle along `down_axis`,
+    reaching `toe_m` ahead and `heel_m` behind along `forward_axis`, `width_m` across."""
+
+    down_axis: str  # one of AXES
+    forward_axis: str
+    depth_m: float
+    toe_m: float
+    heel_m: float
+    width_m: float
+    contact_radius_m: float  # of the contact spheres of a line foot (BRUCE's model file)
+
+    def vector(self, down_m: float, forward_m: float) -> tuple[float, float, float]:
+        """A point in the foot body's frame, from its distances along the down and forward axes."""
+        v = [0.0, 0.0, 0.0]
+        for axis, length in ((self.down_axis, down_m), (self.forward_axis, forward_m)):
+            i, sign = AXES[axis]
+            v[i] += sign * length
+        return tuple(v)
+
+    @property
+    def point_m(self) -> tuple[float, float, float]:
+        """The point reported as the foot's position: under the ankle, on the sole."""
+        return self.vector(self.depth_m, 0.0)
+
+
+@dataclass(frozen=True)
+class Steps:
+    l_max_m: float  # the longest step, ankle to ankle
+    nominal_width_m: float  # lateral separation of the feet at the nominal pose
+    min_width_m: float
+    reach_m: float  # the span a gap-crossing step clears
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    name: str
+    model_path: Path
+    total_mass_kg: float
+    base_body: str
+    nominal_base_height_m: float
+    joints: tuple[Joint, ...]  # policy order
+    legs: tuple[Leg, Leg]  # right, left
+    mirror_index: tuple[int, ...]  # joint k's counterpart on the other leg
+    mirror_sign: tuple[float, ...]  # -1 where a joint's angle changes sign in the mirror image
+    sole: Sole
+    steps: Steps
+    min_base_height_m: float
+    min_knee_height_m: float
+    max_push_velocity_mps: float  # the largest push worth asking for, as the base's velocity change
+    torque_constant_nm_per_a: float
+    winding_resistance_ohm: float
+    digest: str  # sha256 of the description file and the model file
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def num_joints(self) -> int:
+        return len(self.joints)
+
+    @property
+    def nominal_pose_rad(self) -> tuple[float, ...]:
+        return tuple(j.nominal_rad for j in self.joints)
+
+    @property
+    def kp_nm_per_rad(self) -> tuple[float, ...]:
+        return tuple(j.kp_nm_per_rad for j in self.joints)
+
+    @property
+    def kd_nms_per_rad(self) -> tuple[float, ...]:
+        return tuple(j.kd_nms_per_rad for j in self.joints)
+
+    @property
+    def armature_kgm2(self) -> tuple[float, ...]:
+        return tuple(j.armature_kgm2 for j in self.joints)
+
+    @property
+    def torque_limit_nm(self) -> tuple[float, ...]:
+        return tuple(j.torque_limit_nm for j in self.joints)
+
+    @property
+    def foot_bodies(self) -> tuple[str, str]:
+        return (self.legs[0].foot_body, self.legs[1].foot_body)
+
+    @property
+    def knee_bodies(self) -> tuple[str, str]:
+        return (self.legs[0].knee_body, self.legs[1].knee_body)
+
+    @property
+    def max_push_impulse_ns(self) -> float:
+        return self.max_push_velocity_mps * self.total_mass_kg
+
+    @property
+    def leg_length_m(self) -> float:
+        """Hip to sole at the nominal pose: the length the walking bar's Froude scaling uses."""
+        return self.nominal_base_height_m + self.legs[0].hip_m[2]
+
+
+def robot_path(name_or_path: str | Path) -> Path:
+    """A robot's description file: a shipped robot by name, a description file or its folder."""
+    candidate = ROBOTS_DIR / str(name_or_path) / DESCRIPTION_FILE
+    if "/" not in str(name_or_path) and candidate.is_file():
+        return candidate
+    path = Path(name_or_path)
+    if path.is_dir():
+        path = path / DESCRIPTION_FILE
+    if not path.is_file():
+        shipped = sorted(p.parent.name for p in ROBOTS_DIR.glob(f"*/{DESCRIPTION_FILE}"))
+        raise RobotError(f"--robot {name_or_path}: no such robot description (shipped: {', '.join(shipped)})")
+    return path
+
+
+def load_robot(name_or_path: str | Path = "bruce") -> RobotSpec:
+    path = robot_path(name_or_path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise RobotError(f"{path}: not a TOML file ({err})") from None
+    return _parse(raw, path)
+
+
+class _Fields:
+    """Reads typed fields out of the parsed file, naming the field in every error."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, field: str, rule: str):
+        raise RobotError(f"{self.path}: {field}: {rule}")
+
+    def get(self, table: dict, key: str, field: str, kind=float, default=None):
+        if key not in table:
+            if default is not None:
+                return default
+            self.fail(field, "missing")
+        value = table[key]
+        if kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                self.fail(field, f"{value!r} is not a finite number")
+            return float(value)
+        if not isinstance(value, kind):
+            self.fail(field, f"{value!r} is not a {kind.__name__}")
+        return value
+
+    def positive(self, table: dict, key: str, field: str, default=None) -> float:
+        value = self.get(table, key, field, default=default)
+        if value <= 0:
+            self.fail(field, f"{value:g} must be > 0")
+        return value
+
+    def vector(self, table: dict, key: str, field: str, size: int) -> tuple[float, ...]:
+        value = self.get(table, key, field, list)
+        if len(value) != size:
+            self.fail(field, f"needs {size} numbers, got {len(value)}")
+        return tuple(self.get({"v": v}, "v", field) for v in value)
+
+
+def _parse(raw: dict, path: Path) -> RobotSpec:
+    f = _Fields(path)
+    model_path = (path.parent / f.get(raw, "model", "model", str)).resolve()
+    if not model_path.is_file():
+        f.fail("model", f"{model_path} does not exist")
+    defaults = f.get(raw, "joint_defaults", "joint_defaults", dict, default={})
+    joints = []
+    for k, table in enumerate(f.get(raw, "joints", "joints", list)):
+        name = f.get(table, "name", f"joints[{k}].name", str)
+        where = f"joints[{k}] ({name})"
+        value = {**defaults, **table}
+        limit = f.vector(value, "limit_rad", f"{where}.limit_rad", 2)
+        if limit[0] >= limit[1]:
+            f.fail(f"{where}.limit_rad", "lower must be < upper")
+        nominal = f.get(value, "nominal_rad", f"{where}.nominal_rad")
+        if not limit[0] <= nominal <= limit[1]:
+            f.fail(f"{where}.nominal_rad", f"{nominal:g} is outside limit_rad")
+        joints.append(Joint(name, limit, nominal, f.positive(value, "kp_nm_per_rad", f"{where}.kp_nm_per_rad"),
+                            f.get(value, "kd_nms_per_rad", f"{where}.kd_nms_per_rad"),
+                            f.get(value, "armature_kgm2", f"{where}.armature_kgm2"),
+                            f.positive(value, "torque_limit_nm", f"{where}.torque_limit_nm")))
+    names = [j.name for j in joints]
+    if len(set(names)) != len(names):
+        f.fail("joints", "a joint is listed twice")
+    legs = []
+    raw_legs = f.get(raw, "legs", "legs", list)
+    if [f.get(t, "side", f"legs[{k}].side", str) for k, t in enumerate(raw_legs)] != ["right", "left"]:
+        f.fail("legs", "needs two legs, side = \"right\" then side = \"left\"")
+    for k, table in enumerate(raw_legs):
+        chain = tuple(f.get(table, "joints", f"legs[{k}].joints", list))
+        for joint in chain:
+            if joint not in names:
+                f.fail(f"legs[{k}].joints", f"{joint!r} is not in joints")
+        legs.append(Leg(table["side"], chain, f.get(table, "knee_body", f"legs[{k}].knee_body", str),
+                        f.get(table, "foot_body", f"legs[{k}].foot_body", str),
+                        f.vector(table, "hip_m", f"legs[{k}].hip_m", 3)))
+    if sorted(legs[0].joints + legs[1].joints) != sorted(names):
+        f.fail("legs", "the two legs' joints must be the joints, each once")
+    mirror_index, mirror_sign = _mirror(f, f.get(raw, "mirror", "mirror", dict), names)
+    sole_raw = f.get(raw, "sole", "sole", dict)
+    axes = [f.get(sole_raw, key, f"sole.{key}", str) for key in ("down_axis", "forward_axis")]
+    for key, axis in zip(("down_axis", "forward_axis"), axes):
+        if axis not in AXES:
+            f.fail(f"sole.{key}", f"{axis!r} is not one of {', '.join(AXES)}")
+    if AXES[axes[0]][0] == AXES[axes[1]][0]:
+        f.fail("sole.forward_axis", "must be another axis than sole.down_axis")
+    sole = Sole(*axes, *(f.positive(sole_raw, k, f"sole.{k}") for k in ("depth_m", "toe_m", "heel_m", "width_m",
+                                                                         "contact_radius_m")))
+    steps_raw = f.get(raw, "steps", "steps", dict)
+    steps = Steps(*(f.positive(steps_raw, k, f"steps.{k}") for k in ("l_max_m", "nominal_width_m", "min_width_m",
+                                                                     "reach_m")))
+    term = f.get(raw, "terminations", "terminations", dict)
+    motors = f.get(raw, "motors", "motors", dict)
+    _check_names(f, model_path, raw.get("base_body"), names, legs)
+    digest = hashlib.sha256(path.read_bytes() + b"\0" + model_path.read_bytes()).hexdigest()
+    return RobotSpec(
+        name=f.get(raw, "name", "name", str), model_path=model_path,
+        total_mass_kg=f.positive(raw, "total_mass_kg", "total_mass_kg"),
+        base_body=f.get(raw, "base_body", "base_body", str),
+        nominal_base_height_m=f.positive(raw, "nominal_base_height_m", "nominal_base_height_m"),
+        joints=tuple(joints), legs=tuple(legs), mirror_index=mirror_index, mirror_sign=mirror_sign,
+        sole=sole, steps=steps,
+        min_base_height_m=f.positive(term, "min_base_height_m", "terminations.min_base_height_m"),
+        min_knee_height_m=f.positive(term, "min_knee_height_m", "terminations.min_knee_height_m"),
+        max_push_velocity_mps=f.positive(f.get(raw, "pushes", "pushes", dict), "max_velocity_mps",
+                                         "pushes.max_velocity_mps"),
+        torque_constant_nm_per_a=f.positive(motors, "torque_constant_nm_per_a", "motors.torque_constant_nm_per_a"),
+        winding_resistance_ohm=f.get(motors, "winding_resistance_ohm", "motors.winding_resistance_ohm"),
+        digest=digest)
+
+
+def model_names(model_path: Path) -> tuple[set[str], set[str]]:
+    """(bodies, joints) named in a URDF (links) or an MJCF (bodies), read as XML: no simulator."""
+    try:
+        root = ET.parse(model_path).getroot()
+    except ET.ParseError as err:
+        raise RobotError(f"{model_path}: not an XML model file ({err})") from None
+    body_tag = "link" if root.tag == "robot" else "body"
+    return ({e.get("name") for e in root.iter(body_tag)}, {e.get("name") for e in root.iter("joint")})
+
+
+def _check_names(f: _Fields, model_path: Path, base_body, joints: list[str], legs: list[Leg]) -> None:
+    bodies, model_joints = model_names(model_path)
+    if base_body not in bodies:
+        f.fail("base_body", f"{base_body!r} is not a body of {model_path.name}")
+    for k, joint in enumerate(joints):
+        if joint not in model_joints:
+            f.fail(f"joints[{k}].name", f"{joint!r} is not a joint of {model_path.name}")
+    for k, leg in enumerate(legs):
+        for key in ("knee_body", "foot_body"):
+            if getattr(leg, key) not in bodies:
+                f.fail(f"legs[{k}].{key}", f"{getattr(leg, key)!r} is not a body of {model_path.name}")
+
+
+def _mirror(f: _Fields, table: dict, names: list[str]) -> tuple[tuple[int, ...], tuple[float, ...]]:
+    """The mirror map as (index, sign) over the joints: mirrored[k] = sign[k] * joints[index[k]]."""
+    other: dict[str, str] = {}
+    for k, pair in enumerate(f.get(table, "pairs", "mirror.pairs", list)):
+        if not isinstance(pair, list) or len(pair) != 2:
+            f.fail(f"mirror.pairs[{k}]", "needs two joint names")
+        for a, b in (pair, pair[::-1]):
+            if a not in names:
+                f.fail(f"mirror.pairs[{k}]", f"{a!r} is not in joints")
+            if other.get(a, b) != b:
+                f.fail(f"mirror.pairs[{k}]", f"{a!r} is paired twice: the map is not an involution")
+            other[a] = b
+    negated = f.get(table, "negated", "mirror.negated", list, default=[])
+    for name in negated:
+        if name not in names:
+            f.fail("mirror.negated", f"{name!r} is not in joints")
+        if other.get(name, name) not in negated:
+            f.fail("mirror.negated", f"{name!r} changes sign but its counterpart {other[name]!r} does not")
+    index = tuple(names.index(other.get(n, n)) for n in names)  # a joint on the mid-plane maps onto itself
+    return index, tuple(-1.0 if n in negated else 1.0 for n in names)

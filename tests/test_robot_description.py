@@ -1,0 +1,148 @@
+"""Robot descriptions (robot/spec.py): BRUCE as one, the MJCF-only test biped as another, the
+checks that refuse a bad one, the policy's record of its robot, and the walking bar's scale."""
+
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from footfall.cli import main
+from footfall.controller.policy import checkpoint_robot, load_policy, policy_from_checkpoint, read_checkpoint
+from footfall.errors import PolicyError, RobotError
+from footfall.evaluation.walking_bar import COMMANDS, BarScale, bar_scale, run_check, walking_bar
+from footfall.policies import resolve
+from footfall.robot.spec import load_robot
+from footfall.evaluation.robot_check import compare_models, mujoco_model, pybullet_model
+
+BIPED = Path(__file__).parent / "data" / "biped"
+BRUCE = load_robot("bruce")
+
+# `footfall check NAME --seconds 6` of the shipped policies before BRUCE had a description file
+# (commit fcd49ab), to the last digit: the description changes nothing of what they do.
+BEFORE = {
+    "ls": {"stand": (-0.01741875, 0.004496875, 0.07161),
+           "vx0.5": (0.48301937500000003, 0.004695625, 1.9324),
+           "left0.2": (-0.017294999999999998, 0.006031875, 0.74)},
+    "lipm": {"stand": (0.035929375, 0.008495, 0.14603),
+             "vx0.5": (0.45651125000000004, 0.008103125, 1.8262),
+             "left0.2": (0.005695, 0.01216, 0.49197)},
+}
+
+
+@pytest.mark.parametrize("name", ["ls", "lipm"])
+def test_the_shipped_policies_walk_exactly_as_before_the_robot_description(name):
+    rows = {r["command"]: r for r in run_check(name, seconds=6.0)["results"]}
+    for command, (mean_vx, footstep_error, drift) in BEFORE[name].items():
+        r = rows[command]
+        assert (r["mean_vx_mps"], r["footstep_error_mean_m"], r["drift_m"]) == (mean_vx, footstep_error, drift)
+        assert not r["fell"] and r["steps"] == 16
+
+
+def test_policies_from_before_robots_were_recorded_are_bruce():
+    policy = load_policy(resolve("ls"))
+    assert "robot" not in policy.meta and policy.robot == BRUCE
+
+
+def _biped_copy(tmp_path: Path, replace: tuple[str, str] | None = None) -> Path:
+    folder = tmp_path / "biped"
+    shutil.copytree(BIPED, folder)
+    if replace is not None:
+        text = (folder / "robot.toml").read_text()
+        assert replace[0] in text
+        (folder / "robot.toml").write_text(text.replace(*replace))
+    return folder
+
+
+BROKEN = {
+    "a missing joint": (('[[joints]]\nname = "ankle_r"\nlimit_rad = [-1.0, 1.0]\nnominal_rad = 0.0\n', ""),
+                        "legs[0].joints: 'ankle_r' is not in joints"),
+    "a joint the model lacks": (('"knee_r"', '"knee_x"'),
+                                "joints[2].name: 'knee_x' is not a joint of biped.xml"),
+    "a mirror map that is not an involution": (('["knee_r", "knee_l"], ["ankle_r", "ankle_l"]',
+                                                '["knee_r", "knee_l"], ["ankle_r", "knee_l"]'),
+                                               "mirror.pairs[3]: 'knee_l' is paired twice: the map is not an involution"),
+    "a foot body that does not exist": (('foot_body = "foot_r"', 'foot_body = "toe_r"'),
+                                        "legs[0].foot_body: 'toe_r' is not a body of biped.xml"),
+    "a sole axis that is no axis": (('down_axis = "-z"', 'down_axis = "down"'), "sole.down_axis: 'down' is not one of"),
+}
+
+
+@pytest.mark.parametrize("case", list(BROKEN))
+def test_a_broken_description_is_a_one_line_error_naming_its_field(case, tmp_path, capsys):
+    replace, message = BROKEN[case]
+    folder = _biped_copy(tmp_path, replace)
+    with pytest.raises(RobotError, match=message.replace("[", r"\[").replace("]", r"\]")) as err:
+        load_robot(folder)
+    assert "\n" not in str(err.value)
+    capsys.readouterr()
+    assert main(["robot", "check", str(folder)]) == 2
+    err_text = capsys.readouterr().err
+    assert err_text.count("\n") == 1 and message in err_text
+
+
+def test_an_unknown_robot_is_a_one_line_error(capsys):
+    assert main(["robot", "check", "no_such_robot"]) == 2
+    assert "no such robot description (shipped: bruce)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("robot", [BRUCE, load_robot(BIPED)], ids=["bruce-urdf", "biped-mjcf"])
+def test_mujoco_and_pybullet_build_the_same_model_of_every_body_and_joint(robot):
+    """Every body's mass, centre of mass and principal inertia, every joint's axis, limits and
+    origin: one model file (an MJCF converted for PyBullet), one model in both simulators."""
+    mj, bullet = mujoco_model(robot), pybullet_model(robot)
+    assert mj.bodies.keys() == bullet.bodies.keys() and len(mj.joints) >= robot.num_joints
+    assert compare_models(robot, mj, bullet) == []
+
+
+def test_robot_check_passes_the_biped_and_names_what_is_wrong(tmp_path, capsys):
+    assert main(["robot", "check", str(BIPED)]) == 0
+    assert "test_biped: ready to train" in capsys.readouterr().out
+    heavy = _biped_copy(tmp_path, ("total_mass_kg = 9.6", "total_mass_kg = 12.0"))
+    assert main(["robot", "check", str(heavy)]) == 1
+    assert "wrong: total_mass_kg 12: the model weighs 9.600 kg" in capsys.readouterr().out
+
+
+def test_a_policy_runs_only_on_the_robot_and_description_it_learnt(tmp_path):
+    ckpt = read_checkpoint(resolve("ls"))
+    with pytest.raises(PolicyError, match="trained for robot 'bruce', not 'test_biped'"):
+        policy_from_checkpoint(ckpt, "ls", load_robot(BIPED))
+    meta = {**ckpt["meta"], "robot": {"name": "bruce", "description": "x", "digest": "0" * 64}}
+    with pytest.raises(PolicyError, match="trained on another description of bruce .*: its model or robot.toml changed"):
+        checkpoint_robot(meta, "ls")
+    meta["robot"]["digest"] = BRUCE.digest
+    assert checkpoint_robot(meta, "ls") == BRUCE
+
+
+def test_the_mirror_map_is_derived_from_the_description():
+    names = BRUCE.joint_names
+    assert [names[k] for k in BRUCE.mirror_index] == [n[:-1] + {"r": "l", "l": "r"}[n[-1]] for n in names]
+    assert [names[k] for k, s in enumerate(BRUCE.mirror_sign) if s < 0] == ["hip_yaw_r", "hip_roll_r",
+                                                                           "hip_yaw_l", "hip_roll_l"]
+
+
+def test_the_walking_bar_scales_by_froude_number():
+    assert bar_scale(BRUCE) == BarScale(1.0)
+    assert BarScale(1.0).commands() == COMMANDS
+    scale = BarScale(4.0)  # legs four times as long: speeds twice, lengths four times
+    assert scale.speed_ratio == 2.0
+    assert [c[1:] for c in scale.commands()] == [(2 * vx, 2 * vy, t_d) for _, vx, vy, t_d in COMMANDS]
+    rows = [{"command": name, "fell": False, "fall_time_s": math.inf, "step_vx_mae_mps": 0.09,
+             "footstep_error_mean_m": 0.07, "drift_m": 0.7} for name, *_ in COMMANDS]
+    checks = {c["key"]: c for c in walking_bar({"planner": "ls", "results": rows, "leg_length_ratio": 4.0})}
+    assert checks["velocity_mae_mps"]["limit"] == pytest.approx(0.10) and checks["velocity_mae_mps"]["passed"]
+    assert checks["footstep_error_m"]["limit"] == pytest.approx(0.08) and checks["footstep_error_m"]["passed"]
+    assert checks["stand_drift_m"]["limit"] == pytest.approx(0.8) and checks["stand_drift_m"]["passed"]
+    assert not walking_bar({"planner": "ls", "results": rows})[-1]["passed"]  # at BRUCE's scale: too far
+    assert bar_scale(load_robot(BIPED)).length_ratio == pytest.approx(
+        (0.48 - 0.02) / (BRUCE.nominal_base_height_m + BRUCE.legs[0].hip_m[2]))
+
+
+def test_an_mjcf_joint_a_urdf_cannot_hold_is_refused(tmp_path):
+    from footfall.robot.mjcf_to_urdf import mjcf_to_urdf
+
+    xml = (BIPED / "biped.xml").read_text().replace('<joint name="knee_r" class="leg" range="-2.0 0.1"/>',
+                                                    '<joint name="knee_r" class="leg" range="-2.0 0.1" pos="0 0 0.01"/>')
+    (tmp_path / "bad.xml").write_text(xml)
+    with pytest.raises(RobotError, match="joint 'knee_r' is away from its body's origin"):
+        mjcf_to_urdf(tmp_path / "bad.xml")
