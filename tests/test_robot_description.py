@@ -6,6 +6,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import torch
 
 from footfall.cli import main
 from footfall.controller.policy import checkpoint_robot, load_policy, policy_from_checkpoint, read_checkpoint
@@ -146,3 +147,22 @@ def test_an_mjcf_joint_a_urdf_cannot_hold_is_refused(tmp_path):
     (tmp_path / "bad.xml").write_text(xml)
     with pytest.raises(RobotError, match="joint 'knee_r' is away from its body's origin"):
         mjcf_to_urdf(tmp_path / "bad.xml")
+
+
+def test_another_robot_trains_and_its_checkpoint_names_it(tmp_path, capsys):
+    """The MJCF-only biped, four joints a leg, through `footfall train --robot PATH`: its own
+    observation size and gains, and a policy that runs on it and on nothing else."""
+    run = tmp_path / "run"
+    args = ["train", "--robot", str(BIPED), "--run-dir", str(run), "--iterations", "1", "--num-envs", "4",
+            "--num-threads", "1", "--ppo.num-steps-per-env", "4", "--ppo.num-mini-batches", "1",
+            "--ppo.num-learning-epochs", "1", "--check-every", "0"]
+    assert main(args) == 0
+    biped = load_robot(BIPED)
+    meta = read_checkpoint(run / "checkpoint.pt")["meta"]
+    assert meta["robot"] == {"name": "test_biped", "description": str(BIPED.resolve()), "digest": biped.digest}
+    assert meta["obs_dim"] == 33 + 2 * 8 and meta["joints"] == list(biped.joint_names)
+    assert list(meta["physics"]["kp_nm_per_rad"]) == [125.0] * 8  # 5/8 of the description's 200
+    policy = load_policy(run / "checkpoint.pt")
+    assert policy.robot == biped and policy.act(torch.zeros(3, meta["obs_dim"])).shape == (3, 8)
+    with pytest.raises(PolicyError, match="trained for robot 'test_biped', not 'bruce'"):
+        load_policy(run / "checkpoint.pt", BRUCE)
