@@ -22,6 +22,13 @@ from footfall.errors import ConfigError, UsageError
 from footfall.machine import available_memory_bytes
 
 
+def robot_defaults(cfg, **values):
+    """`cfg` with each named field set to `values[name]` where it still holds its class default:
+    a robot description fills what the user left, and a field given is kept."""
+    default = type(cfg)()
+    return dataclasses.replace(cfg, **{k: v for k, v in values.items() if getattr(cfg, k) == getattr(default, k)})
+
+
 def flag_name(prefix: str, name: str) -> str:
     """The command-line flag of a config field: ("physics.", "timestep_s") -> --physics.timestep-s."""
     return "--" + (prefix + name).replace("_", "-")

@@ -36,9 +36,9 @@ def world(tmp_path_factory):
     _Evil.marker = str(root / "pwned")
     torch.save({"format": "footfall-checkpoint-v1", "meta": {}, "payload": _Evil()}, root / "evil.pt")
     _policy_variant(ckpt, root / "meta_not_dict.pt", lambda c: c.update(meta=[1, 2]))
-    _policy_variant(ckpt, root / "meta_missing.pt", lambda c: c["meta"].pop("command_ranges"))
-    _policy_variant(ckpt, root / "meta_planner.pt", lambda c: c["meta"].update(planner="zmp"))
-    _policy_variant(ckpt, root / "meta_dt0.pt", lambda c: c["meta"].update(control_dt_s=0.0))
+    _policy_variant(ckpt, root / "meta_missing.pt", lambda c: c["meta"]["task"].pop("controller"))
+    _policy_variant(ckpt, root / "meta_planner.pt", lambda c: c["meta"]["task"].update(planner="zmp"))
+    _policy_variant(ckpt, root / "meta_dt0.pt", lambda c: c["meta"]["task"]["controller"].update(control_dt_s=0.0))
     _policy_variant(ckpt, root / "no_actor.pt", lambda c: c.pop("actor_state_dict"))
     (root / "dangling").symlink_to(root / "gone")
     garbage = root / "garbage_run"

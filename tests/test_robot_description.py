@@ -161,7 +161,7 @@ def test_another_robot_trains_and_its_checkpoint_names_it(tmp_path, capsys):
     meta = read_checkpoint(run / "checkpoint.pt")["meta"]
     assert meta["robot"] == {"name": "test_biped", "description": str(BIPED.resolve()), "digest": biped.digest}
     assert meta["obs_dim"] == 33 + 2 * 8 and meta["joints"] == list(biped.joint_names)
-    assert list(meta["physics"]["kp_nm_per_rad"]) == [125.0] * 8  # 5/8 of the description's 200
+    assert list(meta["task"]["physics"]["kp_nm_per_rad"]) == [125.0] * 8  # 5/8 of the description's 200
     policy = load_policy(run / "checkpoint.pt")
     assert policy.robot == biped and policy.act(torch.zeros(3, meta["obs_dim"])).shape == (3, 8)
     with pytest.raises(PolicyError, match="trained for robot 'test_biped', not 'bruce'"):

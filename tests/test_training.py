@@ -55,8 +55,11 @@ def test_checkpoint_reloads_to_the_same_actions(trained):
     policy = load_policy(run / CHECKPOINT)
     torch.testing.assert_close(policy.act(obs), expected)
     meta = policy.meta
-    assert meta["planner"] == "ls" and meta["iterations"] == 3 and meta["command"] == "pytest"
-    assert meta["control_dt_s"] == pytest.approx(0.02) and len(meta["physics"]["kp_nm_per_rad"]) == 10
+    assert meta["task"]["planner"] == "ls" and meta["iterations"] == 3 and meta["command"] == "pytest"
+    assert meta["task"]["controller"]["control_dt_s"] == pytest.approx(0.02)
+    assert len(meta["task"]["physics"]["kp_nm_per_rad"]) == 10
+    # every setting once: the task's, none copied beside it
+    assert not {"planner", "planner_config", "command_ranges", "physics", "control_dt_s"} & set(meta)
 
 
 def test_resume_continues_the_iteration_count(trained):
@@ -196,7 +199,7 @@ def test_export_keeps_only_what_inference_needs(trained, tmp_path):
 
 def test_metadata_from_another_version_is_refused(trained, tmp_path):
     ckpt = torch.load(trained[0] / CHECKPOINT, weights_only=False)
-    ckpt["meta"]["physics"]["warp_factor"] = 9
+    ckpt["meta"]["task"]["physics"]["warp_factor"] = 9
     odd = tmp_path / "odd.pt"
     torch.save(ckpt, odd)
     with pytest.raises(PolicyError, match="metadata does not match"):
@@ -223,7 +226,7 @@ def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(train
     child = Trainer(_task("lipm"), TINY, tmp_path / "child", command="pytest", init_from=run / CHECKPOINT)
     for key, value in child.alg.save()["actor_state_dict"].items():
         torch.testing.assert_close(value, parent["actor_state_dict"][key])
-    assert child.meta["iterations"] == 0 and child.meta["planner"] == "lipm"
+    assert child.meta["iterations"] == 0 and child.meta["task"]["planner"] == "lipm"
     assert child.meta["init_from"]["samples"] == parent["meta"]["samples"] > 0
     child.learn(1, log=lambda _: None)
     resumed = Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True)
@@ -281,8 +284,17 @@ def test_the_planner_config_travels_with_the_policy_and_evaluation_overrides_lea
     assert policy.meta == before and policy.planner_config() == LSConfig(regulator=False)
 
 
+def _as_before_the_record(meta: dict) -> dict:
+    """The metadata as training wrote it before its typed record: copies beside the task."""
+    task, controller = meta["task"], meta["task"]["controller"]
+    return {**meta, "planner": task["planner"], "planner_config": task[task["planner"]], "physics": task["physics"],
+            "command_ranges": controller["ranges"],
+            **{k: controller[k] for k in ("control_dt_s", "action_scale_rad", "action_clip")}}
+
+
 def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulator_flag(trained):
     ckpt = read_checkpoint(trained[0] / CHECKPOINT)
+    ckpt["meta"] = _as_before_the_record(ckpt["meta"])
     del ckpt["meta"]["planner_config"]
     ckpt["meta"]["ls_regulator"] = True
     from footfall.controller.policy import policy_from_checkpoint
@@ -291,8 +303,8 @@ def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulato
 
 def test_a_policy_from_before_the_position_hold_runs_without_it(trained):
     ckpt = read_checkpoint(trained[0] / CHECKPOINT)
-    assert ckpt["meta"]["planner_config"]["hold_position"] is True  # recorded by today's training
-    del ckpt["meta"]["planner_config"]["hold_position"]
+    assert ckpt["meta"]["task"]["ls"]["hold_position"] is True  # recorded by today's training
+    del ckpt["meta"]["task"]["ls"]["hold_position"]
     from footfall.controller.policy import policy_from_checkpoint
     assert policy_from_checkpoint(ckpt, "before").planner_config().hold_position is False
 

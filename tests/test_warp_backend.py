@@ -49,7 +49,7 @@ def test_one_control_period_agrees_with_the_c_backend_from_the_same_state_and_se
 def test_the_shipped_policies_walk_five_seconds_in_it(name):
     policy = load_policy(resolve(name))
     n = 3
-    sim = WarpBatch(BRUCE, n, policy.meta["control_dt_s"], policy.physics_config(), device="cpu")
+    sim = WarpBatch(BRUCE, n, policy.control_dt_s, policy.physics_config(), device="cpu")
     vel = torch.tensor([[0.5, 0.0], [0.2, 0.1], [0.0, 0.0]])
     log = rollout(policy, sim, vel, torch.full((n,), 0.25), seconds=4.0, settle_s=1.0)
     assert not log.fell.any()

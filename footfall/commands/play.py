@@ -29,10 +29,10 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
         terrain, height_map = gaps.course(cfg, gap_m), cfg.height_map
     vel, step_duration = torch.tensor([[vx, vy]]), torch.tensor([step_duration_s])
     check_commands(policy, vel, step_duration)  # before the simulator is built
-    every = max(1, round(1.0 / (fps * policy.meta["control_dt_s"])))
+    every = max(1, round(1.0 / (fps * policy.control_dt_s)))
 
     def on_step(k, state, ctrl):
-        t = (k + 1) * policy.meta["control_dt_s"]
+        t = (k + 1) * policy.control_dt_s
         if abs(t - round(t)) < 1e-9:
             log(f"t = {t:4.1f} s  base x = {float(state.base_pos[0, 0]):6.2f} m  y = {float(state.base_pos[0, 1]):6.2f} m")
 
@@ -51,7 +51,7 @@ def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s:
     if gif:
         import imageio.v2 as imageio
         write_atomic(gif, lambda tmp: imageio.mimsave(tmp, [frames[k] for k in sorted(frames)], format="GIF",
-                                                      duration=1000.0 * every * policy.meta["control_dt_s"],
+                                                      duration=1000.0 * every * policy.control_dt_s,
                                                       loop=0))  # ms per frame
         summary["gif"] = gif
     return summary

@@ -10,7 +10,6 @@ with `ControlLoop.observe` before each decision.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -22,7 +21,7 @@ from footfall.controller.observations import observe, projected_gravity
 from footfall.robot.spec import RobotSpec
 from footfall.sim.base import SimBackend
 from footfall.sim.state import RobotState
-from footfall.validation import NON_NEGATIVE, POSITIVE, within
+from footfall.validation import NON_NEGATIVE, POSITIVE, robot_defaults, within
 
 
 @dataclass
@@ -41,12 +40,9 @@ class Terminations:
                          "max_ang_vel_radps": (POSITIVE,)}
 
     def for_robot(self, robot: RobotSpec) -> Terminations:
-        """The robot description's heights where these are the defaults (a height given is kept)."""
-        default = Terminations()
-        base, knee = self.min_base_height_m, self.min_knee_height_m
-        return dataclasses.replace(
-            self, min_base_height_m=robot.min_base_height_m if base == default.min_base_height_m else base,
-            min_knee_height_m=robot.min_knee_height_m if knee == default.min_knee_height_m else knee)
+        """These with the robot description's heights where none is given."""
+        return robot_defaults(self, min_base_height_m=robot.min_base_height_m,
+                              min_knee_height_m=robot.min_knee_height_m)
 
 
 def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:

@@ -17,8 +17,9 @@ from rsl_rl.models import MLPModel
 from tensordict import TensorDict
 from torch.torch_version import TorchVersion
 
-from footfall.controller.controller import CommandRanges, ControllerConfig
+from footfall.controller.controller import ControllerConfig
 from footfall.controller.observations import layout_id, obs_dim
+from footfall.controller.policy_meta import PolicyMeta
 from footfall.errors import ConfigError, PolicyError, RobotError
 from footfall.io import write_atomic
 from footfall.planners import PLANNERS, planner_config_class, planner_reading
@@ -96,38 +97,36 @@ def build_actor(robot: RobotSpec, hidden_dims, activation: str, init_std: float 
 
 @dataclass
 class Policy:
-    """A trained policy: `act(obs (N, obs_dim)) -> actions (N, J)`, deterministic, for `robot`."""
+    """A trained policy: `act(obs (N, obs_dim)) -> actions (N, J)`, deterministic, for `robot`.
+    `meta` is the checkpoint's metadata (run records included), `record` its settings, typed."""
 
     net: torch.nn.Module
     meta: dict
     robot: RobotSpec
+    record: PolicyMeta
 
     @property
     def planner(self) -> str:
-        return self.meta["planner"]
+        return self.record.planner
+
+    @property
+    def control_dt_s(self) -> float:
+        return self.record.controller.control_dt_s
 
     def controller_config(self) -> ControllerConfig:
         """The control rate, action scaling and command ranges the policy was trained with."""
-        m, r = self.meta, self.meta["command_ranges"]
-        ranges = CommandRanges(tuple(r["vx_mps"]), tuple(r["vy_mps"]), tuple(r["step_duration_s"]))
-        return ControllerConfig(control_dt_s=m["control_dt_s"], action_scale_rad=m["action_scale_rad"],
-                                action_clip=m["action_clip"], ranges=ranges)
+        return self.record.controller
 
     def planner_config(self, overrides: dict | None = None):
-        """The planner's config as trained (`meta["planner_config"]`; policies from before it was
-        recorded used the defaults and `meta["ls_regulator"]`), with `overrides` (field -> value)
-        replaced: an evaluation's explicit choice, never written back into the metadata."""
-        cls = planner_config_class(self.planner)
-        recorded = self.meta.get("planner_config")
-        if recorded is None:
-            recorded = {"regulator": self.meta["ls_regulator"]} if self.planner == "ls" else {}
-        recorded = {"hold_position": False, **recorded}  # policies from before the hold trained without it
-        cfg = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
+        """The planner's config as trained, with `overrides` (field -> value) replaced: an
+        evaluation's explicit choice, never written back into the metadata."""
+        recorded = {"hold_position": False, **self.record.planner_config}  # policies from before the hold trained without it
+        cfg = planner_config_class(self.planner)(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
         return dataclasses.replace(cfg, **(overrides or {}))
 
     def physics_config(self) -> PhysicsConfig:
         """Simulation settings and PD gains of training."""
-        recorded = dict(self.meta["physics"])
+        recorded = dict(self.record.physics)
         if isinstance(recorded.get("armature_kgm2"), float):  # one figure for every joint, before descriptions
             recorded["armature_kgm2"] = (recorded["armature_kgm2"],) * self.robot.num_joints
         return PhysicsConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
@@ -159,18 +158,22 @@ def policy_from_checkpoint(ckpt: dict, source: str | Path, robot: RobotSpec | No
     state); `source` names it in errors."""
     meta = ckpt["meta"]
     robot = checkpoint_robot(meta, source, robot)
-    if meta.get("planner") not in PLANNERS:
-        raise PolicyError(f"{source}: unknown planner {meta.get('planner')!r} in its metadata")
+    try:
+        record = PolicyMeta.read(meta)
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise PolicyError(f"{source}: metadata does not match this version of footfall ({err!r})") from None
+    if record.planner not in PLANNERS:
+        raise PolicyError(f"{source}: unknown planner {record.planner!r} in its metadata")
     try:
         actor = build_actor(robot, meta["ppo"]["hidden_dims"], meta["ppo"]["activation"], meta["ppo"]["init_noise_std"])
         actor.load_state_dict(ckpt["actor_state_dict"])
     except (RuntimeError, KeyError, TypeError, ValueError) as err:
         raise PolicyError(f"{source}: weights do not match the recorded network ({type(err).__name__})") from None
-    if meta.get("planner_reading") != planner_reading(meta["planner"]):
-        raise PolicyError(f"{source} was trained on another reading of the {meta['planner']} planner "
+    if meta.get("planner_reading") != planner_reading(record.planner):
+        raise PolicyError(f"{source} was trained on another reading of the {record.planner} planner "
                           f"({meta.get('planner_reading', 'an earlier one')}); this footfall implements "
-                          f"{planner_reading(meta['planner'])!r}")
-    policy = Policy(net=actor.as_jit().eval(), meta=meta, robot=robot)  # normaliser + MLP, no distribution
+                          f"{planner_reading(record.planner)!r}")
+    policy = Policy(net=actor.as_jit().eval(), meta=meta, robot=robot, record=record)  # normaliser + MLP, no distribution
     try:
         check_config(policy.controller_config())
         check_config(policy.physics_config().for_robot(robot), "physics.")

@@ -36,7 +36,7 @@ def make_sim(name: str, num_envs: int, policy: Policy, terrain: Terrain | None =
     policy trained with (the gains are the controller's, so they go with the policy)."""
     if name not in SIMULATORS:
         raise CommandError(f"unknown simulator {name!r}; choose from {', '.join(SIMULATORS)}")
-    return make_backend(name, policy.robot, num_envs, policy.meta["control_dt_s"], policy.physics_config(),
+    return make_backend(name, policy.robot, num_envs, policy.control_dt_s, policy.physics_config(),
                         terrain=terrain)
 
 

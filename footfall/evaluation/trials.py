@@ -109,7 +109,7 @@ def run_chunk(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
     check_trial_commands(policy, trials)
     sim = make_sim(sim_name, n, policy, spec.terrain)
-    dt = policy.meta["control_dt_s"]
+    dt = policy.control_dt_s
     settle = int(round(spec.settle_s / dt))
     total = settle + int(round(spec.seconds / dt))
     push_start = np.array([settle + int(round(t.push_time_s / dt)) if t.push_time_s >= 0 else -1 for t in trials])
@@ -209,10 +209,12 @@ def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spe
     results: list = [None] * len(trials)
     interrupted = False
     if sim_name == "mujoco" or workers == 1 or len(chunks) == 1 or isinstance(policy_ref, Policy):
+        # in this process: the policy is loaded once for every chunk
+        policy = policy_ref if isinstance(policy_ref, Policy) else load_policy(resolve(policy_ref))
         try:
             for c, ids in enumerate(chunks):
                 progress = (lambda k, total, c=c: bar.update(c + k / total)) if bar else None
-                for i, r in zip(ids, run_chunk(policy_ref, sim_name, [trials[i] for i in ids], spec, progress)):
+                for i, r in zip(ids, run_chunk(policy, sim_name, [trials[i] for i in ids], spec, progress)):
                     results[i] = r
         except KeyboardInterrupt:
             interrupted = True

@@ -89,7 +89,7 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     data = {
         "experiment": name, "policy": policy_ref, "planner": policy.planner, "sim": sim_name,
         "planner_config": dataclasses.asdict(planner_cfg), "planner_overrides": overrides,
-        "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.meta["control_dt_s"],
+        "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.control_dt_s,
         "policy_meta": _training_record(policy.meta),
         "policy_sha256": hashlib.sha256(policy_path.read_bytes()).hexdigest(),
         "interrupted": False,

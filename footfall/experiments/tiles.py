@@ -44,7 +44,7 @@ def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | N
     from footfall.evaluation.render import filmed_rollout
 
     policy = load_policy(resolve(policy_ref))
-    dt = policy.meta["control_dt_s"]
+    dt = policy.control_dt_s
     at = [int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1 for i in range(cfg.tiles)]
     camera = {"width": cfg.width_px, "height": cfg.height_px, "distance_m": 1.0, "yaw_deg": 0.0, "pitch_deg": -10.0}
     log, frames = filmed_rollout(policy, sim_name, (cfg.vx_mps, 0.0), cfg.step_duration_s,

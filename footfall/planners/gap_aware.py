@@ -26,7 +26,6 @@ keeps the comparison about the planners.)
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -34,7 +33,7 @@ import torch
 from torch import Tensor
 
 from footfall.robot.spec import RobotSpec
-from footfall.validation import NON_NEGATIVE, POSITIVE
+from footfall.validation import NON_NEGATIVE, POSITIVE, robot_defaults
 
 from footfall.geometry import from_heading_frame, to_heading_frame
 
@@ -58,9 +57,9 @@ class GapAwareConfig:
                          "min_progress_m": (NON_NEGATIVE,), "search_step_m": (POSITIVE,)}
 
     def for_robot(self, robot: RobotSpec) -> GapAwareConfig:
-        """These settings with the robot description's sole and footstep geometry."""
-        return dataclasses.replace(self, toe_m=robot.sole.toe_m, heel_m=robot.sole.heel_m,
-                                   l_max_m=robot.steps.l_max_m, reach_m=robot.steps.reach_m)
+        """These settings with the robot description's sole and footstep geometry where none is given."""
+        return robot_defaults(self, toe_m=robot.sole.toe_m, heel_m=robot.sole.heel_m,
+                              l_max_m=robot.steps.l_max_m, reach_m=robot.steps.reach_m)
 
 
 class GapAwarePlanner(StepPlanner):

@@ -18,7 +18,6 @@ distance along the line from the stance foot (along the swing side if the two co
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -27,7 +26,7 @@ from torch import Tensor
 
 from footfall.geometry import from_heading_frame
 from footfall.robot.spec import RobotSpec
-from footfall.validation import POSITIVE
+from footfall.validation import POSITIVE, robot_defaults
 
 from .base import PlannerInput, StepPlanner, swing_side
 from .hold import PositionHold, hold_correction
@@ -49,11 +48,11 @@ class LIPMConfig(PositionHold):
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
 
     def for_robot(self, robot: RobotSpec) -> LIPMConfig:
-        """These settings with the robot description's step width; the minimum foot distance keeps
-        its ratio to the width."""
-        width = robot.steps.nominal_width_m
-        return dataclasses.replace(self, step_width_m=width,
-                                   min_foot_distance_m=self.min_foot_distance_m * (width / self.step_width_m))
+        """These settings with the robot description's step width where none is given; the minimum
+        foot distance keeps its ratio to the width."""
+        default, width = LIPMConfig(), robot.steps.nominal_width_m
+        return robot_defaults(self, step_width_m=width,
+                              min_foot_distance_m=default.min_foot_distance_m * (width / default.step_width_m))
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:

@@ -51,7 +51,6 @@ training runs bear this out (see README, "The Raibert regulator").
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -60,7 +59,7 @@ from torch import Tensor
 
 from footfall.geometry import from_heading_frame, to_heading_frame
 from footfall.robot.spec import RobotSpec
-from footfall.validation import NON_NEGATIVE, POSITIVE, one_of
+from footfall.validation import NON_NEGATIVE, POSITIVE, one_of, robot_defaults
 
 from .base import PlannerInput, StepPlanner, swing_side
 from .hold import PositionHold, hold_correction
@@ -89,10 +88,9 @@ class LSConfig(PositionHold):
                          **PositionHold.HOLD_DOMAINS}
 
     def for_robot(self, robot: RobotSpec) -> LSConfig:
-        """These settings with the robot description's footstep geometry."""
+        """These settings with the robot description's footstep geometry where none is given."""
         steps = robot.steps
-        return dataclasses.replace(self, l_max_m=steps.l_max_m, w_nominal_m=steps.nominal_width_m,
-                                   w_min_m=steps.min_width_m)
+        return robot_defaults(self, l_max_m=steps.l_max_m, w_nominal_m=steps.nominal_width_m, w_min_m=steps.min_width_m)
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:

@@ -35,6 +35,7 @@ from rsl_rl.algorithms import PPO
 from torch.utils.tensorboard import SummaryWriter
 
 from footfall.controller.observations import layout_id, obs_dim
+from footfall.controller.policy_meta import PolicyMeta
 from footfall.controller.policy import (FORMAT, checkpoint_robot, policy_from_checkpoint, read_checkpoint,
                                        robot_record, save_atomic)
 from footfall.errors import PolicyError
@@ -55,22 +56,18 @@ _RANK_SEED_STRIDE = 7919
 
 
 def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
-    """What a checkpoint records so that evaluation can run it without the training code's config."""
+    """What a checkpoint records so that evaluation can run it without the training code's config
+    (controller/policy_meta.py): the task as trained, filled in for its robot, stored once."""
     robot = load_robot(task.robot)
+    trained = dataclasses.replace(task, physics=task.physics_for(robot), ls=task.ls.for_robot(robot),
+                                  lipm=task.lipm.for_robot(robot))
     return {
         "robot": robot_record(robot),
-        "planner": task.planner,
         "planner_reading": planner_reading(task.planner),
-        "planner_config": dataclasses.asdict(task.planner_config_for(robot)),
         "obs_layout": layout_id(robot.num_joints),
         "obs_dim": obs_dim(robot.num_joints),
         "joints": list(robot.joint_names),
-        "control_dt_s": task.controller.control_dt_s,
-        "action_scale_rad": task.controller.action_scale_rad,
-        "action_clip": task.controller.action_clip,
-        "command_ranges": dataclasses.asdict(task.controller.ranges),
-        "physics": dataclasses.asdict(task.physics_for(robot)),
-        "task": dataclasses.asdict(task),
+        "task": dataclasses.asdict(trained),
         "ppo": dataclasses.asdict(ppo),
         "torch": str(torch.__version__),  # a plain str: checkpoints hold tensors and plain data only
     }
@@ -146,8 +143,8 @@ class Trainer:
         if resume:
             loaded = read_checkpoint(ckpt_path)
             checkpoint_robot(loaded["meta"], ckpt_path, load_robot(task.robot))
-            if loaded["meta"]["planner"] != task.planner:
-                raise PolicyError(f"{ckpt_path} was trained with planner {loaded['meta']['planner']!r}, "
+            if PolicyMeta.read(loaded["meta"]).planner != task.planner:
+                raise PolicyError(f"{ckpt_path} was trained with planner {PolicyMeta.read(loaded['meta']).planner!r}, "
                                   f"not {task.planner!r}")
             if loaded["meta"].get("planner_reading") != planner_reading(task.planner):
                 raise PolicyError(f"{ckpt_path} was trained on another reading of the {task.planner} planner; "
@@ -196,7 +193,8 @@ class Trainer:
         if parent is not None:
             self.alg.load(parent, None, True)
             pm = parent["meta"]
-            self.meta["init_from"] = {"path": str(init_from), "planner": pm["planner"], "command": pm.get("command", ""),
+            self.meta["init_from"] = {"path": str(init_from), "planner": PolicyMeta.read(pm).planner,
+                                      "command": pm.get("command", ""),
                                       **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
                                       "init_from": pm.get("init_from")}
         if rank.world_size > 1:
