@@ -166,3 +166,10 @@ def test_another_robot_trains_and_its_checkpoint_names_it(tmp_path, capsys):
     assert policy.robot == biped and policy.act(torch.zeros(3, meta["obs_dim"])).shape == (3, 8)
     with pytest.raises(PolicyError, match="trained for robot 'test_biped', not 'bruce'"):
         load_policy(run / "checkpoint.pt", BRUCE)
+
+
+def test_train_refuses_an_unknown_robot_in_one_line_and_writes_nothing(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", "--robot", str(tmp_path / "nowhere"), "--run-dir", str(run), "--iterations", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no such robot description" in err and not run.exists()
