@@ -85,6 +85,7 @@ class RobotSpec:
     total_mass_kg: float
     base_body: str
     nominal_base_height_m: float
+    walking_base_height_m: float  # the base-height reward's target: a little lower, knees bent
     joints: tuple[Joint, ...]  # policy order
     legs: tuple[Leg, Leg]  # right, left
     mirror_index: tuple[int, ...]  # joint k's counterpart on the other leg
@@ -263,6 +264,7 @@ def _parse(raw: dict, path: Path) -> RobotSpec:
         total_mass_kg=f.positive(raw, "total_mass_kg", "total_mass_kg"),
         base_body=f.get(raw, "base_body", "base_body", str),
         nominal_base_height_m=f.positive(raw, "nominal_base_height_m", "nominal_base_height_m"),
+        walking_base_height_m=f.positive(raw, "walking_base_height_m", "walking_base_height_m"),
         joints=tuple(joints), legs=tuple(legs), mirror_index=mirror_index, mirror_sign=mirror_sign,
         sole=sole, steps=steps,
         min_base_height_m=f.positive(term, "min_base_height_m", "terminations.min_base_height_m"),

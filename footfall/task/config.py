@@ -12,7 +12,8 @@ from footfall.errors import ConfigError
 from footfall.planners import LIPMConfig, LSConfig
 from footfall.robot.spec import RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
-from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of, within
+from footfall.validation import (FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of,
+                                 robot_defaults, within)
 
 _PUSH_BOUND_HELP = ("m/s per axis, at most the robot description's pushes.max_velocity_mps (BRUCE: 5, 3.4x what "
                     "its longest step catches); beyond it a robot can only fall")
@@ -61,6 +62,7 @@ class RewardParams:
     params): targets, kernel scales and soft limits. The baseline's values unless noted."""
 
     base_height_target_m: float = 0.40
+    """BRUCE's walking height; another robot's is its description's `walking_base_height_m` unless given."""
     velocity_error_scale_mps: float = 0.03
     """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
     the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
@@ -244,6 +246,10 @@ class TaskConfig:
     def planner_config_for(self, robot: RobotSpec) -> LSConfig | LIPMConfig:
         """The planner's config with the robot's footstep geometry."""
         return self.planner_config().for_robot(robot)
+
+    def reward_params_for(self, robot: RobotSpec) -> RewardParams:
+        """The reward shapes with the robot's walking height where none is given."""
+        return robot_defaults(self.reward_params, base_height_target_m=robot.walking_base_height_m)
 
     def physics_for(self, robot: RobotSpec) -> PhysicsConfig:
         """The physics settings with the robot's training gains and armature where none are given."""

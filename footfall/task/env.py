@@ -55,6 +55,7 @@ class WalkingEnv:
         self.device = dev = torch.device(cfg.device)
         self.num_envs = n = cfg.num_envs
         self.robot = robot = load_robot(cfg.robot)
+        self._reward_params = cfg.reward_params_for(robot)
         self.num_actions = robot.num_joints
         self.generator = torch.Generator(dev).manual_seed(cfg.seed)
         terrain = cfg.terrain.terrain()
@@ -116,7 +117,7 @@ class WalkingEnv:
         self._push()
 
         inputs = R.RewardInputs(state, self.ctrl, self.actions, self.prev_actions, self.prev_prev_actions,
-                                self.dt_s, cfg.controller.action_scale_rad, cfg.reward_params)
+                                self.dt_s, cfg.controller.action_scale_rad, self._reward_params)
         raw = torch.stack([term(inputs) for term in R.TERMS.values()])  # (terms, N)
         weighted = raw * self._weight_per_step  # one product and one mean for all terms
         reward = weighted.sum(0)

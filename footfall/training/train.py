@@ -60,7 +60,7 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     (controller/policy_meta.py): the task as trained, filled in for its robot, stored once."""
     robot = load_robot(task.robot)
     trained = dataclasses.replace(task, physics=task.physics_for(robot), ls=task.ls.for_robot(robot),
-                                  lipm=task.lipm.for_robot(robot))
+                                  lipm=task.lipm.for_robot(robot), reward_params=task.reward_params_for(robot))
     return {
         "robot": robot_record(robot),
         "planner_reading": planner_reading(task.planner),
