@@ -93,10 +93,10 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     is called after every control step (pushes, video frames). A fallen robot stops recording.
     start_xy (N, 2) m places the robots (default: the origin); height_map gives them a height-map
     sensor and gap-aware footsteps (footsteps: their settings); planner_overrides (field -> value) change the policy's planner
-    config for this rollout.
+    config for this rollout. The commands must be the policy's: its callers check them once, before
+    any work (`check_commands`).
     """
     n = vel.shape[0]
-    check_commands(policy, vel, step_duration_s)
     ctrl = make_controller(policy, n, sim, height_map, planner_overrides=planner_overrides, footsteps=footsteps)
     loop = ControlLoop(sim, ctrl, terminations)
     ids = torch.arange(n)

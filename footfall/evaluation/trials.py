@@ -107,7 +107,6 @@ def run_chunk(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec
     n = len(trials)
     vel = torch.tensor([[t.vx_mps, t.vy_mps] for t in trials], dtype=torch.float32)
     t_d = torch.tensor([t.step_duration_s for t in trials], dtype=torch.float32)
-    check_trial_commands(policy, trials)
     sim = make_sim(sim_name, n, policy, spec.terrain)
     dt = policy.control_dt_s
     settle = int(round(spec.settle_s / dt))
@@ -199,7 +198,8 @@ def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spe
                show_progress: bool = True) -> tuple[list, bool]:
     """Run trials in chunks. Returns (results in trial order, None for trials not run; interrupted).
     Ctrl-C stops early and keeps the chunks that finished. A loaded policy (not a file) runs in
-    this process: worker processes load theirs from disk."""
+    this process: worker processes load theirs from disk. The trials' commands are checked by the
+    caller, once (`check_trial_commands`)."""
     workers = workers or default_workers()
     # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core, and
     # chunks small enough that every core gets work and Ctrl-C loses little.

@@ -19,7 +19,7 @@ import numpy as np
 from footfall.controller.policy import Policy, load_policy
 from footfall.robot.spec import RobotSpec, load_robot
 from footfall.evaluation.metrics import velocity_tracking
-from footfall.evaluation.trials import RunSpec, Trial, run_trials
+from footfall.evaluation.trials import RunSpec, Trial, check_trial_commands, run_trials
 from footfall.policies import resolve
 
 
@@ -45,8 +45,10 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
     policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
     scale = bar_scale(policy.robot)
     trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in scale.commands()]
-    results, interrupted = run_trials(checkpoint, sim, trials, RunSpec(seconds - settle_s, settle_s), "check",
-                                      show_progress=show_progress)
+    check_trial_commands(policy, trials)
+    # MuJoCo runs here, on the policy just loaded; PyBullet's worker processes load it from its file
+    results, interrupted = run_trials(policy if sim == "mujoco" else checkpoint, sim, trials,
+                                      RunSpec(seconds - settle_s, settle_s), "check", show_progress=show_progress)
     if interrupted:
         raise KeyboardInterrupt
     rows = []
