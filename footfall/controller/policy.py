@@ -104,6 +104,7 @@ class Policy:
     meta: dict
     robot: RobotSpec
     record: PolicyMeta
+    source: Path | None = None  # the checkpoint file it was loaded from (worker processes load it again)
 
     @property
     def planner(self) -> str:
@@ -150,7 +151,7 @@ def training_cost(meta: dict) -> dict:
 def load_policy(path: str | Path, robot: RobotSpec | None = None) -> Policy:
     """The policy in a checkpoint file, for its own robot or, when given, for `robot` (which must be
     the one it was trained for)."""
-    return policy_from_checkpoint(read_checkpoint(path), path, robot)
+    return dataclasses.replace(policy_from_checkpoint(read_checkpoint(path), path, robot), source=Path(path))
 
 
 def policy_from_checkpoint(ckpt: dict, source: str | Path, robot: RobotSpec | None = None) -> Policy:

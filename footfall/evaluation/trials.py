@@ -193,24 +193,24 @@ def default_workers() -> int:
     return usable_cores()
 
 
-def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",
+def run_trials(policy: str | Policy, sim_name: str, trials: list[Trial], spec: RunSpec, label: str = "",
                workers: int | None = None, chunk_size: int | None = None,
                show_progress: bool = True) -> tuple[list, bool]:
     """Run trials in chunks. Returns (results in trial order, None for trials not run; interrupted).
-    Ctrl-C stops early and keeps the chunks that finished. A loaded policy (not a file) runs in
-    this process: worker processes load theirs from disk. The trials' commands are checked by the
-    caller, once (`check_trial_commands`)."""
+    Ctrl-C stops early and keeps the chunks that finished. `policy` is a loaded policy (or a shipped
+    name or checkpoint path, loaded here once); worker processes load theirs from its file, and a
+    policy without one runs in this process. The trials' commands are checked by the caller, once
+    (`check_trial_commands`)."""
+    policy = policy if isinstance(policy, Policy) else load_policy(resolve(policy))
     workers = workers or default_workers()
     # MuJoCo threads one batch over the cores itself; PyBullet needs a process per core, and
     # chunks small enough that every core gets work and Ctrl-C loses little.
     chunk_size = chunk_size or (100 if sim_name == "mujoco" else max(1, min(25, -(-len(trials) // workers))))
     chunks = [list(range(s, min(s + chunk_size, len(trials)))) for s in range(0, len(trials), chunk_size)]
-    bar = Progress(label or f"{sim_name} {getattr(policy_ref, 'planner', policy_ref)}", len(chunks)) if show_progress else None
+    bar = Progress(label or f"{sim_name} {policy.planner}", len(chunks)) if show_progress else None
     results: list = [None] * len(trials)
     interrupted = False
-    if sim_name == "mujoco" or workers == 1 or len(chunks) == 1 or isinstance(policy_ref, Policy):
-        # in this process: the policy is loaded once for every chunk
-        policy = policy_ref if isinstance(policy_ref, Policy) else load_policy(resolve(policy_ref))
+    if sim_name == "mujoco" or workers == 1 or len(chunks) == 1 or policy.source is None:
         try:
             for c, ids in enumerate(chunks):
                 progress = (lambda k, total, c=c: bar.update(c + k / total)) if bar else None
@@ -220,7 +220,8 @@ def run_trials(policy_ref: str | Policy, sim_name: str, trials: list[Trial], spe
             interrupted = True
     else:
         pool = _pool(workers)
-        futures = {pool.submit(_worker, (policy_ref, sim_name, [trials[i] for i in ids], spec)): ids for ids in chunks}
+        futures = {pool.submit(_worker, (str(policy.source), sim_name, [trials[i] for i in ids], spec)): ids
+                   for ids in chunks}
         done_count = 0
         try:
             pending = set(futures)

@@ -46,9 +46,8 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
     scale = bar_scale(policy.robot)
     trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in scale.commands()]
     check_trial_commands(policy, trials)
-    # MuJoCo runs here, on the policy just loaded; PyBullet's worker processes load it from its file
-    results, interrupted = run_trials(policy if sim == "mujoco" else checkpoint, sim, trials,
-                                      RunSpec(seconds - settle_s, settle_s), "check", show_progress=show_progress)
+    results, interrupted = run_trials(policy, sim, trials, RunSpec(seconds - settle_s, settle_s), "check",
+                                      show_progress=show_progress)
     if interrupted:
         raise KeyboardInterrupt
     rows = []

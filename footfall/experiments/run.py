@@ -112,7 +112,7 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
             data["results"][key] = [None] * len(trials)
             continue
         label = f"{name:8s} {policy_ref} {sim_name} {key}"
-        data["results"][key], data["interrupted"] = run_trials(policy_ref, sim_name, trials, spec, label, workers,
+        data["results"][key], data["interrupted"] = run_trials(policy, sim_name, trials, spec, label, workers,
                                                                show_progress=show_progress)
     complete = not data["interrupted"] or getattr(module, "PARTIAL", False)
     data["summary"] = module.summarize(cfg, data["results"], policy.robot) if complete else None
