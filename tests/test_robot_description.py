@@ -66,6 +66,8 @@ BROKEN = {
     "a foot body that does not exist": (('foot_body = "foot_r"', 'foot_body = "toe_r"'),
                                         "legs[0].foot_body: 'toe_r' is not a body of biped.xml"),
     "a sole axis that is no axis": (('down_axis = "-z"', 'down_axis = "down"'), "sole.down_axis: 'down' is not one of"),
+    "a misspelt field": (("kp_nm_per_rad = 200.0", "kp_nm_per_radian = 200.0"),
+                         "joint_defaults.kp_nm_per_radian: not a field of a robot description"),
 }
 
 

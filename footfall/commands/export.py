@@ -30,6 +30,6 @@ def add_parser(sub) -> None:
     export.add_argument("checkpoint")
     export.add_argument("--out", required=True, help="directory, e.g. footfall/policies/ls")
     export.add_argument("--onnx", action="store_true",
-                        help="also write policy.onnx: obs (B, OBS_DIM) -> actions (B, 10), normaliser folded in "
+                        help="also write policy.onnx: obs (B, obs_dim) -> actions (B, joints), normaliser folded in "
                              "(needs the onnx package: pip install -e \".[onnx]\")")
     export.set_defaults(func=_main)

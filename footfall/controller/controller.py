@@ -182,7 +182,7 @@ class FootstepController:
 
     # --- actions ---------------------------------------------------------------------------
     def joint_targets(self, actions: Tensor) -> Tensor:
-        """PD set-points (N, 10) rad: nominal pose + scaled actions (clipped by `ControlLoop`)."""
+        """PD set-points (N, J) rad: nominal pose + scaled actions (clipped by `ControlLoop`)."""
         return self.nominal_pose + self.cfg.action_scale_rad * actions
 
     def stance_target_distance(self, state: RobotState) -> Tensor:

@@ -59,7 +59,7 @@ def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
 class ControlStep:
     """What one control period did. Shapes (N,) unless noted."""
 
-    actions: Tensor  # (N, 10) the policy's actions as applied (clipped)
+    actions: Tensor  # (N, J) the policy's actions as applied (clipped)
     state: RobotState  # after the physics and the clock (the backend's, valid until its next step)
     events: StepEvents
     fell: Tensor  # bool: fallen by the terminations (a failed simulation is not counted here)
@@ -81,7 +81,7 @@ class ControlLoop:
         return observe(self.sim.state(), self.ctrl)
 
     def step(self, actions: Tensor, active: Tensor | None = None) -> ControlStep:
-        """Apply actions (N, 10) for one control period in the worlds where `active` (N,) bool
+        """Apply actions (N, J) for one control period in the worlds where `active` (N,) bool
         (default all)."""
         clip = self.ctrl.cfg.action_clip
         actions = torch.clamp(actions, -clip, clip)

@@ -204,8 +204,34 @@ class _Fields:
         return tuple(self.get({"v": v}, "v", field) for v in value)
 
 
+_GAINS = {"kp_nm_per_rad", "kd_nms_per_rad", "armature_kgm2", "torque_limit_nm"}
+_KNOWN = {
+    "": {"name", "model", "total_mass_kg", "base_body", "nominal_base_height_m", "walking_base_height_m",
+         "joint_defaults", "joints", "mirror", "legs", "sole", "steps", "terminations", "pushes", "motors"},
+    "joint_defaults": _GAINS, "joints": _GAINS | {"name", "limit_rad", "nominal_rad"}, "mirror": {"pairs", "negated"},
+    "legs": {"side", "joints", "knee_body", "foot_body", "hip_m"},
+    "sole": {"down_axis", "forward_axis", "depth_m", "toe_m", "heel_m", "width_m", "contact_radius_m"},
+    "steps": {"l_max_m", "nominal_width_m", "min_width_m", "reach_m"},
+    "terminations": {"min_base_height_m", "min_knee_height_m"}, "pushes": {"max_velocity_mps"},
+    "motors": {"torque_constant_nm_per_a", "winding_resistance_ohm"},
+}
+
+
+def _check_keys(f: _Fields, raw: dict) -> None:
+    """A key this format does not have is a typo: refused, not ignored."""
+    tables = [("", raw)] + [(k, v) for k, v in raw.items() if isinstance(v, dict)]
+    tables += [(f"{k}[{i}]", t) for k, v in raw.items() if isinstance(v, list) for i, t in enumerate(v)
+               if isinstance(t, dict)]
+    for where, table in tables:
+        for key in table:
+            known = _KNOWN.get(where.split("[")[0], set())
+            if key not in known:
+                f.fail(f"{where}.{key}" if where else key, "not a field of a robot description (docs/robots.md)")
+
+
 def _parse(raw: dict, path: Path) -> RobotSpec:
     f = _Fields(path)
+    _check_keys(f, raw)
     model_path = (path.parent / f.get(raw, "model", "model", str)).resolve()
     if not model_path.is_file():
         f.fail("model", f"{model_path} does not exist")
