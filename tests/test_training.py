@@ -8,13 +8,16 @@ import signal
 import pytest
 import torch
 
-from footfall.controller.observations import OBS_DIM
+from footfall.controller.observations import obs_dim
 from footfall.controller.policy import load_policy, read_checkpoint
 from footfall.errors import PolicyError
 from footfall.planners import LSConfig
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import CHECKPOINT, Trainer
+from footfall.robot.spec import load_robot
+
+BRUCE = load_robot("bruce")
 
 TINY = PPOConfig(num_steps_per_env=8, num_mini_batches=2, num_learning_epochs=2, save_interval=1)
 
@@ -44,7 +47,7 @@ def test_smoke_training_has_finite_losses_and_a_progress_line(trained):
 
 def test_checkpoint_reloads_to_the_same_actions(trained):
     run, trainer, _, _ = trained
-    obs = torch.randn(16, OBS_DIM)
+    obs = torch.randn(16, obs_dim(BRUCE.num_joints))
     trainer.alg.eval_mode()
     with torch.no_grad():
         expected = trainer.alg.get_policy()(trainer.env.get_observations().__class__(
@@ -52,8 +55,11 @@ def test_checkpoint_reloads_to_the_same_actions(trained):
     policy = load_policy(run / CHECKPOINT)
     torch.testing.assert_close(policy.act(obs), expected)
     meta = policy.meta
-    assert meta["planner"] == "ls" and meta["iterations"] == 3 and meta["command"] == "pytest"
-    assert meta["control_dt_s"] == pytest.approx(0.02) and len(meta["physics"]["kp_nm_per_rad"]) == 10
+    assert meta["task"]["planner"] == "ls" and meta["iterations"] == 3 and meta["command"] == "pytest"
+    assert meta["task"]["controller"]["control_dt_s"] == pytest.approx(0.02)
+    assert len(meta["task"]["physics"]["kp_nm_per_rad"]) == 10
+    # every setting once: the task's, none copied beside it
+    assert not {"planner", "planner_config", "command_ranges", "physics", "control_dt_s"} & set(meta)
 
 
 def test_resume_continues_the_iteration_count(trained):
@@ -161,7 +167,7 @@ def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():
-    from footfall.experiments.walking_bar import COMMANDS, walking_bar
+    from footfall.evaluation.walking_bar import COMMANDS, walking_bar
 
     def row(name, **kw):
         base = {"command": name, "fell": False, "fall_time_s": None, "step_vx_mae_mps": 0.01,
@@ -187,13 +193,13 @@ def test_export_keeps_only_what_inference_needs(trained, tmp_path):
     slim = torch.load(path, weights_only=False)
     assert set(slim) == {"format", "meta", "actor_state_dict"}
     assert (tmp_path / "ls" / "policy.json").is_file()
-    obs = torch.randn(4, OBS_DIM)
+    obs = torch.randn(4, obs_dim(BRUCE.num_joints))
     torch.testing.assert_close(load_policy(path).act(obs), load_policy(run / CHECKPOINT).act(obs))
 
 
 def test_metadata_from_another_version_is_refused(trained, tmp_path):
     ckpt = torch.load(trained[0] / CHECKPOINT, weights_only=False)
-    ckpt["meta"]["physics"]["warp_factor"] = 9
+    ckpt["meta"]["task"]["physics"]["warp_factor"] = 9
     odd = tmp_path / "odd.pt"
     torch.save(ckpt, odd)
     with pytest.raises(PolicyError, match="metadata does not match"):
@@ -220,7 +226,7 @@ def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(train
     child = Trainer(_task("lipm"), TINY, tmp_path / "child", command="pytest", init_from=run / CHECKPOINT)
     for key, value in child.alg.save()["actor_state_dict"].items():
         torch.testing.assert_close(value, parent["actor_state_dict"][key])
-    assert child.meta["iterations"] == 0 and child.meta["planner"] == "lipm"
+    assert child.meta["iterations"] == 0 and child.meta["task"]["planner"] == "lipm"
     assert child.meta["init_from"]["samples"] == parent["meta"]["samples"] > 0
     child.learn(1, log=lambda _: None)
     resumed = Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True)
@@ -237,7 +243,7 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
     out of the training time."""
     import json
 
-    import footfall.experiments.walking_bar as check
+    import footfall.evaluation.walking_bar as check
     from footfall.training.curves import first_bar_pass, read_progress, time_to_walk_table
     from footfall.training.train import BAR_CHECKPOINT
 
@@ -278,8 +284,17 @@ def test_the_planner_config_travels_with_the_policy_and_evaluation_overrides_lea
     assert policy.meta == before and policy.planner_config() == LSConfig(regulator=False)
 
 
+def _as_before_the_record(meta: dict) -> dict:
+    """The metadata as training wrote it before its typed record: copies beside the task."""
+    task, controller = meta["task"], meta["task"]["controller"]
+    return {**meta, "planner": task["planner"], "planner_config": task[task["planner"]], "physics": task["physics"],
+            "command_ranges": controller["ranges"],
+            **{k: controller[k] for k in ("control_dt_s", "action_scale_rad", "action_clip")}}
+
+
 def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulator_flag(trained):
     ckpt = read_checkpoint(trained[0] / CHECKPOINT)
+    ckpt["meta"] = _as_before_the_record(ckpt["meta"])
     del ckpt["meta"]["planner_config"]
     ckpt["meta"]["ls_regulator"] = True
     from footfall.controller.policy import policy_from_checkpoint
@@ -288,8 +303,8 @@ def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulato
 
 def test_a_policy_from_before_the_position_hold_runs_without_it(trained):
     ckpt = read_checkpoint(trained[0] / CHECKPOINT)
-    assert ckpt["meta"]["planner_config"]["hold_position"] is True  # recorded by today's training
-    del ckpt["meta"]["planner_config"]["hold_position"]
+    assert ckpt["meta"]["task"]["ls"]["hold_position"] is True  # recorded by today's training
+    del ckpt["meta"]["task"]["ls"]["hold_position"]
     from footfall.controller.policy import policy_from_checkpoint
     assert policy_from_checkpoint(ckpt, "before").planner_config().hold_position is False
 
@@ -300,8 +315,8 @@ def test_the_precision_choice_is_on_record_in_the_metadata_and_the_progress_rows
     assert meta["ppo"]["mixed_precision"] == "auto"
     assert meta["precision"]["mixed_precision"] == trainer.precision.mixed_precision
     assert meta["precision"]["reason"].startswith("update in ")
-    rows = [json.loads(line) for line in (run / "progress.jsonl").read_text().splitlines()]
-    assert all(r["mixed_precision"] == trainer.precision.mixed_precision for r in rows)
+    rows = [json.loads(line) for line in (run / "progress.jsonl").read_text().splitlines()][:3]  # the fixture's own
+    assert len(rows) == 3 and all(r["mixed_precision"] == trainer.precision.mixed_precision for r in rows)
 
 
 def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp_path):
@@ -314,7 +329,7 @@ def test_the_onnx_export_acts_like_the_torch_policy_in_onnx_runtime(trained, tmp
     onnx_path = export_policy(run / CHECKPOINT, tmp_path / "ls", onnx=True)[1]
     assert onnx_path.name == "policy.onnx"
     session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
-    obs = 3.0 * torch.randn(7, OBS_DIM, generator=torch.Generator().manual_seed(0))
+    obs = 3.0 * torch.randn(7, obs_dim(BRUCE.num_joints), generator=torch.Generator().manual_seed(0))
     (actions,) = session.run(["actions"], {"obs": obs.numpy()})
     expected = load_policy(run / CHECKPOINT).act(obs)
     torch.testing.assert_close(torch.from_numpy(actions), expected, atol=1e-5, rtol=1e-4)

@@ -18,14 +18,16 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController, StepEvents
 from footfall.controller.observations import observe, projected_gravity
+from footfall.robot.spec import RobotSpec
 from footfall.sim.base import SimBackend
 from footfall.sim.state import RobotState
-from footfall.validation import NON_NEGATIVE, POSITIVE, within
+from footfall.validation import NON_NEGATIVE, POSITIVE, robot_defaults, within
 
 
 @dataclass
 class Terminations:
-    """When a robot counts as fallen, in training and in every evaluation."""
+    """When a robot counts as fallen, in training and in every evaluation. The heights are BRUCE's;
+    `for_robot` gives another robot's from its description."""
 
     min_base_height_m: float = 0.25
     min_knee_height_m: float = 0.06
@@ -36,6 +38,11 @@ class Terminations:
     DOMAINS: ClassVar = {"min_base_height_m": (NON_NEGATIVE,), "min_knee_height_m": (NON_NEGATIVE,),
                          "max_gravity_xy": (within(0, 1),), "max_lin_vel_mps": (POSITIVE,),
                          "max_ang_vel_radps": (POSITIVE,)}
+
+    def for_robot(self, robot: RobotSpec) -> Terminations:
+        """These with the robot description's heights where none is given."""
+        return robot_defaults(self, min_base_height_m=robot.min_base_height_m,
+                              min_knee_height_m=robot.min_knee_height_m)
 
 
 def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
@@ -52,7 +59,7 @@ def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
 class ControlStep:
     """What one control period did. Shapes (N,) unless noted."""
 
-    actions: Tensor  # (N, 10) the policy's actions as applied (clipped)
+    actions: Tensor  # (N, J) the policy's actions as applied (clipped)
     state: RobotState  # after the physics and the clock (the backend's, valid until its next step)
     events: StepEvents
     fell: Tensor  # bool: fallen by the terminations (a failed simulation is not counted here)
@@ -66,15 +73,15 @@ class ControlLoop:
         if abs(sim.control_dt_s - ctrl.cfg.control_dt_s) > 1e-9:
             raise ValueError(f"the simulator's control period ({sim.control_dt_s:g} s, whole physics steps) is not "
                              f"the controller's ({ctrl.cfg.control_dt_s:g} s)")
-        self.sim, self.ctrl, self.terminations = sim, ctrl, terminations
+        self.sim, self.ctrl, self.terminations = sim, ctrl, terminations.for_robot(ctrl.robot)
         self.dt_s = ctrl.cfg.control_dt_s
 
     def observe(self) -> Tensor:
-        """(N, OBS_DIM) the policy's clean observation of the current state."""
+        """(N, obs_dim) the policy's clean observation of the current state."""
         return observe(self.sim.state(), self.ctrl)
 
     def step(self, actions: Tensor, active: Tensor | None = None) -> ControlStep:
-        """Apply actions (N, 10) for one control period in the worlds where `active` (N,) bool
+        """Apply actions (N, J) for one control period in the worlds where `active` (N,) bool
         (default all)."""
         clip = self.ctrl.cfg.action_clip
         actions = torch.clamp(actions, -clip, clip)

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import Section
 from footfall.controller.policy import load_policy
 from footfall.evaluation.trials import RunSpec, Trial
@@ -28,7 +29,7 @@ class Config:
     height_px: int = 320
 
 
-def validate(cfg: Config) -> None:
+def validate(cfg: Config, robot: RobotSpec) -> None:
     if cfg.tiles < 1 or cfg.interval_s <= 0 or cfg.start_s < 0 or cfg.width_px < 16 or cfg.height_px < 16:
         raise ValueError("need --tiles >= 1, --interval-s > 0, --start-s >= 0 and images of at least 16 px")
 
@@ -43,7 +44,7 @@ def run(cfg: Config, policy_ref: str, sim_name: str, planner_overrides: dict | N
     from footfall.evaluation.render import filmed_rollout
 
     policy = load_policy(resolve(policy_ref))
-    dt = policy.meta["control_dt_s"]
+    dt = policy.control_dt_s
     at = [int(round((cfg.start_s + i * cfg.interval_s) / dt)) - 1 for i in range(cfg.tiles)]
     camera = {"width": cfg.width_px, "height": cfg.height_px, "distance_m": 1.0, "yaw_deg": 0.0, "pitch_deg": -10.0}
     log, frames = filmed_rollout(policy, sim_name, (cfg.vx_mps, 0.0), cfg.step_duration_s,

@@ -25,7 +25,8 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame
-from footfall.validation import POSITIVE
+from footfall.robot.spec import RobotSpec
+from footfall.validation import POSITIVE, robot_defaults
 
 from .base import PlannerInput, StepPlanner, swing_side
 from .hold import PositionHold, hold_correction
@@ -45,6 +46,13 @@ class LIPMConfig(PositionHold):
     heading, on the swing foot's own side, with b_x along the velocity."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
+
+    def for_robot(self, robot: RobotSpec) -> LIPMConfig:
+        """These settings with the robot description's step width where none is given; the minimum
+        foot distance keeps its ratio to the width."""
+        default, width = LIPMConfig(), robot.steps.nominal_width_m
+        return robot_defaults(self, step_width_m=width,
+                              min_foot_distance_m=default.min_foot_distance_m * (width / default.step_width_m))
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:
