@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from footfall.planners import LIPMConfig, LIPMPlanner, LSConfig, make_planner
-from footfall.planners.hold import hold_correction, update_anchor
+from footfall.planners.hold import PositionHold, hold_correction, update_anchor
+from footfall.planners.lipm import lipm_state_at
 
 from test_planners import F64, make_input, t
 
@@ -48,9 +49,43 @@ def test_lipm_moves_its_pushed_out_footstep_by_the_same_correction():
     free = LIPMPlanner(LIPMConfig(hold_position=False)).plan(inp)[:, :2]
     inp.hold_anchor = anchor
     held = LIPMPlanner(LIPMConfig()).plan(inp)[:, :2]
-    expected = hold_correction(free, inp.stance_foot_pos[:, :2], anchor, 0.5, 0.02)
+    expected = hold_correction(free, inp.stance_foot_pos[:, :2], anchor, LIPMConfig(), inp.heading)
     torch.testing.assert_close(held, expected)
-    assert float((held - free).norm()) == pytest.approx(0.02) and held[0, 0] > free[0, 0]  # 2 cm at most, toward it
+    assert float((held - free).norm()) <= 0.05 + 1e-9 and held[0, 0] > free[0, 0]  # 5 cm at most, toward it
+
+
+def lipm_walk(cfg: LIPMConfig, bias_y_m: float, steps: int = 60) -> torch.Tensor:
+    """A point-foot LIPM walker stepping in place: its CoM follows x'' = omega^2 x about the stance
+    foot for T_d = 0.25 s, planned from its state at touchdown, and it lands bias_y_m to the left of
+    each target. (steps,) lateral CoM positions at touchdown, m."""
+    planner, t_d, z = LIPMPlanner(cfg), 0.25, 0.43
+    omega = torch.tensor([(9.81 / z) ** 0.5], dtype=F64)
+    stance, com, vel = t([[0.0, -0.07]]), t([[0.0, 0.0]]), t([[0.0, 0.0]])
+    left, anchor, cmd, ys = True, torch.full((1, 2), float("nan"), dtype=F64), t([[0.0, 0.0]]), []
+    for _ in range(steps):
+        inp = make_input(1, com_pos=torch.cat([com, t([[z]])], -1), base_lin_vel=torch.cat([vel, t([[0.0]])], -1),
+                         stance_foot_pos=torch.cat([stance, t([[0.0]])], -1), swing_is_left=torch.tensor([left]),
+                         cmd_vel=cmd, hold_anchor=anchor)
+        target = planner.plan(inp)[:, :2]
+        anchor = update_anchor(anchor, cmd, stance, target)
+        x, vel = lipm_state_at(com - stance, vel, omega, torch.tensor([t_d], dtype=F64))
+        com, stance, left = stance + x, target + t([[0.0, bias_y_m]]), not left
+        ys.append(float(com[0, 1]))
+    return torch.tensor(ys)
+
+
+def test_lipm_across_the_heading_holds_with_the_pendulum_sign_and_drifts_with_the_feet_sign():
+    """Across the heading a capture point amplifies the CoM's offset by exp(omega T) each step: the
+    hold must step beyond the offset (hold_lateral_gain < 0), and moving the foot toward the anchor,
+    as along the heading, drives it away."""
+    bias = 0.003  # 3 mm to the left at every touchdown
+    open_loop = lipm_walk(LIPMConfig(hold_position=False), bias)
+    held = lipm_walk(LIPMConfig(), bias)
+    same_sign = lipm_walk(LIPMConfig(hold_lateral_gain=0.5), bias)
+    assert abs(float(open_loop[-1])) > 0.2  # the walking bar's drift limit, in 15 s
+    assert float((held[-20:] - held[-1]).abs().max()) < 1e-3  # settled: an offset (5 cm here), not a drift
+    assert abs(float(held[-1])) < 0.1
+    assert abs(float(same_sign[-1])) > abs(float(open_loop[-1]))
 
 
 def test_the_hold_leaves_a_moving_command_alone():
@@ -61,12 +96,22 @@ def test_the_hold_leaves_a_moving_command_alone():
 def test_the_correction_is_two_g_times_the_midpoint_error_bounded_per_step():
     stance, target = t([[0.0, -0.07]]), t([[0.0, 0.07]])
     anchor = t([[0.005, 0.0]])  # the feet's midpoint is 5 mm behind the anchor
-    moved = hold_correction(target, stance, anchor, gain=0.5, max_correction_m=0.02)
+    hold, heading = PositionHold(hold_gain=0.5, hold_max_correction_m=0.02), t([0.0])
+    moved = hold_correction(target, stance, anchor, hold, heading)
     assert torch.allclose(moved, t([[0.005, 0.07]]))  # deadbeat at g = 0.5
-    far = hold_correction(target, stance, t([[0.3, 0.0]]), gain=0.5, max_correction_m=0.02)
+    far = hold_correction(target, stance, t([[0.3, 0.0]]), hold, heading)
     assert torch.allclose(far, t([[0.02, 0.07]]))  # a push away: 2 cm back per step, not 30
-    none = hold_correction(target, stance, t([[float("nan"), float("nan")]]), 0.5, 0.02)
+    none = hold_correction(target, stance, t([[float("nan"), float("nan")]]), hold, heading)
     assert torch.equal(none, target)
+
+
+def test_the_lateral_gain_acts_across_the_heading():
+    """Facing +y (heading pi/2), the error along the heading is in y and the lateral one in x."""
+    stance, target = t([[0.07, 0.0]]), t([[-0.07, 0.0]])
+    anchor = t([[0.004, 0.002]])  # 4 mm across (to the robot's right), 2 mm ahead
+    hold = PositionHold(hold_gain=0.5, hold_lateral_gain=-0.25, hold_max_correction_m=0.05)
+    moved = hold_correction(target, stance, anchor, hold, t([torch.pi / 2]))
+    assert torch.allclose(moved - target, t([[-0.25 * 2 * 0.004, 0.5 * 2 * 0.002]]))
 
 
 def test_the_anchor_is_set_at_the_first_zero_command_step_kept_then_dropped_when_moving():

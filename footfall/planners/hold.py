@@ -8,6 +8,13 @@ midpoint of the stance foot and that footstep, and each later footstep is moved 
 midpoint of the feet returns to the anchor, so a constant landing bias leaves a constant offset
 instead of a drift. The correction is bounded per step (`max_correction_m`): a push moves the robot, and it
 walks back to its anchor in small steps rather than one long one.
+
+Along the heading the foot moves toward the anchor and the body follows it: BRUCE's long foot lets a
+trained policy carry its CoM over where it lands. Across the heading its foot is narrow and it moves
+as a pendulum over it, so a capture-point planner (LIPM), whose targets follow the CoM, needs the
+other sign there: stepping beyond the CoM's offset from the anchor sends it back (`hold_lateral_gain`
+< 0). With the same sign on both axes the shipped LIPM policy held its place along the heading and
+drifted 0.6 m sideways in 20 s; with -0.125 across it held within 2 cm at every step duration.
 """
 
 from __future__ import annotations
@@ -18,7 +25,8 @@ from typing import ClassVar
 import torch
 from torch import Tensor
 
-from footfall.validation import FRACTION, NON_NEGATIVE
+from footfall.geometry import from_heading_frame, to_heading_frame
+from footfall.validation import FRACTION, NON_NEGATIVE, within
 
 
 @dataclass
@@ -28,26 +36,32 @@ class PositionHold:
     hold_position: bool = True
     """Hold the position at a zero command (beyond the paper; false: the paper's open loop)."""
     hold_gain: float = 0.5
-    """g: the share of the feet's midpoint error that one step takes back (LS: 2 g of it)."""
+    """g: the share of the feet's midpoint error along the heading that one step takes back (2 g of it)."""
+    hold_lateral_gain: float = 0.5
+    """The same across the heading; < 0 steps away from the anchor, as a pendulum needs (LIPM)."""
     hold_max_correction_m: float = 0.02
     """Bound on the correction of one footstep, m (7x the per-step bias that fails the walking bar)."""
 
-    HOLD_DOMAINS: ClassVar = {"hold_gain": (FRACTION,), "hold_max_correction_m": (NON_NEGATIVE,)}
+    HOLD_DOMAINS: ClassVar = {"hold_gain": (FRACTION,), "hold_lateral_gain": (within(-1, 1),),
+                            "hold_max_correction_m": (NON_NEGATIVE,)}
 
 
-def hold_correction(target_xy: Tensor, stance_xy: Tensor, anchor_xy: Tensor | None, gain: float,
-                    max_correction_m: float) -> Tensor:
-    """Targets (N, 2) moved by clip(2 g (anchor - (stance + target) / 2), max_correction_m) (norm);
-    unchanged where the anchor (N, 2) is NaN (a moving command) or when there is none.
-
-    The correction moves the foot toward the anchor, for LIPM too: a trained policy tracks its
-    footsteps and its body follows its feet. (Moved the other way, as a point-foot pendulum would
-    need, the shipped LIPM policy crept 0.057 m/s instead of 0.036 m/s without the hold.)"""
+def hold_correction(target_xy: Tensor, stance_xy: Tensor, anchor_xy: Tensor | None, hold: PositionHold,
+                    heading: Tensor) -> Tensor:
+    """Targets (N, 2) moved by 2 (g e_along, g_lateral e_across), e the anchor (N, 2) less the
+    midpoint of the stance foot and the target in the heading frame (heading (N,) rad), its norm
+    clipped at hold.hold_max_correction_m; unchanged where the anchor is NaN (a moving command) or
+    when there is none."""
     if anchor_xy is None:
         return target_xy
-    correction = 2.0 * gain * (anchor_xy - 0.5 * (stance_xy + target_xy))
+    error = 2.0 * (anchor_xy - 0.5 * (stance_xy + target_xy))
+    if hold.hold_lateral_gain == hold.hold_gain:  # no frame needed (and the figures of LS's policies kept to the bit)
+        correction = hold.hold_gain * error
+    else:
+        error_h = to_heading_frame(error, heading)
+        correction = from_heading_frame(error_h * error_h.new_tensor([hold.hold_gain, hold.hold_lateral_gain]), heading)
     norm = correction.norm(dim=-1, keepdim=True)
-    correction = correction * torch.clamp(max_correction_m / norm.clamp_min(1e-12), max=1.0)
+    correction = correction * torch.clamp(hold.hold_max_correction_m / norm.clamp_min(1e-12), max=1.0)
     return torch.where(torch.isnan(anchor_xy), target_xy, target_xy + torch.nan_to_num(correction))
 
 

@@ -45,6 +45,11 @@ class LIPMConfig(PositionHold):
     left foot's width offset on its right, and walking sideways puts it along x. True: across the
     heading, on the swing foot's own side, with b_x along the velocity."""
 
+    hold_lateral_gain: float = -0.125
+    """Across the heading the CoM swings over a narrow foot: the hold steps beyond it (hold.py)."""
+    hold_max_correction_m: float = 0.05
+    """A capture point moves 3.5x its CoM's offset at T_d = 0.25 s: a 2 cm bound left 0.15 m of drift."""
+
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
 
     def for_robot(self, robot: RobotSpec) -> LIPMConfig:
@@ -120,7 +125,7 @@ class LIPMPlanner(StepPlanner):
         lateral = from_heading_frame(torch.stack([torch.zeros_like(side), side], -1), yaw)
         target = push_out_min_distance(target, stance_xy, lateral, cfg.min_foot_distance_m)
         if cfg.hold_position:  # measured on the footstep as pushed out: it sets where the feet stand
-            target = hold_correction(target, stance_xy, inp.hold_anchor, cfg.hold_gain, cfg.hold_max_correction_m)
+            target = hold_correction(target, stance_xy, inp.hold_anchor, cfg, yaw)
             target = push_out_min_distance(target, stance_xy, lateral, cfg.min_foot_distance_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)
 

@@ -174,7 +174,6 @@ class LinearStepPlanner(StepPlanner):
             target_h[:, 0] = com_td[:, 0] + 0.5 * x_step + delta[:, 0]
         target = from_heading_frame(target_h, yaw)
         if cfg.hold_position:
-            target = hold_correction(target, inp.stance_foot_pos[:, :2], inp.hold_anchor, cfg.hold_gain,
-                                     cfg.hold_max_correction_m)
+            target = hold_correction(target, inp.stance_foot_pos[:, :2], inp.hold_anchor, cfg, yaw)
         target = keep_feet_apart(target, inp.stance_foot_pos[:, :2], side, yaw, cfg.w_min_m)
         return torch.cat([target, yaw.unsqueeze(-1)], -1)
