@@ -19,16 +19,16 @@ from footfall.evaluation.robot_check import compare_models, mujoco_model, pybull
 BIPED = Path(__file__).parent / "data" / "biped"
 BRUCE = load_robot("bruce")
 
-# `footfall check NAME --seconds 6` of the shipped policies run by the code before BRUCE had a
-# description file (the first parent of the merge that brought it), to the last digit: the
-# description changes nothing of what they do.
+# `footfall check NAME --seconds 6` of the shipped policies, to the last digit: ls as run by the code
+# before BRUCE had a description file (the first parent of the merge that brought it; the
+# description changes nothing of what it does), lipm as at the commit that shipped it.
 BEFORE = {
     "ls": {"stand": (0.001335, 0.012555, 0.03414),
            "vx0.5": (0.5136812500000001, 0.0057575000000000005, 2.05529),
            "left0.2": (-0.014781875, 0.019200000000000002, 0.50329)},
-    "lipm": {"stand": (0.035929375, 0.008495, 0.14603),
-             "vx0.5": (0.45651125000000004, 0.008103125, 1.8262),
-             "left0.2": (0.005695, 0.01216, 0.49197)},
+    "lipm": {"stand": (-4.625000000000004e-05, 0.009485, 0.02035),
+             "vx0.5": (0.426390625, 0.018050625, 1.7058),
+             "left0.2": (-0.007684375, 0.035696875, 0.33276)},
 }
 
 

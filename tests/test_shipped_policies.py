@@ -13,24 +13,23 @@ from footfall.robot.spec import load_robot
 
 BRUCE = load_robot("bruce")
 
-# Trained from scratch with the defaults, checked at the end of the default budget. The shipped
-# lipm predates the position hold and drifts when stepping in place (docs/check_lipm*.json).
-BAR_HOLDERS = ("ls",)
+# Trained from scratch with the defaults, checked at the end of the default budget.
+BAR_HOLDERS = ("ls", "lipm")
 
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_policy_metadata_records_how_it_was_made(name):
     policy = load_policy(resolve(name))
     meta = policy.meta
-    assert meta["planner"] == name.split("_")[0] and meta["obs_layout"] == layout_id(BRUCE.num_joints)
-    assert meta["planner"] == "lipm" or policy.planner_config().regulator == (name == "ls_regulator")
+    assert policy.planner == name.split("_")[0] and meta["obs_layout"] == layout_id(BRUCE.num_joints)
+    assert policy.planner == "lipm" or policy.planner_config().regulator == (name == "ls_regulator")
     assert (meta["task"].get("terrain", {}).get("levels", 0) > 0) == (name in ("ls_rough", "ls_gaps", "ls_robust"))
     assert (meta["task"].get("terrain", {}).get("kind", "rough") == "gaps") == (name == "ls_gaps")
     assert (meta["task"].get("push_curriculum", {}).get("levels", 0) > 0) == (name == "ls_robust")
     assert meta["command"].startswith("footfall train") and meta["git_commit"]
     cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
     assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] >= 500
-    assert list(meta["command_ranges"]["step_duration_s"]) == [0.2, 0.4]
+    assert policy.controller_config().ranges.step_duration_s == (0.2, 0.4)
 
 
 @pytest.mark.parametrize("sim", ["mujoco", "pybullet"])
