@@ -73,3 +73,13 @@ def test_cells_show_the_estimate_and_bounds_in_the_domain():
     assert success.cell([{"rate": 0.9}, {"rate": None}, {"rate": 0.9}]).endswith("(2 of 3 seeds)")
     with pytest.raises(ValueError):
         Row("success", lambda s: s["rate"], domain=RATE)  # a rate without its trials has no interval
+
+
+def test_a_positive_metric_with_a_seed_at_zero_falls_back_to_t_and_says_so():
+    """A run that fell at once has a velocity std of exactly 0: there is no logarithm, so the
+    interval is Student's t on the values and the cell names it."""
+    std = Row("std [m/s]", lambda s: s["std"], ".3f")
+    interval = std.interval([{"std": 0.0}, {"std": 0.02}, {"std": 0.04}])
+    assert interval.method == T and interval.estimate == pytest.approx(0.02)
+    assert std.cell([{"std": 0.0}, {"std": 0.02}, {"std": 0.04}]).endswith("(t: a seed at 0)")
+    assert std.interval([{"std": 0.01}, {"std": 0.02}]).method == LOG_T

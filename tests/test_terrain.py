@@ -199,7 +199,7 @@ def test_gap_lanes_have_trenches_of_their_width_ahead_and_behind_a_flat_pad():
 
 def test_gap_training_plans_footsteps_off_the_trenches():
     """On gap lanes the training task plans with the evaluation's gap-aware footsteps: the shipped
-    LS policy walking at 0.6 m/s over 20 cm trenches never gets a target whose foot would stand
+    gap policy walking at 0.6 m/s over 20 cm trenches never gets a target whose foot would stand
     over one (while it is up)."""
     from footfall.controller.loop import fallen
     from footfall.controller.policy import load_policy
@@ -210,7 +210,7 @@ def test_gap_training_plans_footsteps_off_the_trenches():
     n = 4
     env = WalkingEnv(TaskConfig(num_envs=n, num_threads=1, start_at_command=False,
                                 terrain=TerrainCurriculum(levels=2, kind="gaps", max_gap_m=0.4)))
-    terrain, policy, ids = env.cfg.terrain.terrain(), load_policy(resolve("ls")), torch.arange(n)
+    terrain, policy, ids = env.cfg.terrain.terrain(), load_policy(resolve("ls_gaps")), torch.arange(n)
     env.terrain_level[:] = 1  # the lane of 20 cm trenches, the first at x = 0.6-0.8 m
     env._reset(ids)
     env.ctrl.set_command(ids, torch.tensor([[0.6, 0.0]] * n), torch.full((n,), 0.25), torch.zeros(n))

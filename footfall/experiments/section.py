@@ -71,7 +71,8 @@ class Row:
             events = [round(v * n) if self.domain == RATE else int(v) for (v, _), n in zip(runs, trials)]
             return proportion(events, trials)
         values = [float(v) for v, _ in runs]
-        return positive(values) if self.domain == POSITIVE else signed(values)
+        # a seed at exactly 0 (one step's std, a run that fell at once) has no logarithm: plain t
+        return positive(values) if self.domain == POSITIVE and min(values) > 0 else signed(values)
 
     def on_scale(self, summary: dict) -> float | None:
         """One run's number on its interval's scale (a COUNT as its rate of the trials)."""
@@ -103,7 +104,8 @@ class Row:
             return f"{i.estimate:.2f} {bounds}"
         if not i.spread:
             return f"{format(i.estimate, self.spec)} (every seed)"
-        return f"{format(i.estimate, self.spec)} [{format(i.low, self.spec)}, {format(i.high, self.spec)}]"
+        method = "" if i.method == self.method else f" ({i.method}: a seed at 0)"
+        return f"{format(i.estimate, self.spec)} [{format(i.low, self.spec)}, {format(i.high, self.spec)}]{method}"
 
     def paper_pair(self, paper: dict[str, dict]) -> str | None:
         """The paper's figures "LS / LIPM" from a module's PAPER (by planner); None where it gives not both."""
