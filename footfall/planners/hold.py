@@ -13,8 +13,9 @@ Along the heading the foot moves toward the anchor and the body follows it: BRUC
 trained policy carry its CoM over where it lands. Across the heading its foot is narrow and it moves
 as a pendulum over it, so a capture-point planner (LIPM), whose targets follow the CoM, needs the
 other sign there: stepping beyond the CoM's offset from the anchor sends it back (`hold_lateral_gain`
-< 0). With the same sign on both axes the shipped LIPM policy held its place along the heading and
-drifted 0.6 m sideways in 20 s; with -0.125 across it held within 2 cm at every step duration.
+< 0). With the same sign on both axes the LIPM policy shipped before (trained without a hold) held
+its place along the heading and drifted 0.6 m sideways in 20 s; with -0.125 across it held within
+2 cm at every step duration.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import ClassVar
 import torch
 from torch import Tensor
 
-from footfall.geometry import from_heading_frame, to_heading_frame
+from footfall.geometry import from_heading_frame
 from footfall.validation import FRACTION, NON_NEGATIVE, within
 
 
@@ -43,7 +44,7 @@ class PositionHold:
     """Bound on the correction of one footstep, m (7x the per-step bias that fails the walking bar)."""
 
     HOLD_DOMAINS: ClassVar = {"hold_gain": (FRACTION,), "hold_lateral_gain": (within(-1, 1),),
-                            "hold_max_correction_m": (NON_NEGATIVE,)}
+                              "hold_max_correction_m": (NON_NEGATIVE,)}
 
 
 def hold_correction(target_xy: Tensor, stance_xy: Tensor, anchor_xy: Tensor | None, hold: PositionHold,
@@ -55,11 +56,10 @@ def hold_correction(target_xy: Tensor, stance_xy: Tensor, anchor_xy: Tensor | No
     if anchor_xy is None:
         return target_xy
     error = 2.0 * (anchor_xy - 0.5 * (stance_xy + target_xy))
-    if hold.hold_lateral_gain == hold.hold_gain:  # no frame needed (and the figures of LS's policies kept to the bit)
-        correction = hold.hold_gain * error
-    else:
-        error_h = to_heading_frame(error, heading)
-        correction = from_heading_frame(error_h * error_h.new_tensor([hold.hold_gain, hold.hold_lateral_gain]), heading)
+    across = from_heading_frame(torch.stack([torch.zeros_like(heading), torch.ones_like(heading)], -1), heading)
+    # the gain along the heading on all of it, the difference on its part across (exactly 0 for LS)
+    correction = (hold.hold_gain * error
+                  + (hold.hold_lateral_gain - hold.hold_gain) * (error * across).sum(-1, keepdim=True) * across)
     norm = correction.norm(dim=-1, keepdim=True)
     correction = correction * torch.clamp(hold.hold_max_correction_m / norm.clamp_min(1e-12), max=1.0)
     return torch.where(torch.isnan(anchor_xy), target_xy, target_xy + torch.nan_to_num(correction))
