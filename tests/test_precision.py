@@ -60,3 +60,17 @@ def test_the_measurement_is_real_and_quick():
     t0 = time.perf_counter()
     rate = precision.update_samples_per_s(False, **SHAPES)
     assert rate > 0 and time.perf_counter() - t0 < 5.0
+
+
+
+def test_the_update_measurement_sizes_the_critic_on_its_own(monkeypatch):
+    layers = []
+
+    class Recorded(torch.nn.Linear):
+        def __init__(self, n_in, n_out, *args, **kwargs):
+            layers.append((n_in, n_out))
+            super().__init__(n_in, n_out, *args, **kwargs)
+
+    monkeypatch.setattr(torch.nn, "Linear", Recorded)
+    precision.update_samples_per_s(False, **{**SHAPES, "batch": 8}, repeats=1, critic_hidden_dims=(16,))
+    assert layers == [(53, 256), (256, 256), (256, 256), (256, 10), (53, 16), (16, 1)]

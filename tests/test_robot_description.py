@@ -9,10 +9,10 @@ import pytest
 import torch
 
 from footfall.cli import main
-from footfall.controller.policy import checkpoint_robot, load_policy, policy_from_checkpoint, read_checkpoint
+from footfall.controller.policy import checkpoint_robot, load_policy, policy_from_checkpoint, read_checkpoint, robot_record
 from footfall.errors import PolicyError, RobotError
 from footfall.evaluation.walking_bar import COMMANDS, BarScale, bar_scale, run_check, walking_bar
-from footfall.policies import resolve
+from footfall.policies import SHIPPED, resolve
 from footfall.robot.spec import load_robot
 from footfall.evaluation.robot_check import compare_models, mujoco_model, pybullet_model
 
@@ -116,6 +116,14 @@ def test_a_policy_runs_only_on_the_robot_and_description_it_learnt(tmp_path):
         checkpoint_robot(meta, "ls")
     meta["robot"]["digest"] = BRUCE.digest
     assert checkpoint_robot(meta, "ls") == BRUCE
+
+
+def test_a_shipped_robot_is_recorded_by_name_so_shipped_policies_hold_on_every_install():
+    assert robot_record(BRUCE) == {"name": "bruce", "description": "bruce", "digest": BRUCE.digest}
+    assert robot_record(load_robot(BIPED))["description"] == str(BIPED.resolve())  # not shipped: its folder
+    for name in SHIPPED:
+        record = read_checkpoint(resolve(name))["meta"].get("robot", {})
+        assert not Path(str(record.get("description", ""))).is_absolute(), name
 
 
 def test_the_mirror_map_is_derived_from_the_description():

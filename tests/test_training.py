@@ -235,6 +235,17 @@ def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(train
         Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True, init_from=run / CHECKPOINT)
     with pytest.raises(PolicyError, match="another network"):
         Trainer(_task("lipm"), PPOConfig(hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)
+    with pytest.raises(PolicyError, match=r"another network \(critic_hidden_dims .256, 256, 256.\)"):
+        Trainer(_task("lipm"), PPOConfig(critic_hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)
+
+
+def test_the_critic_has_its_own_size_and_the_policy_keeps_the_actors(tmp_path):
+    trainer = Trainer(_task(), PPOConfig(num_steps_per_env=8, num_mini_batches=2, critic_hidden_dims=(32, 16)),
+                      tmp_path / "run")
+    widths = lambda net: [m.out_features for m in net.modules() if isinstance(m, torch.nn.Linear)]  # noqa: E731
+    assert widths(trainer.alg.critic) == [32, 16, 1] and widths(trainer.alg.actor) == [256, 256, 256, BRUCE.num_joints]
+    trainer.learn(1, log=lambda _: None)
+    assert widths(load_policy(tmp_path / "run" / CHECKPOINT).net) == [256, 256, 256, BRUCE.num_joints]
 
 
 def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path, monkeypatch):

@@ -23,7 +23,7 @@ from footfall.controller.policy_meta import PolicyMeta
 from footfall.errors import ConfigError, PolicyError, RobotError
 from footfall.io import write_atomic
 from footfall.planners import PLANNERS, planner_config_class, planner_reading
-from footfall.robot.spec import RobotSpec, load_robot
+from footfall.robot.spec import ROBOTS_DIR, RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import check_config
 
@@ -57,8 +57,11 @@ def read_checkpoint(path: str | Path) -> dict:
 
 
 def robot_record(robot: RobotSpec) -> dict:
-    """What a checkpoint records of its robot: the name, where its description was, and its hash."""
-    return {"name": robot.name, "description": str(robot.model_path.parent), "digest": robot.digest}
+    """What a checkpoint records of its robot: the name, where its description was (a shipped robot
+    by its name, so that the record holds on every install), and its hash."""
+    folder = robot.model_path.parent
+    shipped = folder.parent == ROBOTS_DIR
+    return {"name": robot.name, "description": robot.name if shipped else str(folder), "digest": robot.digest}
 
 
 def checkpoint_robot(meta: dict, source: str | Path, robot: RobotSpec | None = None) -> RobotSpec:

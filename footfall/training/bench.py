@@ -107,8 +107,10 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     ppo = ppo or PPOConfig()
     mini_batch = num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
     shapes = (obs_dim(robot.num_joints), robot.num_joints, ppo.hidden_dims, mini_batch)
-    update = {"fp32": update_samples_per_s(False, *shapes), "bf16": update_samples_per_s(True, *shapes, repeats=1),
-              "auto": choose_precision("auto", "cpu", *shapes).reason}
+    critic = {"critic_hidden_dims": ppo.critic_hidden_dims}
+    update = {"fp32": update_samples_per_s(False, *shapes, **critic),
+              "bf16": update_samples_per_s(True, *shapes, repeats=1, **critic),
+              "auto": choose_precision("auto", "cpu", *shapes, **critic).reason}
     training = {}
     for p in procs:
         with tempfile.TemporaryDirectory() as tmp:

@@ -18,6 +18,9 @@ class PPOConfig:
     save_interval: int = 25
     """Iterations between checkpoints (written atomically)."""
     hidden_dims: tuple[int, ...] = (256, 256, 256)
+    """The actor's hidden layers (the paper's 3 x 256)."""
+    critic_hidden_dims: tuple[int, ...] = (256, 256, 256)
+    """The critic's: it runs only in training, on a third of the update's rows."""
     activation: str = "elu"
     init_noise_std: float = 0.3
     """Baseline 1.0. At 0.3 (x 0.25 rad action scale) the smoothness penalty of the exploration noise
@@ -28,7 +31,8 @@ class PPOConfig:
     desired_kl: float = 0.01
     num_learning_epochs: int = 3
     """Baseline 5. With the position hold, 3 reach the walking bar on about as few samples, and the
-    update, most of an iteration in fp32, costs 40 % less (README, "Time to walk")."""
+    update, most of an iteration in fp32, costs 40 % less; 2 are a third cheaper again but need
+    about a third more samples, with 4 mini-batches or 8 (README, "Time to walk")."""
     num_mini_batches: int = 4
     clip_param: float = 0.2
     entropy_coef: float = 0.01
@@ -54,7 +58,8 @@ class PPOConfig:
 
     DOMAINS: ClassVar = {
         "num_steps_per_env": (at_least(1),), "max_iterations": (at_least(1),), "save_interval": (at_least(1),),
-        "hidden_dims": (at_least(1),), "init_noise_std": (POSITIVE,), "learning_rate": (POSITIVE,),
+        "hidden_dims": (at_least(1),), "critic_hidden_dims": (at_least(1),), "init_noise_std": (POSITIVE,),
+        "learning_rate": (POSITIVE,),
         "activation": (one_of("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu",
                               "swish", "mish", "identity"),),  # rsl_rl's resolve_nn_activation
         "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,), "num_learning_epochs": (at_least(1),),
@@ -67,8 +72,7 @@ class PPOConfig:
     def rsl_rl_dict(self, mixed_precision: bool) -> dict:
         """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads, with the
         update's precision as chosen for the machine (training/precision.py)."""
-        mlp = {"class_name": "MLPModel", "hidden_dims": list(self.hidden_dims), "activation": self.activation,
-               "obs_normalization": True}
+        mlp = {"class_name": "MLPModel", "activation": self.activation, "obs_normalization": True}
         return {
             "num_steps_per_env": self.num_steps_per_env,
             "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
@@ -82,9 +86,10 @@ class PPOConfig:
                 "use_clipped_value_loss": True, "use_mixed_precision": mixed_precision,
                 "symmetry_cfg": self._symmetry_cfg(),
             },
-            "actor": {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution",
-                                                  "init_std": self.init_noise_std, "std_type": "scalar"}},
-            "critic": dict(mlp),
+            "actor": {**mlp, "hidden_dims": list(self.hidden_dims),
+                      "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": self.init_noise_std,
+                                           "std_type": "scalar"}},
+            "critic": {**mlp, "hidden_dims": list(self.critic_hidden_dims)},
             "torch_compile_mode": self.compile_mode or None,
         }
 

@@ -42,17 +42,18 @@ def cpu_has_native_bf16(capability: str | None = None) -> bool:
 
 
 def update_samples_per_s(mixed: bool, obs_dim: int, act_dim: int, hidden_dims: tuple[int, ...],
-                         batch: int, repeats: int = 3) -> float:
-    """Samples/s of an actor and a critic MLP of the update's shapes, forward and backward on one
-    mini-batch of `batch` rows, with or without bf16 autocast (CPU)."""
-    def mlp(out: int) -> torch.nn.Sequential:
-        dims, layers = (obs_dim, *hidden_dims), []
+                         batch: int, repeats: int = 3, critic_hidden_dims: tuple[int, ...] | None = None) -> float:
+    """Samples/s of an actor and a critic MLP of the update's shapes (the critic's hidden layers
+    the actor's unless given), forward and backward on one mini-batch of `batch` rows, with or
+    without bf16 autocast (CPU)."""
+    def mlp(hidden: tuple[int, ...], out: int) -> torch.nn.Sequential:
+        dims, layers = (obs_dim, *hidden), []
         for a, b in zip(dims[:-1], dims[1:]):
             layers += [torch.nn.Linear(a, b), torch.nn.ELU()]
         return torch.nn.Sequential(*layers, torch.nn.Linear(dims[-1], out))
 
     gen = torch.Generator().manual_seed(0)
-    nets = [mlp(act_dim), mlp(1)]
+    nets = [mlp(hidden_dims, act_dim), mlp(critic_hidden_dims or hidden_dims, 1)]
     x = torch.randn(batch, obs_dim, generator=gen)
 
     def once():
@@ -68,7 +69,8 @@ def update_samples_per_s(mixed: bool, obs_dim: int, act_dim: int, hidden_dims: t
 
 
 def choose_precision(requested: str, device: str | torch.device, obs_dim: int, act_dim: int,
-                     hidden_dims: tuple[int, ...], batch: int) -> PrecisionChoice:
+                     hidden_dims: tuple[int, ...], batch: int,
+                     critic_hidden_dims: tuple[int, ...] | None = None) -> PrecisionChoice:
     """The update's precision for `requested` ("auto", "true" or "false") on `device`; `batch` is
     the rows of one mini-batch (after symmetry augmentation)."""
     device = torch.device(device)
@@ -84,8 +86,8 @@ def choose_precision(requested: str, device: str | torch.device, obs_dim: int, a
         return PrecisionChoice(requested == "true", f"update in {_name(requested == 'true')}: as asked", capability)
     if not cpu_has_native_bf16(capability):
         return PrecisionChoice(False, f"update in fp32: this CPU has no native bf16 ({capability})", capability)
-    fp32 = update_samples_per_s(False, obs_dim, act_dim, hidden_dims, batch)
-    bf16 = update_samples_per_s(True, obs_dim, act_dim, hidden_dims, batch)
+    fp32 = update_samples_per_s(False, obs_dim, act_dim, hidden_dims, batch, critic_hidden_dims=critic_hidden_dims)
+    bf16 = update_samples_per_s(True, obs_dim, act_dim, hidden_dims, batch, critic_hidden_dims=critic_hidden_dims)
     faster = bf16 >= _MIN_SPEEDUP * fp32
     why = (f"native bf16 ({capability}) is {bf16 / fp32:.1f}x fp32 here" if faster else
            f"native bf16 ({capability}) is only {bf16 / fp32:.2f}x fp32 here")

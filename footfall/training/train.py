@@ -144,9 +144,11 @@ class Trainer:
             if "critic_state_dict" not in parent:
                 raise PolicyError(f"--init-from {init_from}: an exported policy (actor only); fine-tuning "
                                   f"starts from a training checkpoint (a run's checkpoint.pt)")
-            for key in ("hidden_dims", "activation"):
-                if parent["meta"]["ppo"][key] != getattr(ppo, key):
-                    raise PolicyError(f"{init_from} has another network ({key} {parent['meta']['ppo'][key]})")
+            for key in ("hidden_dims", "critic_hidden_dims", "activation"):
+                # a parent from before the critic had its own size had the actor's
+                theirs = parent["meta"]["ppo"].get(key, parent["meta"]["ppo"]["hidden_dims"])
+                if json.dumps(theirs) != json.dumps(getattr(ppo, key)):  # a tuple and a list alike
+                    raise PolicyError(f"{init_from} has another network ({key} {theirs})")
         if resume:
             loaded = read_checkpoint(ckpt_path)
             checkpoint_robot(loaded["meta"], ckpt_path, load_robot(task.robot))
@@ -177,8 +179,8 @@ class Trainer:
         self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
         mini_batch = local.num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
         self.precision = choose_precision(ppo.mixed_precision, self.env.device, obs_dim(self.env.robot.num_joints),
-                                          self.env.robot.num_joints,
-                                          ppo.hidden_dims, mini_batch)
+                                          self.env.robot.num_joints, ppo.hidden_dims, mini_batch,
+                                          critic_hidden_dims=ppo.critic_hidden_dims)
         rsl_cfg = ppo.rsl_rl_dict(self.precision.mixed_precision)
         if rank.world_size > 1:
             rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
