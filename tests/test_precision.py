@@ -62,7 +62,6 @@ def test_the_measurement_is_real_and_quick():
     assert rate > 0 and time.perf_counter() - t0 < 5.0
 
 
-
 def test_the_update_measurement_sizes_the_critic_on_its_own(monkeypatch):
     layers = []
 

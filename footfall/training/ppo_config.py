@@ -31,8 +31,9 @@ class PPOConfig:
     desired_kl: float = 0.01
     num_learning_epochs: int = 3
     """Baseline 5. With the position hold, 3 reach the walking bar on about as few samples, and the
-    update, most of an iteration in fp32, costs 40 % less; 2 are a third cheaper again but need
-    about a third more samples, with 4 mini-batches or 8 (README, "Time to walk")."""
+    update, most of an iteration in fp32, costs 40 % less; 2 are a third cheaper again, but with 4
+    mini-batches or 8 LS had not passed at 9.2 M samples, where 3 pass at 6.8-8.6 M (README, "Time
+    to walk")."""
     num_mini_batches: int = 4
     clip_param: float = 0.2
     entropy_coef: float = 0.01
