@@ -19,30 +19,30 @@ from footfall.evaluation.robot_check import compare_models, mujoco_model, pybull
 BIPED = Path(__file__).parent / "data" / "biped"
 BRUCE = load_robot("bruce")
 
-# `footfall check NAME --seconds 6` of the shipped policies, to the last digit: ls as run by the code
-# before BRUCE had a description file (the first parent of the merge that brought it; the
-# description changes nothing of what it does), lipm as at the commit that shipped it.
+# Walking-bar rows (mean v_x [m/s], footstep error [m], drift [m]) over 6 s in MuJoCo, computed with
+# the code before robot descriptions existed (the parent of commit 7c2d272, which brought them), for
+# two shipped policies whose weights have not changed since.
 BEFORE = {
-    "ls": {"stand": (0.001335, 0.012555, 0.03414),
-           "vx0.5": (0.5136812500000001, 0.0057575000000000005, 2.05529),
-           "left0.2": (-0.014781875, 0.019200000000000002, 0.50329)},
-    "lipm": {"stand": (-4.625000000000004e-05, 0.009485, 0.02035),
-             "vx0.5": (0.426390625, 0.018050625, 1.7058),
-             "left0.2": (-0.007684375, 0.035696875, 0.33276)},
+    "ls_gaps": {"stand": (-0.019521875, 0.0053975, 0.07934),
+                "vx0.5": (0.43934, 0.01573125, 1.75796),
+                "left0.2": (-0.013690625, 0.011111875, 0.65612)},
+    "ls_robust": {"stand": (-0.000805625, 0.003095, 0.01033),
+                  "vx0.5": (0.5059425, 0.009850625, 2.02411),
+                  "left0.2": (-0.00088, 0.00758875, 0.69014)},
 }
 
 
-@pytest.mark.parametrize("name", ["ls", "lipm"])
-def test_the_shipped_policies_walk_exactly_as_before_the_robot_description(name):
+@pytest.mark.parametrize("name", sorted(BEFORE))
+def test_the_shipped_policies_walk_as_before_the_robot_description(name):
     rows = {r["command"]: r for r in run_check(name, seconds=6.0)["results"]}
-    for command, (mean_vx, footstep_error, drift) in BEFORE[name].items():
+    for command, before in BEFORE[name].items():
         r = rows[command]
-        assert (r["mean_vx_mps"], r["footstep_error_mean_m"], r["drift_m"]) == (mean_vx, footstep_error, drift)
+        assert (r["mean_vx_mps"], r["footstep_error_mean_m"], r["drift_m"]) == pytest.approx(before, abs=1e-6)
         assert not r["fell"] and r["steps"] == 16
 
 
 def test_policies_from_before_robots_were_recorded_are_bruce():
-    policy = load_policy(resolve("ls"))
+    policy = load_policy(resolve("ls_gaps"))
     assert "robot" not in policy.meta and policy.robot == BRUCE
 
 

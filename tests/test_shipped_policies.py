@@ -8,8 +8,12 @@ from footfall.controller.observations import layout_id
 from footfall.controller.policy import load_policy, training_cost
 from footfall.evaluation.rollout import make_sim, rollout
 from footfall.evaluation.walking_bar import run_check, walking_bar
+from footfall.planners import PLANNERS
 from footfall.policies import SHIPPED, resolve
 from footfall.robot.spec import load_robot
+from footfall.task.config import TaskConfig
+from footfall.training.ppo_config import PPOConfig
+from footfall.training.train import _config_changes, policy_meta
 
 BRUCE = load_robot("bruce")
 
@@ -30,6 +34,17 @@ def test_shipped_policy_metadata_records_how_it_was_made(name):
     cost = training_cost(meta)  # its own run and the runs it was fine-tuned from
     assert cost["samples"] > 1e7 and cost["wall_clock_s"] > 600 and cost["iterations"] >= 500
     assert policy.controller_config().ranges.step_duration_s == (0.2, 0.4)
+
+
+@pytest.mark.parametrize("name", BAR_HOLDERS)
+def test_the_paper_policies_are_of_todays_defaults_at_the_end_of_their_budget(name):
+    """What `footfall train --planner NAME` makes today: a change of a training default reships them.
+    The other planner's settings are recorded too but take no part."""
+    meta = load_policy(resolve(name)).meta
+    today = policy_meta(TaskConfig(planner=name), PPOConfig())
+    others = tuple(f"task.{planner}." for planner in PLANNERS if planner != name)
+    assert [key for key in _config_changes(meta, today, today) if not key.startswith(others)] == []
+    assert meta["iterations"] == PPOConfig().max_iterations and "init_from" not in meta
 
 
 @pytest.mark.parametrize("sim", ["mujoco", "pybullet"])

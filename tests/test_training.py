@@ -1,5 +1,6 @@
 """Training smoke test, checkpoints, resume and the policy loader's guards."""
 
+import dataclasses
 import json
 import math
 import os
@@ -235,8 +236,30 @@ def test_init_from_copies_the_parent_networks_and_keeps_its_cost_on_record(train
         Trainer(_task("lipm"), TINY, tmp_path / "child", resume=True, init_from=run / CHECKPOINT)
     with pytest.raises(PolicyError, match="another network"):
         Trainer(_task("lipm"), PPOConfig(hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)
-    with pytest.raises(PolicyError, match=r"another network \(critic_hidden_dims .256, 256, 256.\)"):
+    with pytest.raises(PolicyError, match=r"another network \(critic_hidden_dims .256, 256, 256.\): fine-tune it "
+                                          r"with --ppo.critic-hidden-dims 256 256 256"):
         Trainer(_task("lipm"), PPOConfig(critic_hidden_dims=(64, 64)), tmp_path / "other", init_from=run / CHECKPOINT)
+
+
+def test_a_parent_from_before_the_critic_had_its_own_size_is_read_as_having_the_actors(tmp_path):
+    """Checkpoints written before `critic_hidden_dims` existed had a critic the actor's size: with
+    another critic, fine-tuning one is refused with the flag that fits it, and resuming one names
+    the change."""
+    wide = PPOConfig(num_steps_per_env=8, num_mini_batches=2, num_learning_epochs=1, critic_hidden_dims=(256, 256, 256))
+    Trainer(_task(), wide, tmp_path / "parent").learn(1, log=lambda _: None)
+    ckpt = torch.load(tmp_path / "parent" / CHECKPOINT, weights_only=False)
+    del ckpt["meta"]["ppo"]["critic_hidden_dims"]
+    old = tmp_path / "old" / CHECKPOINT
+    old.parent.mkdir()
+    torch.save(ckpt, old)
+    narrow = dataclasses.replace(wide, critic_hidden_dims=(128, 128, 128))
+    with pytest.raises(PolicyError, match="fine-tune it with --ppo.critic-hidden-dims 256 256 256"):
+        Trainer(_task(), narrow, tmp_path / "refused", init_from=old)
+    with pytest.raises(PolicyError, match="these differ: ppo.critic_hidden_dims$"):
+        Trainer(_task(), narrow, old.parent, resume=True)
+    child = Trainer(_task(), wide, tmp_path / "child", init_from=old)
+    torch.testing.assert_close(child.alg.critic.state_dict(), ckpt["critic_state_dict"])
+    Trainer(_task(), wide, old.parent, resume=True).learn(1, log=lambda _: None)
 
 
 def test_the_critic_has_its_own_size_and_the_policy_keeps_the_actors(tmp_path):

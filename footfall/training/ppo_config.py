@@ -20,7 +20,9 @@ class PPOConfig:
     hidden_dims: tuple[int, ...] = (256, 256, 256)
     """The actor's hidden layers (the paper's 3 x 256)."""
     critic_hidden_dims: tuple[int, ...] = (256, 256, 256)
-    """The critic's: it runs only in training, on a third of the update's rows."""
+    """The critic's (the paper sizes only the policy). It runs only in training, on a third of the
+    update's rows: 3 x 128 makes the fp32 update 23 % cheaper, and LS reaches the walking bar on 8 %
+    more samples with it, but LIPM learns more slowly (one seed in three passes within the budget)."""
     activation: str = "elu"
     init_noise_std: float = 0.3
     """Baseline 1.0. At 0.3 (x 0.25 rad action scale) the smoothness penalty of the exploration noise

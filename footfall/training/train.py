@@ -77,6 +77,13 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
 _RESUMABLE = {"task.num_threads", "task.device", "ppo.max_iterations", "ppo.save_interval", "ppo.mixed_precision"}
 
 
+def recorded_ppo(meta: dict) -> dict:
+    """A checkpoint's PPO config, with the fields it predates as the code then had them: a critic
+    of the actor's size."""
+    ppo = meta["ppo"]
+    return {"critic_hidden_dims": ppo["hidden_dims"], **ppo}
+
+
 def _config_changes(old_meta: dict, new_meta: dict, default_meta: dict | None = None) -> list[str]:
     """Flattened config keys ('task.rewards.base_height', ...) whose values differ. A key the old
     run does not have (a field added since) is no change at its default: fields are added with
@@ -87,7 +94,7 @@ def _config_changes(old_meta: dict, new_meta: dict, default_meta: dict | None = 
                 yield from flat(v, f"{prefix}{k}.")
             else:
                 yield f"{prefix}{k}", list(v) if isinstance(v, tuple) else v
-    old = dict(flat({"task": old_meta["task"], "ppo": old_meta["ppo"]}, ""))
+    old = dict(flat({"task": old_meta["task"], "ppo": recorded_ppo(old_meta)}, ""))
     new = dict(flat({"task": new_meta["task"], "ppo": new_meta["ppo"]}, ""))
     default = dict(flat({"task": default_meta["task"], "ppo": default_meta["ppo"]}, "")) if default_meta else {}
     return sorted(k for k in old.keys() | new.keys() if k not in _RESUMABLE and not _same(old.get(k), new.get(k))
@@ -145,10 +152,11 @@ class Trainer:
                 raise PolicyError(f"--init-from {init_from}: an exported policy (actor only); fine-tuning "
                                   f"starts from a training checkpoint (a run's checkpoint.pt)")
             for key in ("hidden_dims", "critic_hidden_dims", "activation"):
-                # a parent from before the critic had its own size had the actor's
-                theirs = parent["meta"]["ppo"].get(key, parent["meta"]["ppo"]["hidden_dims"])
+                theirs = recorded_ppo(parent["meta"])[key]
                 if json.dumps(theirs) != json.dumps(getattr(ppo, key)):  # a tuple and a list alike
-                    raise PolicyError(f"{init_from} has another network ({key} {theirs})")
+                    value = " ".join(map(str, theirs)) if isinstance(theirs, (list, tuple)) else theirs
+                    raise PolicyError(f"{init_from} has another network ({key} {theirs}): fine-tune it "
+                                      f"with --ppo.{key.replace('_', '-')} {value}")
         if resume:
             loaded = read_checkpoint(ckpt_path)
             checkpoint_robot(loaded["meta"], ckpt_path, load_robot(task.robot))
