@@ -100,17 +100,13 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     walker = load_policy(resolve("ls"))
     walking = _physics_share(WalkingEnv(task), walker.act, steps)
 
-    from footfall.controller.observations import obs_dim
     from footfall.training.distributed import SINGLE, spawn
     from footfall.training.precision import choose_precision, update_samples_per_s
 
     ppo = ppo or PPOConfig()
-    mini_batch = num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
-    shapes = (obs_dim(robot.num_joints), robot.num_joints, ppo.hidden_dims, mini_batch)
-    critic = {"critic_hidden_dims": ppo.critic_hidden_dims}
-    update = {"fp32": update_samples_per_s(False, *shapes, **critic),
-              "bf16": update_samples_per_s(True, *shapes, repeats=1, **critic),
-              "auto": choose_precision("auto", "cpu", *shapes, **critic).reason}
+    shapes = ppo.update_shapes(robot.num_joints, num_envs)
+    update = {"fp32": update_samples_per_s(False, **shapes), "bf16": update_samples_per_s(True, **shapes, repeats=1),
+              "auto": choose_precision("auto", "cpu", **shapes).reason}
     training = {}
     for p in procs:
         with tempfile.TemporaryDirectory() as tmp:
@@ -134,7 +130,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "training_over_task_env_steps": train_sps / (task_rate * num_envs),
         "ppo_update_fraction": update_fraction,  # of the last iteration's wall-clock
         "training_samples_per_s_by_procs": {str(p): r["samples_per_s"] for p, r in training.items()},
-        "update_mini_batch": mini_batch,
+        "update_mini_batch": shapes["batch"],
         "update_network_samples_per_s": {"fp32": update["fp32"], "bf16": update["bf16"]},
         "precision_auto": update["auto"],
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),

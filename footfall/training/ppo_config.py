@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+from footfall.controller.observations import obs_dim
 from footfall.training.precision import PRECISIONS
 from footfall.validation import FRACTION, NON_NEGATIVE, POSITIVE, at_least, one_of
 
@@ -71,6 +72,14 @@ class PPOConfig:
         "compile_mode": (one_of("", "default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"),),
         "symmetry_loss_coef": (NON_NEGATIVE,), "mixed_precision": (one_of(*PRECISIONS),),
     }
+
+    def update_shapes(self, num_joints: int, num_envs: int) -> dict:
+        """The update's network shapes, as `precision.update_samples_per_s` and `choose_precision` take
+        them: `batch` is the rows of one mini-batch of `num_envs` environments, after symmetry
+        augmentation."""
+        batch = num_envs * self.num_steps_per_env // self.num_mini_batches * (2 if self.symmetry_augmentation else 1)
+        return {"obs_dim": obs_dim(num_joints), "act_dim": num_joints, "hidden_dims": self.hidden_dims,
+                "batch": batch, "critic_hidden_dims": self.critic_hidden_dims}
 
     def rsl_rl_dict(self, mixed_precision: bool) -> dict:
         """The runner-style configuration dict rsl_rl's PPO.construct_algorithm reads, with the

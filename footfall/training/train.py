@@ -151,8 +151,9 @@ class Trainer:
             if "critic_state_dict" not in parent:
                 raise PolicyError(f"--init-from {init_from}: an exported policy (actor only); fine-tuning "
                                   f"starts from a training checkpoint (a run's checkpoint.pt)")
+            parent_ppo = recorded_ppo(parent["meta"])
             for key in ("hidden_dims", "critic_hidden_dims", "activation"):
-                theirs = recorded_ppo(parent["meta"])[key]
+                theirs = parent_ppo[key]
                 if json.dumps(theirs) != json.dumps(getattr(ppo, key)):  # a tuple and a list alike
                     value = " ".join(map(str, theirs)) if isinstance(theirs, (list, tuple)) else theirs
                     raise PolicyError(f"{init_from} has another network ({key} {theirs}): fine-tune it "
@@ -185,10 +186,8 @@ class Trainer:
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
         self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
-        mini_batch = local.num_envs * ppo.num_steps_per_env // ppo.num_mini_batches * (2 if ppo.symmetry_augmentation else 1)
-        self.precision = choose_precision(ppo.mixed_precision, self.env.device, obs_dim(self.env.robot.num_joints),
-                                          self.env.robot.num_joints, ppo.hidden_dims, mini_batch,
-                                          critic_hidden_dims=ppo.critic_hidden_dims)
+        self.precision = choose_precision(ppo.mixed_precision, self.env.device,
+                                          **ppo.update_shapes(self.env.robot.num_joints, local.num_envs))
         rsl_cfg = ppo.rsl_rl_dict(self.precision.mixed_precision)
         if rank.world_size > 1:
             rsl_cfg["multi_gpu"] = {"global_rank": rank.rank, "local_rank": rank.rank, "world_size": rank.world_size}
