@@ -190,6 +190,9 @@ class TaskConfig:
     robot: str = "bruce"
     """The robot: a shipped description's name or a robot.toml (or its folder); docs/robots.md."""
     num_envs: int = 1024
+    """Environments per iteration, each `ppo.num_steps_per_env` steps. 512 (with 1000 iterations for the
+    same 12.3 M samples) take LS to the walking bar on 0.77x the samples, but the bar then flickers:
+    82 % of the later checks pass against 100 % (docs/notes/2026-12-18-batch-per-iteration.md)."""
     episode_length_s: float = 10.0
     start_at_command: bool = True
     """Start every episode with the whole robot moving at its commanded velocity (reference-state
