@@ -13,6 +13,9 @@ from footfall.validation import FRACTION, NON_NEGATIVE, POSITIVE, at_least, one_
 @dataclass
 class PPOConfig:
     num_steps_per_env: int = 24
+    """16 (with 750 iterations, the same 12.3 M samples) takes LS to the walking bar on 0.87x the
+    samples at 0.99x the rate, but LIPM on more, and LIPM's bar then flickers on drift
+    (docs/notes/2026-12-18-steps-per-environment.md)."""
     max_iterations: int = 500
     """The shipped policies' budget: 12.3 M samples at 1024 x 24; `footfall train` on its defaults
     reproduces them (README, "Time to walk")."""
