@@ -48,7 +48,9 @@ class LIPMConfig(PositionHold):
     hold_lateral_gain: float = -0.125
     """Across the heading the CoM swings over a narrow foot: the hold steps beyond it (hold.py)."""
     hold_max_correction_m: float = 0.05
-    """A capture point moves 3.5x its CoM's offset at T_d = 0.25 s: a 2 cm bound left 0.15 m of drift."""
+    """A capture point moves 3.5x its CoM's offset at T_d = 0.25 s: a 2 cm bound left 0.15 m of drift.
+    Trained with 10 cm, LIPM is no steadier: its drifting checkpoints follow half of any correction
+    (docs/notes/2026-12-18-lipm-stepping-in-place.md)."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
 

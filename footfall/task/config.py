@@ -203,7 +203,8 @@ class TaskConfig:
     so that resets spread out instead of arriving in lock-step."""
     command_resample_s: float = 5.0
     zero_command_prob: float = 0.1
-    """Share of commands that ask to step in place."""
+    """Share of commands that ask to step in place. 0.25 takes LIPM to the walking bar on 0.94x the
+    samples, but its bar then flickers on drift (docs/notes/2026-12-18-lipm-stepping-in-place.md)."""
     forward_only_prob: float = 0.5
     """Share of the rest with v_y = 0."""
     reward_params: RewardParams = field(default_factory=RewardParams)
