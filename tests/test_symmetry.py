@@ -142,3 +142,29 @@ def test_the_mirror_loss_reuses_the_ppo_means_and_matches_rsl_rls_definition(tmp
     expected = torch.nn.functional.mse_loss(mirrored, mirror_action(actor.output_mean, BRUCE))
     actor(obs, stochastic_output=True)
     torch.testing.assert_close(sym.compute_loss(actor, batch, 8), expected)
+
+
+def test_swapping_mirrors_a_random_half_of_the_rows_in_place(tmp_path):
+    """Each row of the swapped mini-batch is its sample or that sample's mirror image, whole: the
+    observation, the action and the old action mean go together; the batch keeps its size."""
+    from footfall.controller.symmetry import mirror_action, mirror_observation
+
+    trainer = _trainer(tmp_path, "swap", symmetry_swap=True)
+    sym, robot = trainer.alg.symmetry, trainer.env.robot
+    obs = trainer.env.get_observations().repeat(64)  # 512 rows
+    n = obs.batch_size[0]
+    actions, mean, std = torch.randn(n, robot.num_joints), torch.randn(n, robot.num_joints), torch.rand(robot.num_joints)
+    batch = type("Batch", (), {})()
+    batch.observations, batch.actions, batch.old_distribution_params = obs, actions, (mean, std.expand(n, -1))
+    torch.manual_seed(0)
+    sym.augment_batch(batch, n)
+    policy = obs["policy"]
+    mirrored = (batch.observations["policy"] == mirror_observation(policy, robot)).all(1)
+    kept = (batch.observations["policy"] == policy).all(1)
+    assert batch.observations.batch_size[0] == n and bool((mirrored | kept).all())
+    assert 0.4 < float(mirrored.float().mean()) < 0.6
+    assert torch.equal(batch.actions[mirrored], mirror_action(actions, robot)[mirrored])
+    assert torch.equal(batch.actions[~mirrored], actions[~mirrored])
+    assert torch.equal(batch.old_distribution_params[0][mirrored], mirror_action(mean, robot)[mirrored])
+    assert torch.equal(batch.old_distribution_params[1][mirrored], std[list(robot.mirror_index)].expand(n, -1)[mirrored])
+    assert trainer.ppo.update_shapes(robot.num_joints, 8)["batch"] == 8 * 8 // 2

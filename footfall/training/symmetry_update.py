@@ -8,7 +8,10 @@ where one pass learns the policy's symmetry. Here:
 - the mirror loss, when on, reuses the means the PPO loss has just computed;
 - with `mirror_critic` off, the critic learns from the original half only and its values are
   repeated for the mirrored half: by symmetry the mirrored state has the same value, which the
-  rollouts of both feet already teach it, and the critic's share of the update halves.
+  rollouts of both feet already teach it, and the critic's share of the update halves;
+- with `swap`, no rows are appended: a random half of each mini-batch is replaced by its mirror
+  image (observations, actions and the old action distribution), so actor and critic learn from
+  both feet's data at the mini-batch's own size and the actor's share of the update halves too.
 """
 
 from __future__ import annotations
@@ -23,11 +26,12 @@ from footfall.controller.symmetry import mirror_action, mirror_observation
 
 
 class LeanSymmetry(Symmetry):
-    def __init__(self, base: Symmetry, critic: torch.nn.Module, mirror_critic: bool):
+    def __init__(self, base: Symmetry, critic: torch.nn.Module, mirror_critic: bool, swap: bool = False):
         super().__init__(base.env, base.data_augmentation_func, base.use_data_augmentation, base.use_mirror_loss,
                          base.mirror_loss_coeff)
         self._critic_halves = False
-        if base.use_data_augmentation and not mirror_critic:
+        self.swap = swap and base.use_data_augmentation
+        if base.use_data_augmentation and not mirror_critic and not self.swap:
             self._wrap_critic(critic)
 
     def _wrap_critic(self, critic: torch.nn.Module) -> None:
@@ -43,14 +47,31 @@ class LeanSymmetry(Symmetry):
         critic.forward = types.MethodType(original_half, critic)  # the state dict stays the critic's own
 
     def augment_batch(self, batch, original_batch_size: int) -> None:
+        if self.swap:
+            self._swap_half(batch)
+            return
         super().augment_batch(batch, original_batch_size)
         self._critic_halves = self.use_data_augmentation  # the next critic call is this mini-batch's
+
+    def _swap_half(self, batch) -> None:
+        """Mirror a random half of the mini-batch's rows in place. Values, advantages, returns and the
+        old log-probabilities stay with their rows: by symmetry the mirrored state has the same value
+        and the mirrored action the same probability under the mirrored state, as with appending."""
+        robot = self.env.robot
+        n = batch.actions.shape[0]
+        rows = (torch.rand(n, device=batch.actions.device) < 0.5).unsqueeze(1)
+        batch.observations = batch.observations.apply(
+            lambda o: torch.where(rows, mirror_observation(o, robot), o))
+        batch.actions = torch.where(rows, mirror_action(batch.actions, robot), batch.actions)
+        mean, *rest = batch.old_distribution_params  # the KL for the adaptive learning rate compares like with like
+        batch.old_distribution_params = (torch.where(rows, mirror_action(mean, robot), mean),
+                                         *(torch.where(rows, mirror_action(p, robot).abs(), p) for p in rest))
 
     def compute_loss(self, actor, batch, original_batch_size: int) -> Tensor:
         if not self.use_mirror_loss:
             return torch.zeros((), device=actor.output_mean.device)
         means = actor.output_mean
-        if self.use_data_augmentation:  # the actor's last pass covered both halves
+        if self.use_data_augmentation and not self.swap:  # the actor's last pass covered both halves
             own, mirrored = means[:original_batch_size], means[original_batch_size:]
         else:
             robot = self.env.robot

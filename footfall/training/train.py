@@ -194,7 +194,8 @@ class Trainer:
         with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints both networks
             self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, str(self.env.device))
         if self.alg.symmetry is not None:
-            self.alg.symmetry = LeanSymmetry(self.alg.symmetry, self.alg.critic, ppo.symmetry_critic)
+            self.alg.symmetry = LeanSymmetry(self.alg.symmetry, self.alg.critic, ppo.symmetry_critic,
+                                            ppo.symmetry_swap)
         self.meta = policy_meta(task, ppo)
         self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0,
                          check_wall_clock_s=0.0, procs=rank.world_size, precision=self.precision.record())
