@@ -10,8 +10,11 @@ where one pass learns the policy's symmetry. Here:
   repeated for the mirrored half: by symmetry the mirrored state has the same value, which the
   rollouts of both feet already teach it, and the critic's share of the update halves;
 - with `swap`, no rows are appended: a random half of each mini-batch is replaced by its mirror
-  image (observations, actions and the old action distribution), so actor and critic learn from
-  both feet's data at the mini-batch's own size and the actor's share of the update halves too.
+  image, so actor and critic learn from both feet's data at the mini-batch's own size and the
+  actor's share of the update halves too. A swapped row's old action distribution is the policy's
+  own at the mirrored state, from before the update: the KL that adapts the learning rate then
+  measures how far the update moved the policy, as it does on the original half when appending,
+  not how asymmetric the policy is (which drove the learning rate to its floor).
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ class LeanSymmetry(Symmetry):
                          base.mirror_loss_coeff)
         self._critic_halves = False
         self.swap = swap and base.use_data_augmentation
+        self._actor: torch.nn.Module | None = None
+        self._old_weights: dict[str, Tensor] = {}  # with swap: the policy's before this update
         if base.use_data_augmentation and not mirror_critic and not self.swap:
             self._wrap_critic(critic)
 
@@ -46,6 +51,12 @@ class LeanSymmetry(Symmetry):
 
         critic.forward = types.MethodType(original_half, critic)  # the state dict stays the critic's own
 
+    def begin_update(self, actor: torch.nn.Module) -> None:
+        """Called before each PPO update: keeps the policy as it is before the first gradient step."""
+        if self.swap:
+            self._actor = actor
+            self._old_weights = {k: v.detach().clone() for k, v in actor.state_dict().items()}
+
     def augment_batch(self, batch, original_batch_size: int) -> None:
         if self.swap:
             self._swap_half(batch)
@@ -55,17 +66,20 @@ class LeanSymmetry(Symmetry):
 
     def _swap_half(self, batch) -> None:
         """Mirror a random half of the mini-batch's rows in place. Values, advantages, returns and the
-        old log-probabilities stay with their rows: by symmetry the mirrored state has the same value
-        and the mirrored action the same probability under the mirrored state, as with appending."""
+        old log-probabilities stay with their rows: by symmetry the mirrored state has the same value,
+        and the mirrored action was as likely under the behaviour policy mirrored, as when appending."""
         robot = self.env.robot
         n = batch.actions.shape[0]
-        rows = (torch.rand(n, device=batch.actions.device) < 0.5).unsqueeze(1)
-        batch.observations = batch.observations.apply(
-            lambda o: torch.where(rows, mirror_observation(o, robot), o))
-        batch.actions = torch.where(rows, mirror_action(batch.actions, robot), batch.actions)
-        mean, *rest = batch.old_distribution_params  # the KL for the adaptive learning rate compares like with like
-        batch.old_distribution_params = (torch.where(rows, mirror_action(mean, robot), mean),
-                                         *(torch.where(rows, mirror_action(p, robot).abs(), p) for p in rest))
+        rows = torch.rand(n, device=batch.actions.device) < 0.5
+        mirrored = batch.observations.apply(lambda o: mirror_observation(o, robot))
+        batch.observations = batch.observations.apply(lambda o, m: torch.where(rows[:, None], m, o), mirrored)
+        batch.actions = torch.where(rows[:, None], mirror_action(batch.actions, robot), batch.actions)
+        with torch.no_grad():  # the actor's distribution is set again by the PPO pass that follows
+            torch.func.functional_call(self._actor, self._old_weights, (mirrored[rows],), {"stochastic_output": True})
+            params = [p.clone() for p in batch.old_distribution_params]
+            for p, q in zip(params, self._actor.output_distribution_params):
+                p[rows] = q.to(p.dtype)
+        batch.old_distribution_params = tuple(params)
 
     def compute_loss(self, actor, batch, original_batch_size: int) -> Tensor:
         if not self.use_mirror_loss:

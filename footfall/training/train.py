@@ -272,6 +272,8 @@ class Trainer:
                         ep_length[ids] = 0.0
                     t_collect = time.perf_counter() - t0
                     alg.compute_returns(obs)
+                if isinstance(alg.symmetry, LeanSymmetry):
+                    alg.symmetry.begin_update(alg.actor)
                 losses = alg.update()
                 t_iter = time.perf_counter() - t0
                 samples = n * self.ppo.num_steps_per_env * self.rank.world_size
