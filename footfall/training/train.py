@@ -291,7 +291,7 @@ class Trainer:
                     "mixed_precision": self.precision.mixed_precision,
                     "mean_reward": sum(done_rewards) / len(done_rewards) if done_rewards else float("nan"),
                     "mean_episode_length_s": (sum(done_lengths) / len(done_lengths) * env.dt_s) if done_lengths else float("nan"),
-                    "action_std": float(alg.get_policy().output_std.detach().mean()),
+                    "action_std": float(alg.get_policy().output_std.detach().mean()), "learning_rate": alg.learning_rate,
                     **{f"loss/{k}": float(v) for k, v in losses.items()}, **means,
                 }
                 stop = False
