@@ -152,17 +152,3 @@ def test_hip_regularization_is_one_at_zero_hip_yaw_and_roll(standing):
             assert r == pytest.approx(0.75 + 0.25 * math.exp(-0.25 / 0.25)), name
         else:
             assert r == pytest.approx(1.0), name
-
-
-def test_stand_position_falls_with_distance_from_the_hold_anchor_and_is_off_while_moving(standing):
-    s = standing
-    ctrl = FootstepController(BRUCE, 2, make_planner("lipm"))
-    ctrl.hold_anchor[0] = s.base_pos[0, :2]
-    ctrl.hold_anchor[1] = s.base_pos[1, :2] + torch.tensor([0.06, -0.08])  # 10 cm from the base
-    inp = _inputs(s, ctrl)
-    r = R.stand_position(inp)
-    assert float(r[0]) == pytest.approx(1.0)
-    assert float(r[1]) == pytest.approx(math.exp(-(0.1 / inp.params.stand_position_scale_m) ** 2 / 0.25), rel=1e-4)
-    ctrl.hold_anchor[:] = float("nan")  # a moving command: no anchor
-    assert R.stand_position(_inputs(s, ctrl)).tolist() == [0.0, 0.0]
-    assert RewardWeights().stand_position == 0.0  # the paper's reward has no such term

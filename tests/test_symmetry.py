@@ -142,38 +142,3 @@ def test_the_mirror_loss_reuses_the_ppo_means_and_matches_rsl_rls_definition(tmp
     expected = torch.nn.functional.mse_loss(mirrored, mirror_action(actor.output_mean, BRUCE))
     actor(obs, stochastic_output=True)
     torch.testing.assert_close(sym.compute_loss(actor, batch, 8), expected)
-
-
-def test_swapping_mirrors_a_random_half_of_the_rows_in_place(tmp_path):
-    """Each row of the swapped mini-batch is its sample or that sample's mirror image, observation
-    and action together; a swapped row's old action distribution is the policy's at the mirrored
-    state, so before a gradient step the KL that adapts the learning rate is 0 on every row, however
-    asymmetric the policy (a random network is)."""
-    from footfall.controller.symmetry import mirror_action, mirror_observation
-
-    trainer = _trainer(tmp_path, "swap", symmetry_swap=True)
-    sym, robot, actor = trainer.alg.symmetry, trainer.env.robot, trainer.alg.actor
-    obs = trainer.env.get_observations().repeat(64)  # 512 rows
-    n = obs.batch_size[0]
-    actions = torch.randn(n, robot.num_joints)
-    actor(obs, stochastic_output=True)
-    own = tuple(p.detach().clone() for p in actor.output_distribution_params)
-    batch = type("Batch", (), {})()
-    batch.observations, batch.actions, batch.old_distribution_params = obs, actions, own
-    torch.manual_seed(0)
-    sym.begin_update(actor)
-    sym.augment_batch(batch, n)
-    policy = obs["policy"]
-    mirrored = (batch.observations["policy"] == mirror_observation(policy, robot)).all(1)
-    kept = (batch.observations["policy"] == policy).all(1)
-    assert batch.observations.batch_size[0] == n and bool((mirrored | kept).all())
-    assert 0.4 < float(mirrored.float().mean()) < 0.6
-    assert torch.equal(batch.actions[mirrored], mirror_action(actions, robot)[mirrored])
-    assert torch.equal(batch.actions[~mirrored], actions[~mirrored])
-    with torch.no_grad():
-        actor(batch.observations, stochastic_output=True)
-        kl = actor.get_kl_divergence(batch.old_distribution_params, actor.output_distribution_params)
-        assert float(kl.abs().max()) < 1e-5
-        swapped_own = mirror_action(own[0], robot)[mirrored]  # the naive reading: the mirror of the original's
-        assert (swapped_own - batch.old_distribution_params[0][mirrored]).abs().max() > 0.01
-    assert trainer.ppo.update_shapes(robot.num_joints, 8)["batch"] == 8 * 8 // 2

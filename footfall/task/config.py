@@ -50,8 +50,6 @@ class RewardWeights:
     velocity_tracking: float = 4.0
     hip_joint_regularization: float = 1.0
     contact_schedule: float = 9.0
-    stand_position: float = 0.0
-    """Beyond the paper (0: off): reward for staying at the position hold's anchor while stepping in place."""
     termination: float = 1.0
     """Baseline's -1 per non-timeout termination (not in Table 1, not scaled by the period)."""
 
@@ -88,10 +86,6 @@ class RewardParams:
     """contact_schedule: the reward of a scheduled stance foot exactly on its target."""
     contact_phase_smoothing: float = 0.2
     """contact_schedule: width of the smoothed square wave sin / sqrt(sin^2 + w^2) of the phase."""
-    stand_position_scale_m: float = 0.1
-    """stand_position: exp(-(d / scale)^2 / sigma) of the base's distance d to the hold's anchor; a
-    drift of 2 cm/s, which the instantaneous velocity cannot tell from the sway of stepping, has
-    left 0.37 of it after 2.5 s (5 cm)."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,), "torque_soft_limit": (within(0.0, 1.0),),
                          "joint_soft_limit": (within(0.0, 1.0),)}

@@ -131,13 +131,6 @@ def contact_schedule(r: RewardInputs) -> Tensor:
     return (contact[:, RIGHT] - contact[:, LEFT]) * smooth_square * near
 
 
-def stand_position(r: RewardInputs) -> Tensor:
-    """At a zero command, closeness of the base to the position hold's anchor (planners/hold.py);
-    0 while the command moves (the anchor is NaN). Beyond the paper."""
-    d = torch.linalg.norm(r.state.base_pos[:, :2] - r.ctrl.hold_anchor, dim=-1)
-    return torch.nan_to_num(_negsqrd_exp(d, r.params.stand_position_scale_m), nan=0.0)
-
-
 TERMS = {
     "joint_torques": joint_torques,
     "joint_torque_limits": joint_torque_limits,
@@ -152,5 +145,4 @@ TERMS = {
     "velocity_tracking": velocity_tracking,
     "hip_joint_regularization": hip_joint_regularization,
     "contact_schedule": contact_schedule,
-    "stand_position": stand_position,
 }

@@ -60,10 +60,6 @@ class PPOConfig:
     """With the augmentation, the critic learns from the mirrored half too (rsl_rl's way); false: from
     the original half only, its values repeated for the mirror (training/symmetry_update.py), which
     takes 30 % off the fp32 update."""
-    symmetry_swap: bool = False
-    """With the augmentation, mirror a random half of each mini-batch in place instead of appending
-    the mirror image (training/symmetry_update.py): the batch keeps its size, so the actor's rows per
-    sample halve and the fp32 update costs about a third less."""
     symmetry_loss_coef: float = 0.0
     """Weight of rsl_rl's mirror loss (the policy disagreeing with its mirror image); 0: off."""
 
@@ -84,7 +80,7 @@ class PPOConfig:
         """The update's network shapes, as `precision.update_samples_per_s` and `choose_precision` take
         them: `batch` is the rows of one mini-batch of `num_envs` environments, after symmetry
         augmentation."""
-        batch = num_envs * self.num_steps_per_env // self.num_mini_batches * (2 if self.symmetry_augmentation and not self.symmetry_swap else 1)
+        batch = num_envs * self.num_steps_per_env // self.num_mini_batches * (2 if self.symmetry_augmentation else 1)
         return {"obs_dim": obs_dim(num_joints), "act_dim": num_joints, "hidden_dims": self.hidden_dims,
                 "batch": batch, "critic_hidden_dims": self.critic_hidden_dims}
 

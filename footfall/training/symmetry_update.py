@@ -8,13 +8,7 @@ where one pass learns the policy's symmetry. Here:
 - the mirror loss, when on, reuses the means the PPO loss has just computed;
 - with `mirror_critic` off, the critic learns from the original half only and its values are
   repeated for the mirrored half: by symmetry the mirrored state has the same value, which the
-  rollouts of both feet already teach it, and the critic's share of the update halves;
-- with `swap`, no rows are appended: a random half of each mini-batch is replaced by its mirror
-  image, so actor and critic learn from both feet's data at the mini-batch's own size and the
-  actor's share of the update halves too. A swapped row's old action distribution is the policy's
-  own at the mirrored state, from before the update: the KL that adapts the learning rate then
-  measures how far the update moved the policy, as it does on the original half when appending,
-  not how asymmetric the policy is (which drove the learning rate to its floor).
+  rollouts of both feet already teach it, and the critic's share of the update halves.
 """
 
 from __future__ import annotations
@@ -29,14 +23,11 @@ from footfall.controller.symmetry import mirror_action, mirror_observation
 
 
 class LeanSymmetry(Symmetry):
-    def __init__(self, base: Symmetry, critic: torch.nn.Module, mirror_critic: bool, swap: bool = False):
+    def __init__(self, base: Symmetry, critic: torch.nn.Module, mirror_critic: bool):
         super().__init__(base.env, base.data_augmentation_func, base.use_data_augmentation, base.use_mirror_loss,
                          base.mirror_loss_coeff)
         self._critic_halves = False
-        self.swap = swap and base.use_data_augmentation
-        self._actor: torch.nn.Module | None = None
-        self._old_weights: dict[str, Tensor] = {}  # with swap: the policy's before this update
-        if base.use_data_augmentation and not mirror_critic and not self.swap:
+        if base.use_data_augmentation and not mirror_critic:
             self._wrap_critic(critic)
 
     def _wrap_critic(self, critic: torch.nn.Module) -> None:
@@ -51,41 +42,15 @@ class LeanSymmetry(Symmetry):
 
         critic.forward = types.MethodType(original_half, critic)  # the state dict stays the critic's own
 
-    def begin_update(self, actor: torch.nn.Module) -> None:
-        """Called before each PPO update: keeps the policy as it is before the first gradient step."""
-        if self.swap:
-            self._actor = actor
-            self._old_weights = {k: v.detach().clone() for k, v in actor.state_dict().items()}
-
     def augment_batch(self, batch, original_batch_size: int) -> None:
-        if self.swap:
-            self._swap_half(batch)
-            return
         super().augment_batch(batch, original_batch_size)
         self._critic_halves = self.use_data_augmentation  # the next critic call is this mini-batch's
-
-    def _swap_half(self, batch) -> None:
-        """Mirror a random half of the mini-batch's rows in place. Values, advantages, returns and the
-        old log-probabilities stay with their rows: by symmetry the mirrored state has the same value,
-        and the mirrored action was as likely under the behaviour policy mirrored, as when appending."""
-        robot = self.env.robot
-        n = batch.actions.shape[0]
-        rows = torch.rand(n, device=batch.actions.device) < 0.5
-        mirrored = batch.observations.apply(lambda o: mirror_observation(o, robot))
-        batch.observations = batch.observations.apply(lambda o, m: torch.where(rows[:, None], m, o), mirrored)
-        batch.actions = torch.where(rows[:, None], mirror_action(batch.actions, robot), batch.actions)
-        with torch.no_grad():  # the actor's distribution is set again by the PPO pass that follows
-            torch.func.functional_call(self._actor, self._old_weights, (mirrored[rows],), {"stochastic_output": True})
-            params = [p.clone() for p in batch.old_distribution_params]
-            for p, q in zip(params, self._actor.output_distribution_params):
-                p[rows] = q.to(p.dtype)
-        batch.old_distribution_params = tuple(params)
 
     def compute_loss(self, actor, batch, original_batch_size: int) -> Tensor:
         if not self.use_mirror_loss:
             return torch.zeros((), device=actor.output_mean.device)
         means = actor.output_mean
-        if self.use_data_augmentation and not self.swap:  # the actor's last pass covered both halves
+        if self.use_data_augmentation:  # the actor's last pass covered both halves
             own, mirrored = means[:original_batch_size], means[original_batch_size:]
         else:
             robot = self.env.robot

@@ -194,8 +194,7 @@ class Trainer:
         with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints both networks
             self.alg = PPO.construct_algorithm(self.env.get_observations(), self.env, rsl_cfg, str(self.env.device))
         if self.alg.symmetry is not None:
-            self.alg.symmetry = LeanSymmetry(self.alg.symmetry, self.alg.critic, ppo.symmetry_critic,
-                                            ppo.symmetry_swap)
+            self.alg.symmetry = LeanSymmetry(self.alg.symmetry, self.alg.critic, ppo.symmetry_critic)
         self.meta = policy_meta(task, ppo)
         self.meta.update(command=command, git_commit=git_commit(), iterations=0, samples=0, wall_clock_s=0.0,
                          check_wall_clock_s=0.0, procs=rank.world_size, precision=self.precision.record())
@@ -272,8 +271,6 @@ class Trainer:
                         ep_length[ids] = 0.0
                     t_collect = time.perf_counter() - t0
                     alg.compute_returns(obs)
-                if isinstance(alg.symmetry, LeanSymmetry):
-                    alg.symmetry.begin_update(alg.actor)
                 losses = alg.update()
                 t_iter = time.perf_counter() - t0
                 samples = n * self.ppo.num_steps_per_env * self.rank.world_size
