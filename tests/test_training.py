@@ -290,10 +290,15 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
 
     monkeypatch.setattr(check, "walking_bar", stubbed_bar)
     monkeypatch.setattr(check, "run_check", lambda policy: real_run(policy, seconds=1.0, settle_s=0.5))
-    lines = []
-    trainer = Trainer(_task(), TINY, tmp_path, check_every=2, until_bar=True)
-    last = trainer.learn(10, log=lines.append)
+    lines, kl_targets = [], []
+    ppo = dataclasses.replace(TINY, walking_desired_kl=0.004)
+    trainer = Trainer(_task(), ppo, tmp_path, check_every=2, until_bar=True)
+    last = trainer.learn(10, log=lambda line: (lines.append(line), kl_targets.append(trainer.alg.desired_kl)))
     assert last["iteration"] == 4  # checks at 2 (fails) and 4 (passes), then it stops
+    # the update's KL target drops once it walks, and stays dropped when the run is resumed or fine-tuned
+    assert kl_targets[:3] == [ppo.desired_kl] * 3 and kl_targets[-1] == 0.004
+    assert Trainer(_task(), ppo, tmp_path, resume=True).alg.desired_kl == 0.004
+    assert Trainer(_task(), ppo, tmp_path / "tune", init_from=tmp_path / CHECKPOINT).alg.desired_kl == 0.004
     rows = [json.loads(line) for line in (tmp_path / "progress.jsonl").read_text().splitlines()]
     assert [("bar/passed" in r) for r in rows] == [False, True, False, True]
     assert rows[1]["bar/passed"] == 0.0 and rows[3]["bar/passed"] == 1.0

@@ -34,7 +34,17 @@ class PPOConfig:
     reward carries a learning signal from the first iteration."""
     learning_rate: float = 1e-3
     schedule: str = "adaptive"
-    desired_kl: float = 0.01
+    desired_kl: float = 0.02
+    """rsl_rl's adaptive learning rate holds each update's KL divergence between the old and the new
+    policy near this target. legged_gym's 0.01 brings the rate to about 4e-4 by iteration 225; at 0.02 it sits at 1e-3 to
+    5e-3 while the gait forms, and both planners first pass the walking bar on 0.53x-0.54x the
+    samples. Fewer update passes per sample (2 epochs, a swapped mirror) cut as much learning as
+    they saved; a longer stride per pass does not."""
+    walking_desired_kl: float = 0.01
+    """The KL target from the first checkpoint that passes the walking bar on (`--check-every`), and
+    from the start when fine-tuning a policy that passed it. At 0.02 throughout, half of LIPM's
+    checks after its first pass failed; back at 0.01 the gait is refined rather than moved, and every
+    later check of both planners passed. 0 keeps `desired_kl`."""
     num_learning_epochs: int = 3
     """Baseline 5. With the position hold, 3 reach the walking bar on about as few samples, and the
     update, most of an iteration in fp32, costs 40 % less; 2 are a third cheaper again, but with 4
@@ -69,7 +79,7 @@ class PPOConfig:
         "learning_rate": (POSITIVE,),
         "activation": (one_of("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu",
                               "swish", "mish", "identity"),),  # rsl_rl's resolve_nn_activation
-        "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,), "num_learning_epochs": (at_least(1),),
+        "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,), "walking_desired_kl": (NON_NEGATIVE,), "num_learning_epochs": (at_least(1),),
         "num_mini_batches": (at_least(1),), "clip_param": (POSITIVE,), "entropy_coef": (NON_NEGATIVE,),
         "gamma": (FRACTION,), "lam": (FRACTION,), "value_loss_coef": (NON_NEGATIVE,), "max_grad_norm": (POSITIVE,),
         "compile_mode": (one_of("", "default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"),),

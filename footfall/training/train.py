@@ -206,6 +206,8 @@ class Trainer:
             self.meta["command"] = loaded["meta"].get("command", "") + " && " + command
             if "init_from" in loaded["meta"]:
                 self.meta["init_from"] = loaded["meta"]["init_from"]
+            if "walking_bar" in loaded["meta"]:
+                self._walks()
         if parent is not None:
             self.alg.load(parent, None, True)
             pm = parent["meta"]
@@ -213,6 +215,8 @@ class Trainer:
                                       "command": pm.get("command", ""),
                                       **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
                                       "init_from": pm.get("init_from")}
+            if "walking_bar" in pm:  # a fine-tune refines a gait that walks from its first update on
+                self._walks()
         if rank.world_size > 1:
             self.alg.broadcast_parameters()
             torch.manual_seed(task.seed + _RANK_SEED_STRIDE * rank.rank)  # independent action noise
@@ -293,8 +297,10 @@ class Trainer:
                 }
                 stop = False
                 if self.check_every and it % self.check_every == 0:
-                    passed = self._check(last, log) if main else False
-                    stop = broadcast_flag(passed, self.rank) and self.until_bar
+                    passed = broadcast_flag(self._check(last, log) if main else False, self.rank)
+                    if passed:
+                        self._walks()
+                    stop = passed and self.until_bar
                 with deferred_interrupts():
                     log(self._progress_line(last, iterations))
                     if it % self.ppo.save_interval == 0 or stop:
@@ -319,6 +325,11 @@ class Trainer:
                 progress.close()
         self.save()
         return last
+
+    def _walks(self) -> None:
+        """The policy has passed the walking bar: from here on the update refines it."""
+        if self.ppo.walking_desired_kl:
+            self.alg.desired_kl = self.ppo.walking_desired_kl
 
     def _open_progress(self):
         """progress.jsonl for appending, without rows past the checkpoint being resumed (a run killed
