@@ -297,8 +297,11 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
     assert last["iteration"] == 4  # checks at 2 (fails) and 4 (passes), then it stops
     # the update's KL target drops once it walks, and stays dropped when the run is resumed or fine-tuned
     assert kl_targets[:3] == [ppo.desired_kl] * 3 and kl_targets[-1] == 0.004
-    assert Trainer(_task(), ppo, tmp_path, resume=True).alg.desired_kl == 0.004
-    assert Trainer(_task(), ppo, tmp_path / "tune", init_from=tmp_path / CHECKPOINT).alg.desired_kl == 0.004
+    for later in (Trainer(_task(), ppo, tmp_path, resume=True),
+                  Trainer(_task(), ppo, tmp_path / "tune", init_from=tmp_path / CHECKPOINT)):
+        assert later.alg.desired_kl == 0.004
+        # its episodes do not restart in lock-step, and its recorded settings stay the run's
+        assert later.env.episode_length_buf.unique().numel() > 1 and not later.meta["task"]["random_episode_start"]
     rows = [json.loads(line) for line in (tmp_path / "progress.jsonl").read_text().splitlines()]
     assert [("bar/passed" in r) for r in rows] == [False, True, False, True]
     assert rows[1]["bar/passed"] == 0.0 and rows[3]["bar/passed"] == 1.0

@@ -185,6 +185,10 @@ class Trainer:
             device = f"cuda:{rank.rank % rank.local_world_size}" if task.device == "cuda" else task.device
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
+        if loaded is not None or parent is not None:
+            # A policy that walks rarely falls, so episodes restarted together would stay in lock-step
+            # and every iteration's batch would be one phase of them.
+            local = dataclasses.replace(local, random_episode_start=True)
         self.env = WalkingEnv(local, curriculum=loaded.get("curriculum") if loaded is not None else None)
         self.precision = choose_precision(ppo.mixed_precision, self.env.device,
                                           **ppo.update_shapes(self.env.robot.num_joints, local.num_envs))
