@@ -36,9 +36,9 @@ class PPOConfig:
     schedule: str = "adaptive"
     desired_kl: float = 0.02
     """rsl_rl's adaptive learning rate holds each update's KL divergence between the old and the new
-    policy near this target. legged_gym's 0.01 brings the rate to about 4e-4 by iteration 225; at 0.02 it sits at 1e-3 to
-    5e-3 while the gait forms, and both planners first pass the walking bar on 0.53x-0.54x the
-    samples. Fewer update passes per sample (2 epochs, a swapped mirror) cut as much learning as
+    policy near this target. legged_gym's 0.01 brings the rate to about 4e-4 by iteration 225; at
+    0.02 it sits at 1e-3 to 5e-3 while the gait forms, and both planners first pass the walking bar
+    on 0.53x-0.54x the samples. Fewer update passes per sample (2 epochs, a swapped mirror) cut as much learning as
     they saved; a longer stride per pass does not."""
     walking_desired_kl: float = 0.01
     """The KL target from the first checkpoint that passes the walking bar on (`--check-every`), and
@@ -79,7 +79,8 @@ class PPOConfig:
         "learning_rate": (POSITIVE,),
         "activation": (one_of("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu",
                               "swish", "mish", "identity"),),  # rsl_rl's resolve_nn_activation
-        "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,), "walking_desired_kl": (NON_NEGATIVE,), "num_learning_epochs": (at_least(1),),
+        "schedule": (one_of("adaptive", "fixed"),), "desired_kl": (POSITIVE,),
+        "walking_desired_kl": (NON_NEGATIVE,), "num_learning_epochs": (at_least(1),),
         "num_mini_batches": (at_least(1),), "clip_param": (POSITIVE,), "entropy_coef": (NON_NEGATIVE,),
         "gamma": (FRACTION,), "lam": (FRACTION,), "value_loss_coef": (NON_NEGATIVE,), "max_grad_norm": (POSITIVE,),
         "compile_mode": (one_of("", "default", "reduce-overhead", "max-autotune", "max-autotune-no-cudagraphs"),),

@@ -185,7 +185,8 @@ class Trainer:
             device = f"cuda:{rank.rank % rank.local_world_size}" if task.device == "cuda" else task.device
             local = dataclasses.replace(task, num_envs=task.num_envs // rank.world_size, num_threads=threads,
                                         seed=task.seed + _RANK_SEED_STRIDE * rank.rank, device=device)
-        if loaded is not None or parent is not None:
+        start = loaded if loaded is not None else parent  # the checkpoint this run starts from, if any
+        if start is not None:
             # A policy that walks rarely falls, so episodes restarted together would stay in lock-step
             # and every iteration's batch would be one phase of them.
             local = dataclasses.replace(local, random_episode_start=True)
@@ -210,8 +211,6 @@ class Trainer:
             self.meta["command"] = loaded["meta"].get("command", "") + " && " + command
             if "init_from" in loaded["meta"]:
                 self.meta["init_from"] = loaded["meta"]["init_from"]
-            if "walking_bar" in loaded["meta"]:
-                self._walks()
         if parent is not None:
             self.alg.load(parent, None, True)
             pm = parent["meta"]
@@ -219,8 +218,8 @@ class Trainer:
                                       "command": pm.get("command", ""),
                                       **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
                                       "init_from": pm.get("init_from")}
-            if "walking_bar" in pm:  # a fine-tune refines a gait that walks from its first update on
-                self._walks()
+        if start is not None and "walking_bar" in start["meta"]:
+            self._walks()  # a resumed run, or a fine-tune of a gait that walks, refines it from here
         if rank.world_size > 1:
             self.alg.broadcast_parameters()
             torch.manual_seed(task.seed + _RANK_SEED_STRIDE * rank.rank)  # independent action noise
