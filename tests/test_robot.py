@@ -7,7 +7,6 @@ import torch
 from footfall.robot.spec import load_robot
 
 BRUCE = load_robot("bruce")
-from footfall.robot.urdf import urdf_text
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.mujoco_model import build_model
 from footfall.sim.pybullet_backend import PyBulletSim
@@ -19,10 +18,6 @@ def pybullet_sim():
     sim = PyBulletSim(BRUCE, 1)
     yield sim
     sim.close()
-
-
-def test_committed_urdf_is_generated_from_constants():
-    assert BRUCE.model_path.read_text() == urdf_text(), "run: python -m footfall.robot.urdf"
 
 
 def test_total_mass_matches_data_sheet():

@@ -87,7 +87,7 @@ def test_a_broken_description_is_a_one_line_error_naming_its_field(case, tmp_pat
 
 def test_an_unknown_robot_is_a_one_line_error(capsys):
     assert main(["robot", "check", "no_such_robot"]) == 2
-    assert "no such robot description (shipped: bruce)" in capsys.readouterr().err
+    assert "no such robot description (shipped: berkeley_humanoid, bruce)" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("robot", [BRUCE, load_robot(BIPED)], ids=["bruce-urdf", "biped-mjcf"])
@@ -151,13 +151,14 @@ def test_the_walking_bar_scales_by_froude_number():
 
 
 def test_an_mjcf_joint_a_urdf_cannot_hold_is_refused(tmp_path):
-    from footfall.robot.mjcf_to_urdf import mjcf_to_urdf
+    from footfall.robot.pybullet_model import source_urdf
 
-    xml = (BIPED / "biped.xml").read_text().replace('<joint name="knee_r" class="leg" range="-2.0 0.1"/>',
-                                                    '<joint name="knee_r" class="leg" range="-2.0 0.1" pos="0 0 0.01"/>')
-    (tmp_path / "bad.xml").write_text(xml)
+    folder = _biped_copy(tmp_path)
+    xml = (folder / "biped.xml").read_text().replace('<joint name="knee_r" class="leg" range="-2.0 0.1"/>',
+                                                     '<joint name="knee_r" class="leg" range="-2.0 0.1" pos="0 0 0.01"/>')
+    (folder / "biped.xml").write_text(xml)
     with pytest.raises(RobotError, match="joint 'knee_r' is away from its body's origin"):
-        mjcf_to_urdf(tmp_path / "bad.xml")
+        source_urdf(load_robot(folder))
 
 
 def test_another_robot_trains_and_its_checkpoint_names_it(tmp_path, capsys):

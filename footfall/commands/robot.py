@@ -1,4 +1,5 @@
-"""`footfall robot check NAME|PATH`: is a robot description ready to train on?"""
+"""`footfall robot check NAME|PATH`: is a robot description ready to train on?
+`footfall robot fetch NAME|PATH`: get a robot's model files from where they are published."""
 
 from __future__ import annotations
 
@@ -24,9 +25,32 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if problems else 0
 
 
+def _fetch(args: argparse.Namespace) -> int:
+    from footfall.errors import RobotError
+    from footfall.robot.fetch import fetch
+    from footfall.robot.locate import cache_dir
+    from footfall.robot.spec import load_robot, robot_source
+
+    name, source = robot_source(args.robot)
+    if source is None:
+        raise RobotError(f"{args.robot}: its robot.toml has no [source]: its model is not published for fetching")
+    done = fetch(source, cache_dir(name), args.base_url)
+    for file in done.fetched:
+        print(f"  fetched {file}")
+    for file in done.present:
+        print(f"  present {file}")
+    for why in dict.fromkeys(why for _, why in done.skipped):
+        files = [file for file, reason in done.skipped if reason == why]
+        print(f"  skipped {len(files)} optional (the model loads without them; the source: {why}): {', '.join(files)}")
+    robot = load_robot(args.robot)
+    print(f"{name}: {len(done.fetched)} fetched, {len(done.present)} already there, {len(done.skipped)} optional "
+          f"skipped in {done.folder}; the model in use: {robot.model_path}")
+    return 0
+
+
 def add_parser(sub) -> None:
-    p = sub.add_parser("robot", help="check a robot description (docs/robots.md)",
-                       description="Robot descriptions: a robot.toml beside the robot's URDF or MJCF.")
+    p = sub.add_parser("robot", help="check a robot description, fetch its model (docs/robots.md)",
+                       description="Robot descriptions: a robot.toml that names the robot's URDF or MJCF.")
     actions = p.add_subparsers(dest="action", required=True, metavar="ACTION")
     check = actions.add_parser("check", help="compare the model in MuJoCo and PyBullet and stand it for 2 s",
                                description="Loads the robot's model in MuJoCo and in PyBullet, compares every "
@@ -35,5 +59,21 @@ def add_parser(sub) -> None:
                                            "its PD gains for 2 s in both. Prints what is wrong; exit status 1 if "
                                            "anything is, 2 for a description that cannot be read.",
                                epilog="Example: `footfall robot check bruce`.")
-    check.add_argument("robot", help="a shipped robot's name (bruce), a robot.toml or its folder")
+    check.add_argument("robot", help="a shipped robot's name (bruce, berkeley_humanoid), a robot.toml or its folder")
     check.set_defaults(func=_check)
+    fetch = actions.add_parser("fetch", help="download the robot's model files into the user cache",
+                               description="Downloads the files that the robot's [source] names (its base URL, "
+                                           "pinned commit and folder) into the user cache, "
+                                           "$XDG_CACHE_HOME/footfall/robots/NAME (~/.cache/... without it), where "
+                                           "--robot NAME finds them. Each file is checked against its sha256 and "
+                                           "renamed into place only then; files already there with their hash "
+                                           "are kept, and a transfer cut short is continued on the next fetch. "
+                                           "Optional files (visual meshes) are skipped where the source lacks "
+                                           "them. Exit status 2, nothing kept, on a wrong hash or a source that "
+                                           "cannot be reached.",
+                               epilog="Example: `footfall robot fetch berkeley_humanoid`.")
+    fetch.add_argument("robot", help="a shipped robot's name (berkeley_humanoid), a robot.toml or its folder")
+    fetch.add_argument("--base-url", metavar="URL", default=None,
+                       help="fetch from this folder instead of the source's {base_url}/{commit}/{folder}: a mirror "
+                            "holding the same files at the same paths")
+    fetch.set_defaults(func=_fetch)

@@ -59,7 +59,7 @@ def read_checkpoint(path: str | Path) -> dict:
 def robot_record(robot: RobotSpec) -> dict:
     """What a checkpoint records of its robot: the name, where its description was (a shipped robot
     by its name, so that the record holds on every install), and its hash."""
-    folder = robot.model_path.parent
+    folder = robot.description_path.parent
     shipped = folder.parent == ROBOTS_DIR
     return {"name": robot.name, "description": robot.name if shipped else str(folder), "digest": robot.digest}
 
@@ -75,9 +75,9 @@ def checkpoint_robot(meta: dict, source: str | Path, robot: RobotSpec | None = N
         except RobotError:
             try:
                 robot = load_robot(record.get("description", record["name"]))
-            except RobotError:
-                raise PolicyError(f"{source} was trained for robot {record['name']!r}, whose description is not "
-                                  f"found (looked for {record.get('description', record['name'])})") from None
+            except RobotError as err:  # no such description, or its model is not found: say which
+                raise PolicyError(f"{source} was trained for robot {record['name']!r}, which cannot be loaded: "
+                                  f"{err}") from None
     if robot.name != record["name"]:
         raise PolicyError(f"{source} was trained for robot {record['name']!r}, not {robot.name!r}")
     if record.get("digest", robot.digest) != robot.digest:
@@ -124,8 +124,11 @@ class Policy:
     def planner_config(self, overrides: dict | None = None):
         """The planner's config as trained, with `overrides` (field -> value) replaced: an
         evaluation's explicit choice, never written back into the metadata."""
-        recorded = {"hold_position": False, **self.record.planner_config}  # policies from before the hold trained without it
-        cfg = planner_config_class(self.planner)(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
+        cls = planner_config_class(self.planner)
+        recorded = dict(self.record.planner_config)
+        if "hold_position" in {f.name for f in dataclasses.fields(cls)}:
+            recorded.setdefault("hold_position", False)  # policies from before the hold trained without it
+        cfg = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
         return dataclasses.replace(cfg, **(overrides or {}))
 
     def physics_config(self) -> PhysicsConfig:

@@ -1,4 +1,4 @@
-"""Roll-pitch-yaw angles of URDF origins (fixed axes x, y, z: R = Rz Ry Rx)."""
+"""Roll-pitch-yaw angles of URDF origins (fixed axes x, y, z: R = Rz Ry Rx), and turns about an axis."""
 
 from __future__ import annotations
 
@@ -23,3 +23,10 @@ def matrix_to_rpy(m: np.ndarray) -> tuple[float, float, float]:
         roll = 0.0
         yaw = np.arctan2(-m[0, 1], m[1, 1])
     return float(roll), float(pitch), float(yaw)
+
+
+def axis_angle_to_matrix(axis, angle_rad: float) -> np.ndarray:
+    """The rotation by `angle_rad` about the unit vector `axis` (Rodrigues)."""
+    x, y, z = axis
+    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    return np.eye(3) + np.sin(angle_rad) * k + (1 - np.cos(angle_rad)) * (k @ k)

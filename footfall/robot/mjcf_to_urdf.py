@@ -1,11 +1,12 @@
 """An MJCF robot as URDF, for simulators that read URDF only (PyBullet): one source of truth, the
-MJCF, compiled by MuJoCo (defaults, classes and orientations resolved) and written back out.
+MJCF, prepared as for MuJoCo (robot/model_spec.py), compiled by MuJoCo (defaults, classes and
+orientations resolved) and written back out.
 
 What carries over: every body as a link (mass, centre of mass, principal inertia and its frame),
 every hinge as a revolute joint (axis, limits, damping, friction, effort limit), other bodies
 welded, and collision geoms that are primitives (box, sphere, cylinder, capsule). Visual-only
-geoms and meshes are left out. An MJCF that a URDF cannot say is refused with a RobotError: a body
-with several joints, a joint away from its body's origin, a slide or ball joint.
+geoms are left out. An MJCF that a URDF cannot say is refused with a RobotError: a body with
+several joints, a joint away from its body's origin, a slide or ball joint, a collision mesh.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from footfall.errors import RobotError
 from footfall.robot.geometry import matrix_to_rpy
+from footfall.robot.model_spec import compile_spec
 
 
 def _f(v) -> str:
@@ -46,16 +48,19 @@ def _geometry(m: mujoco.MjModel, g: int) -> str | None:
     return None
 
 
-def _link(m: mujoco.MjModel, b: int) -> str:
+def _link(m: mujoco.MjModel, b: int, source: Path) -> str:
     name = m.body(b).name
     lines = [f'  <link name="{name}">',
              f'    <inertial>{_origin(m.body_ipos[b], m.body_iquat[b])}<mass value="{m.body_mass[b]:.9g}"/>'
              f'<inertia ixx="{m.body_inertia[b][0]:.9g}" ixy="0" ixz="0" iyy="{m.body_inertia[b][1]:.9g}" iyz="0" '
              f'izz="{m.body_inertia[b][2]:.9g}"/></inertial>']
     for g in np.flatnonzero(m.geom_bodyid == b):
+        if not (m.geom_contype[g] or m.geom_conaffinity[g]):
+            continue  # visual only
         geometry = _geometry(m, g)
-        if geometry is None or not (m.geom_contype[g] or m.geom_conaffinity[g]):
-            continue  # meshes and visual-only geoms
+        if geometry is None:
+            raise RobotError(f"{source}: body {name!r} collides with a {mujoco.mjtGeom(m.geom_type[g]).name[7:].lower()} "
+                             f"geom; the URDF for PyBullet holds primitives only (box, sphere, cylinder, capsule)")
         lines.append(f'    <collision name="{m.geom(g).name or f"{name}_{g}"}">'
                      f'{_origin(m.geom_pos[g], m.geom_quat[g])}<geometry>{geometry}</geometry></collision>')
     lines.append("  </link>")
@@ -83,31 +88,16 @@ def _joint(m: mujoco.MjModel, b: int, source: Path) -> str:
             f'<dynamics damping="{m.dof_damping[dof]:.9g}" friction="{m.dof_frictionloss[dof]:.9g}"/></joint>')
 
 
-def without_meshes(spec: mujoco.MjSpec) -> mujoco.MjSpec:
-    """The spec without mesh assets and mesh geoms: meshes are visual here, and a model must load
-    without its mesh files (both simulators' models are built from the same spec)."""
-    for geom in list(spec.geoms):
-        if geom.type == mujoco.mjtGeom.mjGEOM_MESH:
-            spec.delete(geom)
-    for mesh in list(spec.meshes):
-        spec.delete(mesh)
-    return spec
-
-
-def mjcf_to_urdf(path: str | Path) -> str:
-    """The URDF text of the robot in the MJCF at `path` (its root body is the URDF's root link)."""
-    path = Path(path)
-    spec = without_meshes(mujoco.MjSpec.from_file(str(path)))
-    try:
-        m = spec.compile()
-    except ValueError as err:
-        raise RobotError(f"{path}: MuJoCo cannot compile it ({err})") from None
+def mjcf_to_urdf(spec: mujoco.MjSpec, source: Path) -> str:
+    """The URDF text of the robot in `spec`, read from the MJCF `source` (its root body is the URDF's
+    root link)."""
+    m = compile_spec(spec, source)
     roots = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
     if len(roots) != 1:
-        raise RobotError(f"{path}: needs one root body under the world, found {len(roots)}")
-    parts = ['<?xml version="1.0"?>', f"<!-- Converted by footfall.robot.mjcf_to_urdf from {path.name}. -->",
-             f'<robot name="{m.names[:m.names.index(0)].decode() or path.stem}">']
-    parts += [_link(m, b) for b in range(1, m.nbody)]
-    parts += [_joint(m, b, path) for b in range(1, m.nbody) if b not in roots]
+        raise RobotError(f"{source}: needs one root body under the world, found {len(roots)}")
+    parts = ['<?xml version="1.0"?>', f"<!-- Converted by footfall.robot.mjcf_to_urdf from {source.name}. -->",
+             f'<robot name="{m.names[:m.names.index(0)].decode() or source.stem}">']
+    parts += [_link(m, b, source) for b in range(1, m.nbody)]
+    parts += [_joint(m, b, source) for b in range(1, m.nbody) if b not in roots]
     parts.append("</robot>")
     return "\n".join(parts) + "\n"

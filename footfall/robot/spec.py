@@ -1,7 +1,8 @@
-"""A robot as the walking task sees it: `RobotSpec`, read from one TOML file beside the robot's
-model file (docs/robots.md). The model file holds the dynamics; the description holds the facts a
-model cannot: which joints the policy drives and in what order, their gains, the legs, the sole,
-the nominal pose, the mirror map, the footstep geometry and the motor constants.
+"""A robot as the walking task sees it: `RobotSpec`, read from one TOML file, `robot.toml`
+(docs/robots.md), that names the robot's model file (found beside it or elsewhere: robot/locate.py).
+The model file holds the dynamics; the description holds the facts a model cannot: which joints
+the policy drives and in what order, their gains, the legs, the sole, the nominal pose, the mirror
+map, the joints held still, the footstep geometry, the motor constants and where the model comes from.
 
 Every field is checked on loading; an error names the file and the field in one line. The
 description's hash goes into every checkpoint, so a policy runs only on the robot it learnt.
@@ -12,11 +13,12 @@ from __future__ import annotations
 import hashlib
 import math
 import tomllib
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 from footfall.errors import RobotError
+from footfall.robot.locate import find_model
+from footfall.robot.model_xml import model_names, read_model
 
 ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
 DESCRIPTION_FILE = "robot.toml"
@@ -43,29 +45,36 @@ class Leg:
     hip_m: tuple[float, float, float]  # the hip centre in the base frame
 
 
+Vector = tuple[float, float, float]
+
+
 @dataclass(frozen=True)
 class Sole:
-    """The foot's sole in the foot body's frame: `depth_m` below the ankle along `down_axis`,
-    reaching `toe_m` ahead and `heel_m` behind along `forward_axis`, `width_m` across."""
+    """The foot's sole in the foot body's frame: a plane `depth_m` below the ankle (the frame's
+    origin) along `down`, reaching `toe_m` ahead and `heel_m` behind along `forward`, `width_m`
+    across. `down` and `forward` are perpendicular unit vectors of any direction: the sole's frame
+    (x forward, y left, z up) may be rotated in the foot body's."""
 
-    down_axis: str  # one of AXES
-    forward_axis: str
+    down: Vector
+    forward: Vector
     depth_m: float
     toe_m: float
     heel_m: float
     width_m: float
-    contact_radius_m: float  # of the contact spheres of a line foot (BRUCE's model file)
-
-    def vector(self, down_m: float, forward_m: float) -> tuple[float, float, float]:
-        """A point in the foot body's frame, from its distances along the down and forward axes."""
-        v = [0.0, 0.0, 0.0]
-        for axis, length in ((self.down_axis, down_m), (self.forward_axis, forward_m)):
-            i, sign = AXES[axis]
-            v[i] += sign * length
-        return tuple(v)
+    contact_radius_m: float | None = None  # of the contact spheres of a line foot, where its model has them
 
     @property
-    def point_m(self) -> tuple[float, float, float]:
+    def left(self) -> Vector:
+        """up x forward, up = -down: the sole frame's y axis."""
+        (dx, dy, dz), (fx, fy, fz) = self.down, self.forward
+        return (dz * fy - dy * fz, dx * fz - dz * fx, dy * fx - dx * fy)
+
+    def vector(self, down_m: float, forward_m: float) -> Vector:
+        """A point in the foot body's frame, from its distances along the down and forward axes."""
+        return tuple(down_m * d + forward_m * f for d, f in zip(self.down, self.forward))
+
+    @property
+    def point_m(self) -> Vector:
         """The point reported as the foot's position: under the ankle, on the sole."""
         return self.vector(self.depth_m, 0.0)
 
@@ -79,8 +88,24 @@ class Steps:
 
 
 @dataclass(frozen=True)
+class Source:
+    """Where the model's files are published: `{base_url}/{commit}/{folder}/{file}`, each of `files`
+    with its sha256; `optional` files (visual meshes) are fetched where the source has them."""
+
+    base_url: str
+    commit: str
+    folder: str
+    files: tuple[tuple[str, str], ...]  # (path relative to the folder, sha256)
+    optional: tuple[str, ...]
+
+    def url(self, file: str) -> str:
+        return "/".join(part.strip("/") for part in (self.base_url, self.commit, self.folder, file) if part)
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     name: str
+    description_path: Path  # the robot.toml
     model_path: Path
     total_mass_kg: float
     base_body: str
@@ -90,6 +115,7 @@ class RobotSpec:
     legs: tuple[Leg, Leg]  # right, left
     mirror_index: tuple[int, ...]  # joint k's counterpart on the other leg
     mirror_sign: tuple[float, ...]  # -1 where a joint's angle changes sign in the mirror image
+    locked_rad: tuple[tuple[str, float], ...]  # (joint, angle): model joints outside the legs, held still
     sole: Sole
     steps: Steps
     min_base_height_m: float
@@ -97,7 +123,7 @@ class RobotSpec:
     max_push_velocity_mps: float  # the largest push worth asking for, as the base's velocity change
     torque_constant_nm_per_a: float
     winding_resistance_ohm: float
-    digest: str  # sha256 of the description file and the model file
+    digest: str  # sha256 of the description file and the model's files (an MJCF's includes too)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -159,13 +185,34 @@ def robot_path(name_or_path: str | Path) -> Path:
     return path
 
 
-def load_robot(name_or_path: str | Path = "bruce") -> RobotSpec:
+def _read(name_or_path: str | Path) -> tuple[Path, dict, "_Fields"]:
     path = robot_path(name_or_path)
     try:
         raw = tomllib.loads(path.read_text())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise RobotError(f"{path}: not a TOML file ({err})") from None
-    return _parse(raw, path)
+    f = _Fields(path)
+    _check_keys(f, raw)
+    return path, raw, f
+
+
+def load_robot(name_or_path: str | Path = "bruce") -> RobotSpec:
+    path, raw, f = _read(name_or_path)
+    return _parse(f, raw, path)
+
+
+def robot_source(name_or_path: str | Path) -> tuple[str, Source | None]:
+    """(the robot's name, where its model's files are published), read without the model file."""
+    _, raw, f = _read(name_or_path)
+    return _name(f, raw), _source(f, raw)
+
+
+def _name(f: "_Fields", raw: dict) -> str:
+    """The robot's name: a folder's name in the model's search path and the cache (robot/locate.py)."""
+    name = f.get(raw, "name", "name", str)
+    if not name or name.startswith(".") or not all(c.isalnum() or c in "_-." for c in name):
+        f.fail("name", f"{name!r} must be letters, digits, _, - and . (it names a folder), not starting with .")
+    return name
 
 
 class _Fields:
@@ -207,19 +254,22 @@ class _Fields:
 _GAINS = {"kp_nm_per_rad", "kd_nms_per_rad", "armature_kgm2", "torque_limit_nm"}
 _KNOWN = {
     "": {"name", "model", "total_mass_kg", "base_body", "nominal_base_height_m", "walking_base_height_m",
-         "joint_defaults", "joints", "mirror", "legs", "sole", "steps", "terminations", "pushes", "motors"},
+         "joint_defaults", "joints", "mirror", "legs", "sole", "locked_rad", "steps", "terminations", "pushes",
+         "motors", "source"},
     "joint_defaults": _GAINS, "joints": _GAINS | {"name", "limit_rad", "nominal_rad"}, "mirror": {"pairs", "negated"},
     "legs": {"side", "joints", "knee_body", "foot_body", "hip_m"},
-    "sole": {"down_axis", "forward_axis", "depth_m", "toe_m", "heel_m", "width_m", "contact_radius_m"},
+    "sole": {"down_axis", "forward_axis", "quat_wxyz", "depth_m", "toe_m", "heel_m", "width_m", "contact_radius_m"},
     "steps": {"l_max_m", "nominal_width_m", "min_width_m", "reach_m"},
     "terminations": {"min_base_height_m", "min_knee_height_m"}, "pushes": {"max_velocity_mps"},
     "motors": {"torque_constant_nm_per_a", "winding_resistance_ohm"},
+    "source": {"base_url", "commit", "folder", "files", "optional"},
 }
+_NAMED = {"locked_rad"}  # tables keyed by the model's names, not by fields
 
 
 def _check_keys(f: _Fields, raw: dict) -> None:
     """A key this format does not have is a typo: refused, not ignored."""
-    tables = [("", raw)] + [(k, v) for k, v in raw.items() if isinstance(v, dict)]
+    tables = [("", raw)] + [(k, v) for k, v in raw.items() if isinstance(v, dict) and k not in _NAMED]
     tables += [(f"{k}[{i}]", t) for k, v in raw.items() if isinstance(v, list) for i, t in enumerate(v)
                if isinstance(t, dict)]
     for where, table in tables:
@@ -229,17 +279,17 @@ def _check_keys(f: _Fields, raw: dict) -> None:
                 f.fail(f"{where}.{key}" if where else key, "not a field of a robot description (docs/robots.md)")
 
 
-def _parse(raw: dict, path: Path) -> RobotSpec:
-    f = _Fields(path)
-    _check_keys(f, raw)
-    model_path = (path.parent / f.get(raw, "model", "model", str)).resolve()
-    if not model_path.is_file():
-        f.fail("model", f"{model_path} does not exist")
+def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
+    name = _name(f, raw)
+    source = _source(f, raw)
+    model = f.get(raw, "model", "model", str)
+    fetch_as = None if source is None else name if path.parent.parent == ROBOTS_DIR else str(path)
+    model_path = find_model(path, name, model, fetch_as)
     defaults = f.get(raw, "joint_defaults", "joint_defaults", dict, default={})
     joints = []
     for k, table in enumerate(f.get(raw, "joints", "joints", list)):
-        name = f.get(table, "name", f"joints[{k}].name", str)
-        where = f"joints[{k}] ({name})"
+        joint_name = f.get(table, "name", f"joints[{k}].name", str)
+        where = f"joints[{k}] ({joint_name})"
         value = {**defaults, **table}
         limit = f.vector(value, "limit_rad", f"{where}.limit_rad", 2)
         if limit[0] >= limit[1]:
@@ -247,7 +297,7 @@ def _parse(raw: dict, path: Path) -> RobotSpec:
         nominal = f.get(value, "nominal_rad", f"{where}.nominal_rad")
         if not limit[0] <= nominal <= limit[1]:
             f.fail(f"{where}.nominal_rad", f"{nominal:g} is outside limit_rad")
-        joints.append(Joint(name, limit, nominal, f.positive(value, "kp_nm_per_rad", f"{where}.kp_nm_per_rad"),
+        joints.append(Joint(joint_name, limit, nominal, f.positive(value, "kp_nm_per_rad", f"{where}.kp_nm_per_rad"),
                             f.get(value, "kd_nms_per_rad", f"{where}.kd_nms_per_rad"),
                             f.get(value, "armature_kgm2", f"{where}.armature_kgm2"),
                             f.positive(value, "torque_limit_nm", f"{where}.torque_limit_nm")))
@@ -268,30 +318,30 @@ def _parse(raw: dict, path: Path) -> RobotSpec:
                         f.vector(table, "hip_m", f"legs[{k}].hip_m", 3)))
     if sorted(legs[0].joints + legs[1].joints) != sorted(names):
         f.fail("legs", "the two legs' joints must be the joints, each once")
-    mirror_index, mirror_sign = _mirror(f, f.get(raw, "mirror", "mirror", dict), names)
-    sole_raw = f.get(raw, "sole", "sole", dict)
-    axes = [f.get(sole_raw, key, f"sole.{key}", str) for key in ("down_axis", "forward_axis")]
-    for key, axis in zip(("down_axis", "forward_axis"), axes):
-        if axis not in AXES:
-            f.fail(f"sole.{key}", f"{axis!r} is not one of {', '.join(AXES)}")
-    if AXES[axes[0]][0] == AXES[axes[1]][0]:
-        f.fail("sole.forward_axis", "must be another axis than sole.down_axis")
-    sole = Sole(*axes, *(f.positive(sole_raw, k, f"sole.{k}") for k in ("depth_m", "toe_m", "heel_m", "width_m",
-                                                                         "contact_radius_m")))
+    mirror_index, mirror_sign = _mirror(f, f.get(raw, "mirror", "mirror", dict), names, legs)
+    locked_raw = f.get(raw, "locked_rad", "locked_rad", dict, default={})
+    locked = {joint: f.get(locked_raw, joint, f"locked_rad.{joint}") for joint in locked_raw}
+    for joint in locked:
+        if joint in names:
+            f.fail(f"locked_rad.{joint}", "a driven joint cannot be locked")
+    sole = _sole(f, f.get(raw, "sole", "sole", dict))
     steps_raw = f.get(raw, "steps", "steps", dict)
     steps = Steps(*(f.positive(steps_raw, k, f"steps.{k}") for k in ("l_max_m", "nominal_width_m", "min_width_m",
                                                                      "reach_m")))
     term = f.get(raw, "terminations", "terminations", dict)
     motors = f.get(raw, "motors", "motors", dict)
-    _check_names(f, model_path, raw.get("base_body"), names, legs)
-    digest = hashlib.sha256(path.read_bytes() + b"\0" + model_path.read_bytes()).hexdigest()
+    tree, model_files = read_model(model_path)
+    _check_names(f, model_path, model_names(tree), raw.get("base_body"), names, legs, list(locked))
+    # the model file alone hashes as before includes were followed
+    digest = hashlib.sha256(b"\0".join([path.read_bytes()] + [p.read_bytes() for p in model_files])).hexdigest()
     return RobotSpec(
-        name=f.get(raw, "name", "name", str), model_path=model_path,
+        name=name, description_path=path, model_path=model_path,
         total_mass_kg=f.positive(raw, "total_mass_kg", "total_mass_kg"),
         base_body=f.get(raw, "base_body", "base_body", str),
         nominal_base_height_m=f.positive(raw, "nominal_base_height_m", "nominal_base_height_m"),
         walking_base_height_m=f.positive(raw, "walking_base_height_m", "walking_base_height_m"),
         joints=tuple(joints), legs=tuple(legs), mirror_index=mirror_index, mirror_sign=mirror_sign,
+        locked_rad=tuple(locked.items()),
         sole=sole, steps=steps,
         min_base_height_m=f.positive(term, "min_base_height_m", "terminations.min_base_height_m"),
         min_knee_height_m=f.positive(term, "min_knee_height_m", "terminations.min_knee_height_m"),
@@ -302,31 +352,86 @@ def _parse(raw: dict, path: Path) -> RobotSpec:
         digest=digest)
 
 
-def model_names(model_path: Path) -> tuple[set[str], set[str]]:
-    """(bodies, joints) named in a URDF (links) or an MJCF (bodies), read as XML: no simulator."""
-    try:
-        root = ET.parse(model_path).getroot()
-    except ET.ParseError as err:
-        raise RobotError(f"{model_path}: not an XML model file ({err})") from None
-    body_tag = "link" if root.tag == "robot" else "body"
-    return ({e.get("name") for e in root.iter(body_tag)}, {e.get("name") for e in root.iter("joint")})
+def _unit(f: _Fields, v: tuple[float, ...], field: str) -> Vector:
+    norm = math.sqrt(sum(x * x for x in v))
+    if norm < 1e-9:
+        f.fail(field, "is the zero vector")
+    return tuple(x / norm for x in v)
 
 
-def _check_names(f: _Fields, model_path: Path, base_body, joints: list[str], legs: list[Leg]) -> None:
-    bodies, model_joints = model_names(model_path)
+def _direction(f: _Fields, table: dict, key: str) -> Vector:
+    """An axis of the foot body's frame ("+x" ... "-z") or any direction (3 numbers), as a unit vector."""
+    field = f"sole.{key}"
+    if isinstance(table.get(key), list):
+        return _unit(f, f.vector(table, key, field, 3), field)
+    value = f.get(table, key, field, str)
+    if value not in AXES:
+        f.fail(field, f"{value!r} is not one of {', '.join(AXES)} or 3 numbers")
+    i, sign = AXES[value]
+    return tuple(sign if k == i else 0.0 for k in range(3))
+
+
+def _sole(f: _Fields, table: dict) -> Sole:
+    """The sole's frame from `quat_wxyz` (the sole frame, x forward and z up, in the foot body's
+    frame) or from `down_axis` and `forward_axis`."""
+    if "quat_wxyz" in table:
+        if "down_axis" in table or "forward_axis" in table:
+            f.fail("sole.quat_wxyz", "give quat_wxyz or down_axis and forward_axis, not both")
+        w, x, y, z = _unit(f, f.vector(table, "quat_wxyz", "sole.quat_wxyz", 4), "sole.quat_wxyz")
+        forward = (1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y))
+        up = (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
+        down = tuple(-u for u in up)
+    else:
+        down, forward = _direction(f, table, "down_axis"), _direction(f, table, "forward_axis")
+        along = sum(d * v for d, v in zip(down, forward))
+        if abs(along) > 1e-3:  # 0.06 deg from perpendicular: what a model file's rounded numbers allow
+            f.fail("sole.forward_axis", "must be perpendicular to sole.down_axis")
+        # exactly perpendicular (an axis pair stays as it is: 0 along)
+        forward = _unit(f, tuple(v - along * d for v, d in zip(forward, down)), "sole.forward_axis")
+    radius = f.positive(table, "contact_radius_m", "sole.contact_radius_m") if "contact_radius_m" in table else None
+    return Sole(down, forward, *(f.positive(table, k, f"sole.{k}") for k in ("depth_m", "toe_m", "heel_m", "width_m")),
+                contact_radius_m=radius)
+
+
+def _source(f: _Fields, raw: dict) -> Source | None:
+    if "source" not in raw:
+        return None
+    table = f.get(raw, "source", "source", dict)
+    files = f.get(table, "files", "source.files", dict)
+    optional = f.get(table, "optional", "source.optional", list, default=[])
+    for file in [*files, *optional]:
+        if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts or not file:
+            f.fail("source.files", f"{file!r} is not a path inside the source's folder")
+    for file, digest in files.items():
+        if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+            f.fail(f"source.files.{file}", f"{digest!r} is not a sha256 (64 lowercase hex digits)")
+    if f.get(raw, "model", "model", str) not in files:
+        f.fail("source.files", f"must hold the model file {raw['model']}")
+    return Source(f.get(table, "base_url", "source.base_url", str), f.get(table, "commit", "source.commit", str),
+                  f.get(table, "folder", "source.folder", str, default=""), tuple(files.items()), tuple(optional))
+
+
+def _check_names(f: _Fields, model_path: Path, model: tuple[set[str], set[str]], base_body, joints: list[str],
+                 legs: list[Leg], locked: list[str]) -> None:
+    bodies, model_joints = model
     if base_body not in bodies:
         f.fail("base_body", f"{base_body!r} is not a body of {model_path.name}")
     for k, joint in enumerate(joints):
         if joint not in model_joints:
             f.fail(f"joints[{k}].name", f"{joint!r} is not a joint of {model_path.name}")
+    for joint in locked:
+        if joint not in model_joints:
+            f.fail(f"locked_rad.{joint}", f"{joint!r} is not a joint of {model_path.name}")
     for k, leg in enumerate(legs):
         for key in ("knee_body", "foot_body"):
             if getattr(leg, key) not in bodies:
                 f.fail(f"legs[{k}].{key}", f"{getattr(leg, key)!r} is not a body of {model_path.name}")
 
 
-def _mirror(f: _Fields, table: dict, names: list[str]) -> tuple[tuple[int, ...], tuple[float, ...]]:
-    """The mirror map as (index, sign) over the joints: mirrored[k] = sign[k] * joints[index[k]]."""
+def _mirror(f: _Fields, table: dict, names: list[str], legs: list[Leg]) -> tuple[tuple[int, ...], tuple[float, ...]]:
+    """The mirror map as (index, sign) over the joints: mirrored[k] = sign[k] * joints[index[k]].
+    Every joint is a leg's and pairs with its counterpart on the other leg."""
+    side = {joint: leg.side for leg in legs for joint in leg.joints}
     other: dict[str, str] = {}
     for k, pair in enumerate(f.get(table, "pairs", "mirror.pairs", list)):
         if not isinstance(pair, list) or len(pair) != 2:
@@ -337,11 +442,16 @@ def _mirror(f: _Fields, table: dict, names: list[str]) -> tuple[tuple[int, ...],
             if other.get(a, b) != b:
                 f.fail(f"mirror.pairs[{k}]", f"{a!r} is paired twice: the map is not an involution")
             other[a] = b
+        if side[pair[0]] == side[pair[1]]:
+            f.fail(f"mirror.pairs[{k}]", f"pairs two joints of the {side[pair[0]]} leg")
+    for name in names:
+        if name not in other:
+            f.fail("mirror.pairs", f"{name!r} is not paired: every leg joint needs its counterpart on the other leg")
     negated = f.get(table, "negated", "mirror.negated", list, default=[])
     for name in negated:
         if name not in names:
             f.fail("mirror.negated", f"{name!r} is not in joints")
-        if other.get(name, name) not in negated:
+        if other[name] not in negated:
             f.fail("mirror.negated", f"{name!r} changes sign but its counterpart {other[name]!r} does not")
-    index = tuple(names.index(other.get(n, n)) for n in names)  # a joint on the mid-plane maps onto itself
+    index = tuple(names.index(other[n]) for n in names)
     return index, tuple(-1.0 if n in negated else 1.0 for n in names)

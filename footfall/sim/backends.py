@@ -12,6 +12,7 @@ from footfall.sim.physics import PhysicsConfig
 from footfall.terrain import Terrain
 
 BACKENDS = ("mujoco", "warp", "pybullet")
+PYBULLET_TIMESTEP_S = 0.001  # the sim-to-sim check's own physics step, whatever a policy trained with
 
 
 def make_backend(name: str, robot: RobotSpec, num_envs: int, control_dt_s: float, physics: PhysicsConfig,
@@ -35,7 +36,7 @@ def make_backend(name: str, robot: RobotSpec, num_envs: int, control_dt_s: float
         from footfall.sim.pybullet_backend import PyBulletSim
 
         physics = physics.for_robot(robot)
-        return PyBulletSim(robot, num_envs, control_dt_s, kp_nm_per_rad=physics.kp_nm_per_rad,
+        return PyBulletSim(robot, num_envs, control_dt_s, PYBULLET_TIMESTEP_S, kp_nm_per_rad=physics.kp_nm_per_rad,
                            kd_nms_per_rad=physics.kd_nms_per_rad, ground_friction=physics.ground_friction,
                            terrain=terrain)
     raise UsageError(f"--backend {name!r}: expected one of {', '.join(BACKENDS)}")

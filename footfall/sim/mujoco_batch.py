@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from footfall.robot.spec import AXES, RobotSpec
+from footfall.robot.spec import RobotSpec
 from footfall.sim.mujoco_model import GROUND_GROUP, SOLE_SITES, build_model
 from footfall.sim.physics import PhysicsConfig
 from footfall.sim.state import RobotState
@@ -50,7 +50,7 @@ class MujocoBatch:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
         self.physics = physics = physics.for_robot(robot)
         self.robot = robot
-        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
+        self._sole_forward = torch.tensor(robot.sole.forward, dtype=torch.float32)  # in the foot frame
         self.num_envs = num_envs
         self.substeps = max(1, round(control_dt_s / physics.timestep_s))
         self.control_dt_s = self.substeps * physics.timestep_s
@@ -99,9 +99,9 @@ class MujocoBatch:
         q = torch.from_numpy(self._qpos64).float()  # the state rows are float64; copy to float32
         v = torch.from_numpy(self._qvel64).float()
         soles = self._site_xpos[:, self._sole_ids]
-        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 9), row-major: column c is (m[c], m[3 + c], m[6 + c])
-        c, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
-        foot_yaw = torch.atan2(sign * mats[..., 3 + c], sign * mats[..., c])
+        mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 9), row-major: row r is m[3 r: 3 r + 3]
+        f = self._sole_forward  # the sole's forward axis in the world: mats @ f
+        foot_yaw = torch.atan2((mats[..., 3:6] * f).sum(-1), (mats[..., 0:3] * f).sum(-1))
         return RobotState(
             base_pos=q[:, 0:3], base_quat=q[:, 3:7], base_lin_vel=v[:, 0:3], base_ang_vel=v[:, 3:6],
             joint_pos=q[:, self._qpos_adr], joint_vel=v[:, self._dof_adr], joint_torque=self._force,

@@ -1,9 +1,10 @@
 """Builds the MuJoCo model of a robot from its model file (URDF or MJCF) and its description.
 
-`mujoco.MjSpec` adds what the task needs beyond the file: the free joint, the ground (a plane or
-a terrain height field), rotor inertia, PD position actuators (torque clipped to each joint's
-limit), sole sites and foot touch sensors. An MJCF's own actuators, sensors and keyframes are
-replaced by these.
+The model file is read as it is (robot/model_spec.py: visual meshes that are absent dropped,
+locked joints welded, the file's own actuators, sensors and keyframes left out); `mujoco.MjSpec`
+adds what the task needs beyond the file: the free joint, the ground (a plane or a terrain height
+field), rotor inertia, PD position actuators (torque clipped to each joint's limit), sole sites
+and foot touch sensors.
 """
 
 from __future__ import annotations
@@ -11,8 +12,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from footfall.robot.mjcf_to_urdf import without_meshes
-from footfall.robot.spec import AXES, RobotSpec
+from footfall.robot.model_spec import compile_spec, model_spec
+from footfall.robot.spec import RobotSpec
 from footfall.sim.physics import PhysicsConfig
 from footfall.terrain import Terrain
 
@@ -57,9 +58,7 @@ def _add_ground(spec: mujoco.MjSpec, cfg: PhysicsConfig, terrain: Terrain | None
 
 def _load(robot: RobotSpec) -> mujoco.MjSpec:
     """The model file as an MjSpec without a free joint, actuators, sensors or keyframes of its own."""
-    spec = without_meshes(mujoco.MjSpec.from_file(str(robot.model_path)))
-    for element in [*spec.actuators, *spec.sensors, *spec.keys]:
-        spec.delete(element)
+    spec = model_spec(robot)
     for joint in spec.joints:
         if joint.type == mujoco.mjtJoint.mjJNT_FREE:
             spec.delete(joint)
@@ -108,7 +107,9 @@ def build_spec(robot: RobotSpec, cfg: PhysicsConfig = PhysicsConfig(), terrain: 
         zone.name = site_name + "_zone"
         zone.type = mujoco.mjtGeom.mjGEOM_BOX
         zone.pos = list(sole.vector(sole.depth_m - 0.006, (sole.toe_m - sole.heel_m) / 2))
-        zone.size = _zone_size(sole)
+        zone.quat = _sole_quat(sole)
+        # half-sizes along the sole's forward, left and up: its length plus 15 mm, its width, 12 mm
+        zone.size = [(sole.toe_m + sole.heel_m) / 2 + 0.015, sole.width_m / 2, 0.012]
         touch = spec.add_sensor()
         touch.name = site_name + "_touch"
         touch.type = mujoco.mjtSensor.mjSENS_TOUCH
@@ -117,18 +118,17 @@ def build_spec(robot: RobotSpec, cfg: PhysicsConfig = PhysicsConfig(), terrain: 
 
     key = spec.add_key()
     key.name = "home"
-    model = spec.compile()
+    model = compile_spec(spec, robot.model_path)
     key.qpos = home_qpos(robot, model)
     return spec
 
 
-def _zone_size(sole) -> list[float]:
-    """Half-sizes of the touch box along the foot frame's axes: 12 mm along down, the sole's
-    length plus 15 mm along forward, its width across."""
-    size = [sole.width_m / 2] * 3
-    size[AXES[sole.down_axis][0]] = 0.012
-    size[AXES[sole.forward_axis][0]] = (sole.toe_m + sole.heel_m) / 2 + 0.015
-    return size
+def _sole_quat(sole) -> np.ndarray:
+    """The sole's frame (x forward, y left, z up) in the foot body's frame."""
+    up = -np.asarray(sole.down)
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.column_stack([sole.forward, sole.left, up]).ravel())
+    return quat
 
 
 def home_qpos(robot: RobotSpec, model: mujoco.MjModel) -> np.ndarray:

@@ -18,7 +18,7 @@ import torch
 from torch import Tensor
 
 from footfall.robot.pybullet_model import pybullet_urdf
-from footfall.robot.spec import AXES, RobotSpec
+from footfall.robot.spec import RobotSpec
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
 
@@ -83,7 +83,7 @@ class PyBulletSim:
         self._nominal_kd = np.asarray(kd_nms_per_rad or robot.kd_nms_per_rad, dtype=np.float64)
         self._torque_limit_nm = np.asarray(robot.torque_limit_nm)
         self._sole_point_m = np.array(robot.sole.point_m)
-        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
+        self._sole_forward = np.array(robot.sole.forward)  # in the foot frame
         self.kp = np.tile(self._nominal_kp, (num_envs, 1))  # (N, J) per robot, randomisable
         self.kd = np.tile(self._nominal_kd, (num_envs, 1))
         self._ground_friction = ground_friction
@@ -144,11 +144,11 @@ class PyBulletSim:
         links = pb.getLinkStates(r, list(range(self._num_links)), computeForwardKinematics=True, physicsClientId=c)
         link_com = np.array([com] + [link[0] for link in links])
         feet, yaws = [], []
-        column, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
         for f in self._feet:
             frame_rot = np.array(pb.getMatrixFromQuaternion(links[f][5])).reshape(3, 3)
             feet.append(np.array(links[f][4]) + frame_rot @ self._sole_point_m)
-            yaws.append(np.arctan2(sign * frame_rot[1, column], sign * frame_rot[0, column]))
+            forward = frame_rot @ self._sole_forward  # the sole's forward axis in the world
+            yaws.append(np.arctan2(forward[1], forward[0]))
         force = [sum(pt[9] for pt in pb.getContactPoints(r, linkIndexA=f, physicsClientId=c)) for f in self._feet]
         return {
             "base_pos": base, "base_quat": _to_wxyz(quat_xyzw), "base_lin_vel": v_base,

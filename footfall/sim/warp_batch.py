@@ -17,7 +17,7 @@ import torch
 import warp as wp
 from torch import Tensor
 
-from footfall.robot.spec import AXES, RobotSpec
+from footfall.robot.spec import RobotSpec
 from footfall.sim.mujoco_model import GROUND_GROUP, SOLE_SITES, build_model
 from footfall.sim.physics import PhysicsConfig
 from footfall.sim.state import RobotState
@@ -37,11 +37,11 @@ class WarpBatch:
             raise ValueError(f"number of environments must be positive, got {num_envs}")
         physics = physics.for_robot(robot)
         self.physics, self.num_envs, self.robot = physics, num_envs, robot
-        self._forward_column, self._forward_sign = AXES[robot.sole.forward_axis]
         self.substeps = max(1, round(control_dt_s / physics.timestep_s))
         self.control_dt_s = self.substeps * physics.timestep_s
         self.num_threads = 1  # Warp schedules its own kernels; the argument is the C backend's
         self.device = torch.device(device)
+        self._sole_forward = torch.tensor(robot.sole.forward, dtype=torch.float32, device=self.device)  # foot frame
         self._wp_device = wp.get_device(str(self.device))
         self.model = mjm = build_model(robot, physics, terrain)
         assert all(mjm.body_rootid[1:] == mjm.body(robot.base_body).id), "one robot, every other body its own"
@@ -83,11 +83,12 @@ class WarpBatch:
     def state(self) -> RobotState:
         q, v = self._qpos, self._qvel
         mats = self._site_xmat[:, self._sole_ids]  # (N, 2, 3, 3)
-        c, sign = self._forward_column, self._forward_sign  # the sole's forward axis in the foot frame
+        f = self._sole_forward  # the sole's forward axis in the world: mats @ f
+        foot_yaw = torch.atan2((mats[..., 1, :] * f).sum(-1), (mats[..., 0, :] * f).sum(-1))
         return RobotState(
             base_pos=q[:, 0:3], base_quat=q[:, 3:7], base_lin_vel=v[:, 0:3], base_ang_vel=v[:, 3:6],
             joint_pos=q[:, self._qpos_adr], joint_vel=v[:, self._dof_adr], joint_torque=self._force,
-            foot_pos=self._site_xpos[:, self._sole_ids], foot_yaw=torch.atan2(sign * mats[..., 1, c], sign * mats[..., 0, c]),
+            foot_pos=self._site_xpos[:, self._sole_ids], foot_yaw=foot_yaw,
             foot_force_z=self._touch, com_pos=self._robot_com(),
             knee_height=self._xpos[:, self._knee_ids, 2],
         )
