@@ -2,7 +2,8 @@
 
 `add_fields(parser, TaskConfig(), prefix="")` adds `--num-envs`, `--rewards.contact-schedule`,
 `--randomization.friction LO HI`, ...; `apply_fields(args, cfg)` returns the config with the
-given flags replaced. Nested dataclasses get a dotted prefix; tuples take several values.
+given flags replaced. Nested dataclasses get a dotted prefix; tuples take several values. A dict
+of configs (TaskConfig.planners) gives each its key as the prefix: `--ls.hold-position`.
 """
 
 from __future__ import annotations
@@ -38,6 +39,10 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
         value = getattr(cfg, f.name)
         if dataclasses.is_dataclass(value):
             add_fields(parser, value, prefix + f.name + ".", default_text=default_text)
+            continue
+        if isinstance(value, dict):
+            for key, inner in value.items():
+                add_fields(parser, inner, prefix + key + ".", default_text=default_text)
             continue
         hint = hints[f.name]
         kwargs: dict = {"dest": _dest(prefix, f.name), "default": None, "metavar": "X"}
@@ -77,6 +82,9 @@ def apply_fields(args: argparse.Namespace, cfg, prefix: str = ""):
         value = getattr(cfg, f.name)
         if dataclasses.is_dataclass(value):
             changes[f.name] = apply_fields(args, value, prefix + f.name + ".")
+            continue
+        if isinstance(value, dict):
+            changes[f.name] = {key: apply_fields(args, inner, prefix + key + ".") for key, inner in value.items()}
             continue
         given = getattr(args, _dest(prefix, f.name), None)
         if given is not None:

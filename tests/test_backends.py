@@ -178,7 +178,7 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
     s = env.sim.state()
     sim = MujocoBatch(BRUCE, 2, cfg.controller.control_dt_s, cfg.physics_for(BRUCE), num_threads=1)
     sim.set_state(torch.arange(2), s.base_pos.clone(), s.base_quat.clone(), s.joint_pos.clone())
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls", cfg.ls), cfg.controller)
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", cfg.planners["ls"]), cfg.controller)
     ctrl.set_command(torch.arange(2), env.ctrl.cmd_vel.clone(), env.ctrl.step_duration_s.clone())
     ctrl.reset(torch.arange(2), sim.state())
     loop = ControlLoop(sim, ctrl, cfg.terminations)

@@ -66,7 +66,7 @@ def lateral_in_heading(target_xy, stance_xy, heading):
 
 
 def test_registry_and_errors():
-    assert PLANNERS == ("ls", "lipm")
+    assert tuple(PLANNERS) == ("ls", "lipm")
     assert isinstance(make_planner("ls"), LinearStepPlanner)
     assert isinstance(make_planner("lipm", LIPMConfig(step_width_m=0.2)), LIPMPlanner)
     assert make_planner("ls").name == "ls" and make_planner("lipm").name == "lipm"

@@ -94,7 +94,7 @@ def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(tra
         Trainer(_task(), TINY, run)
     with pytest.raises(PolicyError, match="planner"):
         Trainer(_task("lipm"), TINY, run, resume=True)
-    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls=LSConfig(regulator=True))
+    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, planners={"ls": LSConfig(regulator=True)})
     with pytest.raises(PolicyError, match="task.ls.regulator"):
         Trainer(regulated, TINY, run, resume=True)
     assert (run / CHECKPOINT).read_bytes() == before
@@ -390,6 +390,6 @@ def test_a_run_from_before_a_field_existed_resumes_at_that_fields_default_only(t
     old.parent.mkdir()
     torch.save(ckpt, old)
     Trainer(_task(), TINY, old.parent, resume=True)
-    hip = TaskConfig(planner="ls", num_envs=8, num_threads=1, ls=LSConfig(regulator=False, regulator_reading="hip"))
+    hip = TaskConfig(planner="ls", num_envs=8, num_threads=1, planners={"ls": LSConfig(regulator=False, regulator_reading="hip")})
     with pytest.raises(PolicyError, match="task.ls.regulator_reading"):
         Trainer(hip, TINY, old.parent, resume=True)

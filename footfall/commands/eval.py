@@ -11,7 +11,7 @@ from footfall.errors import CommandError, UsageError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.run import run_experiment
-from footfall.planners import LIPMConfig, LSConfig
+from footfall.planners import PLANNERS
 from footfall.policies import SHIPPED
 from footfall.validation import int_at_least
 
@@ -20,7 +20,7 @@ def _main(args: argparse.Namespace) -> int:
     module = EXPERIMENTS[args.experiment]
     try:
         cfg = apply_fields(args, module.Config(), "")
-        overrides = {"ls": given_fields(args, LSConfig(), "ls."), "lipm": given_fields(args, LIPMConfig(), "lipm.")}
+        overrides = {name: given_fields(args, entry.config_class(), f"{name}.") for name, entry in PLANNERS.items()}
         data = run_experiment(args.experiment, args.policy, args.sim, cfg, args.out, args.workers, overrides)
     except ValueError as err:  # impossible protocol or terrain values
         if isinstance(err, CommandError):
@@ -53,6 +53,7 @@ def add_parser(sub) -> None:
                        help="worker processes for PyBullet (default: all cores)")
         add_fields(e, module.Config(), "")
         # the policy's planner as trained, any field changed explicitly (e.g. --ls.regulator true)
-        add_fields(e, LSConfig(), "ls.", default_text="an LS policy's planner field; default: as trained")
-        add_fields(e, LIPMConfig(), "lipm.", default_text="a LIPM policy's planner field; default: as trained")
+        for name, entry in PLANNERS.items():
+            add_fields(e, entry.config_class(), f"{name}.",
+                       default_text=f"a {name.upper()} policy's planner field; default: as trained")
         e.set_defaults(func=_main)

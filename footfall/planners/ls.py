@@ -24,7 +24,7 @@ the stance foot:
   case is the floor that keeps it at least w_min from the stance foot.
 - Kp cap. Stance-referenced, the regulator feeds a speed error back as
   e_(k+1) = ((Kp + Kd) / T_d) e_k - (Kd / T_d) e_(k-1): with the paper's Kp = 0.3 s that is
-  unstable for T_d < Kp (README, "The Raibert regulator"). Kp is therefore capped at
+  unstable for T_d < Kp (docs/notes/2026-12-12-raibert-regulator.md). Kp is therefore capped at
   kp_max_steps * T_d (0.75: worst root modulus 0.71 at T_d = 0.2 s); the paper's gains hold as
   they are at T_d = 0.4 s. kp_max_steps = math.inf gives the literal, trapped gains.
 Delta is clipped to +-max_offset_m per axis (0 with regulator=False). At a zero command the target
@@ -46,7 +46,7 @@ What the regulator does to a policy that lands on its targets: it walks at step 
 constant undershoot delta of its footsteps gives v - v^d = -delta / (T_d - Kp) with the regulator
 and -delta / T_d without it (4x less at T_d = 0.25 s with the capped Kp). Raibert's sign helps a
 body whose speed is set by where the foot lands relative to the CoM, not by the step length; our
-training runs bear this out (see README, "The Raibert regulator").
+training runs bear this out (docs/notes/2026-12-12-raibert-regulator.md).
 """
 
 from __future__ import annotations

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from footfall.controller.controller import ControllerConfig
 from footfall.controller.loop import Terminations
 from footfall.errors import ConfigError
-from footfall.planners import LIPMConfig, LSConfig
+from footfall.planners import PLANNERS
 from footfall.robot.spec import RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
 from footfall.validation import (FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of,
@@ -21,8 +21,9 @@ _PUSH_BOUND_HELP = ("m/s per axis, at most the robot description's pushes.max_ve
 # The model PPO trains on, against the robot's description: 10x its rotor inertia (UCLA's MJCF
 # of BRUCE), 5/8 of its stiffness and 0.8 of its damping (BRUCE: kp 25 N m/rad, kd 0.8 N m s/rad).
 # With them a policy learns to walk in fewer samples, and each sample costs half the physics
-# (README, "Time to walk"). The gains go with the policy everywhere; the PyBullet evaluation keeps
-# the description's rotor inertia, so every policy is still checked on the robot as built.
+# (docs/notes/2026-12-13-time-to-walk-levers.md). The gains go with the policy everywhere; the
+# PyBullet evaluation keeps the description's rotor inertia: every policy is checked on the robot
+# as built (docs/task.md lists both).
 TRAINING_ARMATURE_SCALE = 10.0
 TRAINING_KP_SCALE = 0.625
 TRAINING_KD_SCALE = 0.8
@@ -68,7 +69,7 @@ class RewardParams:
     the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
     (0.17 at 0.03). The scale matters most when stepping in place: at 0.1 a 2 cm/s drift keeps 0.85
     of the reward and policies that land every footstep within 1 cm drifted 0.5-0.6 m in 20 s;
-    at 0.03 it keeps 0.17 (README, "Time to walk")."""
+    at 0.03 it keeps 0.17 (docs/notes/2026-12-12-drift-investigations.md)."""
     footstep_error_scale_m: float = 0.25
     """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
     distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
@@ -103,7 +104,7 @@ class Randomization:
     push_interval_s: float = 2.5
     push_velocity_mps: float = 0.5
     """Every push_interval_s the base's xy velocity gets U[-v, v] added (the baseline's figures; with
-    0.3 m/s every 3 s LIPM never learnt to walk from scratch, README "Time to walk")."""
+    0.3 m/s every 3 s LIPM never learnt to walk from scratch, docs/notes/2026-12-13-lipm-from-scratch.md)."""
     observation_noise: bool = True
 
     DOMAINS: ClassVar = {"friction": (POSITIVE, ORDERED), "added_base_mass_kg": (ORDERED,),
@@ -215,11 +216,10 @@ class TaskConfig:
     compute_reward never reads the flag. With the smoothness divisor at our policy period (0.02 s,
     25x heavier) the unclipped penalty made living cost more than falling; with today's 0.1 s
     divisor, training unclipped has not been measured."""
-    ls: LSConfig = field(default_factory=lambda: LSConfig(regulator=False))
-    """The LS planner's parameters (`--ls.*`). Its Raibert-type regulator is off by default, as every
-    shipped LS policy trained: in our stance-referenced reading it makes tracking worse (README)."""
-    lipm: LIPMConfig = field(default_factory=LIPMConfig)
-    """The LIPM planner's parameters (`--lipm.*`)."""
+    planners: dict[str, Any] = field(default_factory=dict)
+    """Each registered planner's config by name (`--ls.*`, `--lipm.*`: footfall/planners/__init__.py);
+    a planner not given starts from its registered training defaults. The task trains with
+    `planners[planner]`; checkpoints record each under its name (`record`)."""
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     physics: PhysicsConfig = field(default_factory=training_physics)
     rewards: RewardWeights = field(default_factory=RewardWeights)
@@ -242,14 +242,33 @@ class TaskConfig:
     }
     HELP: ClassVar = {"robot": "NAME|PATH: a shipped robot (bruce) or a robot.toml or its folder (docs/robots.md)"}
 
-    def planner_config(self) -> LSConfig | LIPMConfig:
+    def __post_init__(self):
+        self.planners = {**{name: entry.training_config() for name, entry in PLANNERS.items()}, **self.planners}
+        clash = set(self.planners) & {f.name for f in dataclasses.fields(self)}
+        if clash:  # a checkpoint records each planner's config beside the task's fields
+            raise ValueError(f"a planner may not be named like a task field: {', '.join(sorted(clash))}")
+
+    def planner_config(self):
         """The config of the planner this task trains with, as given (the robot's geometry is
         `planner_config_for`'s)."""
-        return self.ls if self.planner == "ls" else self.lipm
+        return self.planners[self.planner]
 
-    def planner_config_for(self, robot: RobotSpec) -> LSConfig | LIPMConfig:
+    def planner_config_for(self, robot: RobotSpec):
         """The planner's config with the robot's footstep geometry."""
         return self.planner_config().for_robot(robot)
+
+    def for_robot(self, robot: RobotSpec) -> TaskConfig:
+        """The task as trained on `robot`: its gains and armature, every planner's footstep geometry
+        and its walking height wherever a field is left at its default."""
+        return dataclasses.replace(self, physics=self.physics_for(robot), reward_params=self.reward_params_for(robot),
+                                   planners={name: cfg.for_robot(robot) for name, cfg in self.planners.items()})
+
+    def record(self) -> dict:
+        """The task as a checkpoint records it (`meta["task"]`): its fields as plain data, and each
+        planner's config under the planner's name (`task["ls"]`), as every checkpoint has it."""
+        data = dataclasses.asdict(self)
+        data.update(data.pop("planners"))
+        return data
 
     def reward_params_for(self, robot: RobotSpec) -> RewardParams:
         """The reward shapes with the robot's walking height where none is given."""
@@ -267,7 +286,11 @@ class TaskConfig:
     def validate(self) -> None:
         """Raise ConfigError (naming the flag) for a field outside its domain or a physics step that
         does not divide the control period (the gait clock and the physics would disagree)."""
+        if self.planner not in PLANNERS:
+            raise ConfigError("--planner", self.planner, f"must be one of {', '.join(PLANNERS)}")
         check_config(self)
+        for name, cfg in self.planners.items():
+            check_config(cfg, f"{name}.")
         robot = load_robot(self.robot)
         self.physics_for(robot)
         for flag, value in (("--randomization.push-velocity-mps", self.randomization.push_velocity_mps),

@@ -1,5 +1,5 @@
 """The flags of `footfall train`, and the configs they make: one definition for the command and for
-a study's configurations (experiments/study.py), which are `footfall train` flags."""
+a study's configurations (experiments/study/config.py), which are `footfall train` flags."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--until-bar", action="store_true", help="stop the run when the walking bar is first passed")
     parser.add_argument("--procs", type=int_at_least(1), default=1,
                         help="data-parallel training processes on this machine, sharing --num-envs and the cores "
-                            "(default: 1; across machines use torchrun, see README)")
+                            "(default: 1; across machines use torchrun, docs/training.md)")
     add_fields(parser, TaskConfig(), "", skip=("planner", "seed"))
     add_fields(parser, PPOConfig(), "ppo.")
 

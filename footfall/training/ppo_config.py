@@ -18,7 +18,7 @@ class PPOConfig:
     (docs/notes/2026-12-18-steps-per-environment.md)."""
     max_iterations: int = 500
     """The shipped policies' budget: 12.3 M samples at 1024 x 24; `footfall train` on its defaults
-    reproduces them (README, "Time to walk")."""
+    reproduces them (docs/training.md)."""
     save_interval: int = 25
     """Iterations between checkpoints (written atomically)."""
     hidden_dims: tuple[int, ...] = (256, 256, 256)
@@ -48,8 +48,8 @@ class PPOConfig:
     num_learning_epochs: int = 3
     """Baseline 5. With the position hold, 3 reach the walking bar on about as few samples, and the
     update, most of an iteration in fp32, costs 40 % less; 2 are a third cheaper again, but with 4
-    mini-batches or 8 LS had not passed at 9.2 M samples, where 3 pass at 6.8-8.6 M (README, "Time
-    to walk")."""
+    mini-batches or 8 LS had not passed at 9.2 M samples, where 3 pass at 6.8-8.6 M
+    (docs/notes/2026-12-18-fp32-update-levers.md)."""
     num_mini_batches: int = 4
     clip_param: float = 0.2
     entropy_coef: float = 0.01
@@ -65,7 +65,7 @@ class PPOConfig:
     """torch.compile mode for actor and critic ("default", ...); empty: not compiled."""
     symmetry_augmentation: bool = True
     """Append each mini-batch's left-right mirror image (controller/symmetry.py) to it: the update costs
-    2x, the samples to the walking bar fall by more (README, "Time to walk")."""
+    2x, the samples to the walking bar fall by more (docs/notes/2026-12-13-lipm-from-scratch.md)."""
     symmetry_critic: bool = False
     """With the augmentation, the critic learns from the mirrored half too (rsl_rl's way); false: from
     the original half only, its values repeated for the mirror (training/symmetry_update.py), which

@@ -59,15 +59,13 @@ def policy_meta(task: TaskConfig, ppo: PPOConfig) -> dict:
     """What a checkpoint records so that evaluation can run it without the training code's config
     (controller/policy_meta.py): the task as trained, filled in for its robot, stored once."""
     robot = load_robot(task.robot)
-    trained = dataclasses.replace(task, physics=task.physics_for(robot), ls=task.ls.for_robot(robot),
-                                  lipm=task.lipm.for_robot(robot), reward_params=task.reward_params_for(robot))
     return {
         "robot": robot_record(robot),
         "planner_reading": planner_reading(task.planner),
         "obs_layout": layout_id(robot.num_joints),
         "obs_dim": obs_dim(robot.num_joints),
         "joints": list(robot.joint_names),
-        "task": dataclasses.asdict(trained),
+        "task": task.for_robot(robot).record(),
         "ppo": dataclasses.asdict(ppo),
         "torch": str(torch.__version__),  # a plain str: checkpoints hold tensors and plain data only
     }
