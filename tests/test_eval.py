@@ -216,19 +216,13 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     that experiment's table."""
     from pathlib import Path
 
-    from footfall.experiments import report
+    from footfall.experiments.report import entries, markdown
     from footfall.experiments.section import Section
 
     root = Path(__file__).parent.parent / "report"
-    runs = {}
-    for label, key, regulator, names in report.ENTRIES:
-        for sim in report.SIMS:
-            for name in names:
-                path = root / report._dir_name(key, regulator, sim) / f"{name}.json"
-                if path.is_file():
-                    runs[(label, sim, name)] = json.loads(path.read_text())
+    runs = entries.read_runs(root)
     assert runs, "the committed report's JSON files"
-    text = report.render_markdown(runs, False, 60.0, root)
+    text = markdown.render_markdown(runs, False, 60.0, root)
     titles = [EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()).title for n in EXPERIMENTS]
     assert all(isinstance(EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()), Section) for n in EXPERIMENTS)
     positions = [text.index(f"## {t}") for t in titles]
@@ -240,9 +234,9 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     for label, sim, name in runs:  # every policy the report ran shows in that experiment's table of that simulator
         if not EXPERIMENTS[name].report_section(EXPERIMENTS[name].Config()).rows:
             continue
-        table = sections[name].split(f"\n{report.SIM_NAMES[sim]}:\n")[1]
+        table = sections[name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
         header = next(line for line in table.splitlines() if line.startswith("| metric |"))
-        column = next(report._column(key, reg) for lab, key, reg, _ in report.ENTRIES if lab == label)
+        column = next(entries.column(key, reg) for lab, key, reg, _ in entries.ENTRIES if lab == label)
         assert column in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
 
 
@@ -252,16 +246,17 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
     from pathlib import Path
 
     from footfall.cli import main
-    from footfall.experiments import report
+    from footfall.experiments.report import markdown, runs as report_runs
 
     root = Path(__file__).parent.parent / "report"
-    runs = report.stored_runs(root)
-    text = report.render_markdown(runs, report.ran_quick(runs), sum(d.get("wall_clock_s", 0.0) for d in runs.values()),
-                                  root, report._read_study(root / "study"))
+    runs = report_runs.stored_runs(root)
+    text = markdown.render_markdown(runs, report_runs.ran_quick(runs),
+                                    sum(d.get("wall_clock_s", 0.0) for d in runs.values()), root,
+                                    report_runs.read_study(root / "study"))
     assert text == (root / "README.md").read_text()
     single_seed = text.split("ranks nothing on its own")[1]
     assert not any(word in single_seed for word in (" better", "worse", "improves", "agrees with"))
-    assert report.committed_report(root)
+    assert report_runs.committed_report(root)
     assert main(["report", "--out", str(root), "--render"]) == 2
     assert "holds a committed report" in capsys.readouterr().err
 
@@ -286,7 +281,7 @@ def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance(
 
 
 def test_the_report_states_each_policys_whole_lineage_and_its_training_pushes():
-    from footfall.experiments import report
+    from footfall.experiments.report import markdown
     from footfall.experiments.run import _training_record
 
     child = {"samples": 2e6, "iterations": 80, "init_from": {"samples": 14.7e6, "init_from": None},
@@ -296,7 +291,7 @@ def test_the_report_states_each_policys_whole_lineage_and_its_training_pushes():
     assert (record["push_velocity_mps"], record["push_interval_s"]) == (0.5, 2.5)
     runs = {("LS", "pybullet", "velocity"): {"policy_meta": _training_record({**child, "init_from": None})},
             ("LIPM", "pybullet", "velocity"): {"policy_meta": record}}
-    text = "\n".join(report._training_notes(runs))
+    text = "\n".join(markdown._training_notes(runs))
     assert "LS from scratch, 2.0 M samples" in text and "LIPM fine-tuned, 16.7 M samples" in text
     assert "U[-0.5, 0.5] m/s to the base every 2.5 s" in text
 

@@ -10,7 +10,7 @@ import pytest
 
 from footfall.cli import build_parser
 from footfall.evaluation import walking_bar
-from footfall.experiments.study import check_definition, parse_definition
+from footfall.experiments.study.config import check_definition, parse_definition
 from footfall.policies import SHIPPED
 
 ROOT = Path(__file__).parent.parent

@@ -7,7 +7,9 @@ import pytest
 from footfall.cli import main
 from footfall.experiments.intervals import positive
 from footfall.experiments.section import RATE, Row
-from footfall.experiments.study import CONFIGURATIONS, check_definition, separated, stability
+from footfall.experiments.study.comparison import separated
+from footfall.experiments.study.config import CONFIGURATIONS, DEFAULT_CONFIGURATIONS, check_definition
+from footfall.experiments.study.stability import stability
 
 TINY = ("--num-envs 4 --ppo.num-steps-per-env 4 --ppo.num-mini-batches 1 --ppo.num-learning-epochs 1 "
         "--check-every 0")
@@ -43,8 +45,8 @@ def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
     (out / "README.md").unlink()
     assert main(["study", "--out", str(out), "--render"]) == 0  # the tables from study.json alone
     assert (out / "README.md").read_text() == readme
-    from footfall.experiments import report
-    section = "\n".join(report._study_section(report._read_study(out)))  # `footfall report --study`
+    from footfall.experiments.report import markdown, runs
+    section = "\n".join(markdown._study_section(runs.read_study(out)))  # `footfall report --study`
     assert "tiny: 2 seeds each" in section and "[study/README.md](study/README.md)" in section
     velocity = out / "tiny" / "seed_0" / "eval_pybullet" / "velocity.json"
     stamp = velocity.stat().st_mtime_ns
@@ -77,6 +79,22 @@ def test_each_configuration_is_analysed_with_the_planner_its_flags_train():
     assert all(abs(v) > 2.0 for v in kinematic("ls_regulator_hip")["speed_mps"])
 
 
+def test_the_default_study_asks_the_paper_its_questions_as_the_paper_runs_them_and_on_the_defaults():
+    """ls_paper: LS with the regulator, no position hold; lipm_paper: no position hold; the
+    readings ask both planner pairs first."""
+    from footfall.experiments.study.comparison import asked
+
+    assert DEFAULT_CONFIGURATIONS == ("ls_paper", "lipm_paper", "ls", "lipm", "ls_regulator")
+    assert CONFIGURATIONS["ls_paper"] == "--planner ls --ls.regulator true --ls.hold-position false"
+    assert CONFIGURATIONS["lipm_paper"] == "--planner lipm --lipm.hold-position false"
+    ls_paper = check_definition("ls_paper", CONFIGURATIONS["ls_paper"]).planner_config()
+    lipm_paper = check_definition("lipm_paper", CONFIGURATIONS["lipm_paper"]).planner_config()
+    assert ls_paper.regulator and not ls_paper.hold_position and not lipm_paper.hold_position
+    assert check_definition("ls", CONFIGURATIONS["ls"]).planner_config().hold_position
+    assert [q[:2] for q in asked(DEFAULT_CONFIGURATIONS)] == [("ls_paper", "lipm_paper"), ("ls", "lipm"),
+                                                              ("ls_regulator", "ls")]
+
+
 def test_a_configuration_with_a_bad_flag_fails_before_any_run(tmp_path, capsys):
     out = tmp_path / "study"
     assert main(["study", "--out", str(out), "--define", "x=--planner ls --ls.kp -3 3", "--configurations", "x"]) == 2
@@ -90,14 +108,15 @@ def test_the_committed_study_renders_from_its_json():
     first, the paper's figures beside ours, and a walker that runs away shown as diverging."""
     from pathlib import Path
 
-    from footfall.experiments.study import config_from_data, render
+    from footfall.experiments.study.config import config_from_data
+    from footfall.experiments.study.markdown import render
 
     root = Path(__file__).parent.parent / "report" / "study"
     data = json.loads((root / "study.json").read_text())
-    text = render(config_from_data(data), data)
+    text = render(config_from_data(data), data, root)
     assert text == (root / "README.md").read_text(), "`footfall study --out report/study --render` redraws it"
-    order = [text.index(h) for h in ("### LS against LIPM", "### LS with its Raibert-type regulator",
-                                     "### Every other pair", "## Training")]
+    order = [text.index(h) for h in ("## The paper's claims", "### LS against LIPM on the defaults",
+                                     "### LS with its Raibert-type regulator", "### Every other pair", "## Training")]
     assert order == sorted(order)
     assert "| MAE [m/s] | t on the log |" in text and "| 0.0136 / 0.0767 |" in text
     lipm = next(line for line in text.splitlines() if line.startswith("| lipm | 0.48"))

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from footfall.experiments.report import ENTRIES, render_report, run_report
+from footfall.experiments.report.entries import ENTRIES
+from footfall.experiments.report.runs import render_report, run_report
 from footfall.io import sole_writer
 from footfall.validation import int_at_least
 
@@ -52,8 +53,9 @@ def add_parser(sub) -> None:
                    help="keep the finished experiments already in OUT (same protocol, policy file and planner) "
                         "and run the rest: for a report cut short, not after a code change")
     p.add_argument("--study", default=None, metavar="DIR",
-                   help="a finished `footfall study --out DIR`: its estimates over seeds with 95 %% intervals "
-                        "and its answers to the paper's questions join the report (in OUT/study)")
+                   help="a finished `footfall study --out DIR`: the table of the paper's claims opens the report, "
+                        "and the study's estimates over seeds with 95 %% intervals and its answers to the paper's "
+                        "questions join it (in OUT/study)")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
     for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...

@@ -6,8 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from footfall.experiments.study import (CONFIGURATIONS, DEFAULT_CONFIGURATIONS, NUMERIC_EXPERIMENTS, StudyConfig,
-                                        parse_definition, run_study, write_tables)
+from footfall.experiments.study.config import (CONFIGURATIONS, DEFAULT_CONFIGURATIONS, NUMERIC_EXPERIMENTS,
+                                               StudyConfig, parse_definition)
+from footfall.experiments.study.runs import run_study, write_tables
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.io import sole_writer
@@ -43,12 +44,14 @@ def add_parser(sub) -> None:
         "study", help="train configurations from scratch with k seeds, run the experiments, report 95 %% intervals",
         description="Trains every configuration from scratch with --seeds seeds on the same budget (footfall "
                     "train runs, --parallel at a time), runs the paper's experiments on each seed, and writes "
-                    "OUT/README.md (per metric the estimate over seeds with its 95 % interval, Wilson for "
+                    "OUT/README.md (the paper's claims first, each with a verdict; per metric the estimate over "
+                    "seeds with its 95 % interval, Wilson for "
                     "proportions and Student's t on the log for positive quantities; a direction only where two "
                     "intervals separate), OUT/study.json (every seed) and OUT/study.png. Resumable: run the same "
                     "command again. Built-in configurations: "
                     + "; ".join(f"{k} = '{v}'" for k, v in CONFIGURATIONS.items()) + ".",
-        epilog="Examples: `footfall study --out study --configurations ls lipm` (the paper's pair); "
+        epilog="Examples: `footfall study --out study --configurations ls_paper lipm_paper` (the paper's pair as "
+               "the paper runs them); `footfall study --out study --configurations ls lipm` (the default pair); "
                "`footfall study --out study --define \"ls_kp=--planner ls --ls.kp 0.5 0.5\" --configurations ls ls_kp` "
                "(a configuration of your own); `footfall study --out study --render` (README.md and study.png "
                "again from study.json).")

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from footfall.controller.policy import Policy, load_policy
+from footfall.planners import PLANNERS
 from footfall.robot.spec import RobotSpec, load_robot
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial, check_trial_commands, run_trials
@@ -93,10 +95,32 @@ def bar_scale(robot: RobotSpec) -> BarScale:
     return BarScale(robot.leg_length_m / _reference_leg_length_m())
 
 
-# The walking bar of the shipped policies: (criterion, command, field, limit per planner).
-BAR_VELOCITY_MAE_MPS = {"ls": 0.05, "lipm": 0.10}  # paper: 0.0136 / 0.0767
+class _PlannerLimits(Mapping):
+    """Planner name -> the bar's velocity MAE limit, m/s, as the planner registry holds it
+    (`RegisteredPlanner.bar_velocity_mae_mps`): a planner registered later has its own."""
+
+    def __getitem__(self, planner: str) -> float:
+        return PLANNERS[planner].bar_velocity_mae_mps
+
+    def __iter__(self):
+        return iter(PLANNERS)
+
+    def __len__(self) -> int:
+        return len(PLANNERS)
+
+
+# The walking bar of the shipped policies.
+BAR_VELOCITY_MAE_MPS: Mapping[str, float] = _PlannerLimits()
 BAR_FOOTSTEP_ERROR_M = 0.02
 BAR_STAND_DRIFT_M = 0.2
+
+
+def bar_limits(planner: str, scale: BarScale = BarScale()) -> dict[str, float]:
+    """Each measured criterion's limit, by its key in `walking_bar`'s checks, for a policy of
+    `planner` on a robot at `scale`."""
+    return {"velocity_mae_mps": scale.speed_ratio * BAR_VELOCITY_MAE_MPS[planner],
+            "footstep_error_m": scale.length_ratio * BAR_FOOTSTEP_ERROR_M,
+            "stand_drift_m": scale.length_ratio * BAR_STAND_DRIFT_M}
 
 
 def bar_description() -> str:
@@ -120,12 +144,12 @@ def walking_bar(report: dict) -> list[dict]:
         checks.append({"key": key, "criterion": criterion, "value": value, "limit": limit,
                        "passed": value is not None and value <= limit})
 
+    limits = bar_limits(report["planner"], scale)
     at_most("velocity_mae_mps", "step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
-            scale.speed_ratio * BAR_VELOCITY_MAE_MPS[report["planner"]])
+            limits["velocity_mae_mps"])
     at_most("footstep_error_m", "footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"],
-            scale.length_ratio * BAR_FOOTSTEP_ERROR_M)
-    at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"],
-            scale.length_ratio * BAR_STAND_DRIFT_M)
+            limits["footstep_error_m"])
+    at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"], limits["stand_drift_m"])
     return checks
 
 

@@ -1,6 +1,6 @@
 """The paper's experiments, declared one per module: its protocol (`Config`, the paper's values as
 defaults), `QUICK` settings for a first look, the trials it needs, the summary metrics, its figure
-and its report section. `run.py` runs one, `report.py` all of them; the walking bar
+and its report section. `run.py` runs one, `report/` all of them; the walking bar
 (evaluation/walking_bar.py) uses the same engine and metrics. A module's `for_robot(cfg, robot)`,
 where it has one, fills the settings that default to the robot description's."""
 

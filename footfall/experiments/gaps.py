@@ -16,7 +16,7 @@ from footfall.terrain.heightmap import HeightMapConfig
 
 NAME = "gaps"
 QUICK = {"trials": 2, "widths_m": (0.05, 0.2)}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {}, "ls": {"max_width_m": 0.30}}  # "crosses gaps up to 30 cm" (LS)
+PAPER = {"lipm": {}, "ls": {"max_width_m": 0.30}}  # figure 8's caption: LS "crosses gaps up to 30 cm"; no LIPM figure
 PANELS = 2
 
 
@@ -110,11 +110,25 @@ def plot(data: dict, axes) -> None:
     ax2.legend(fontsize=7, ncol=2, loc="lower right")
 
 
+def widest_crossed(per_width: list[dict], rate: float) -> float | None:
+    """The widest gap, m, crossed with the height map in at least `rate` of the trials, every
+    narrower one too; None where not even the narrowest is."""
+    widest = None
+    for r in per_width:
+        if (r.get("success_map") or 0.0) < rate - 1e-9:  # 2 in 10 comes out as 0.19999999999999996
+            break
+        widest = r["width_m"]
+    return widest
+
+
 def report_section(cfg: Config) -> Section:
     def rate(width, mode):
         return Row(f"{100 * width:g} cm, {mode}", lambda s: lookup(s["per_width"], "width_m", width, f"success_{mode}"),
                    ".2f", better="higher" if mode == "map" else "", domain=RATE, trials=lambda s: cfg.trials)
-    return Section("Gaps, with the height map (figure 8)", [rate(w, m) for w in cfg.widths_m for m in ("map", "blind")],
+    widest = Row("widest crossed in half the trials, map [m]", lambda s: widest_crossed(s["per_width"], 0.5), ".2f",
+                 paper=lambda p: p.get("max_width_m"), better="higher")
+    return Section("Gaps, with the height map (figure 8)",
+                   [rate(w, m) for w in cfg.widths_m for m in ("map", "blind")] + [widest],
                    note="Success: no fall and the base past the gap. `map`: height map and gap-aware footsteps; "
                         "`blind`: neither. The paper: LS crosses gaps up to the maximum step length, 30 cm.",
                    caption="Left: success per gap width with the height map (solid) and blind (dashed); right: the "

@@ -15,7 +15,7 @@ from footfall.validation import check_fits_in_memory
 
 NAME = "push"
 QUICK = {"pushes": 30}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {"7": 0.43, "5": 0.68}, "ls": {"7": 0.55, "5": 0.81}}  # success rate per max impulse, N s
+PAPER = {"lipm": {"7": 0.43, "5": 0.68}, "ls": {"7": 0.55, "5": 0.81}}  # table 5: success rate per max impulse, N s
 PARTIAL = True  # summarize() copes with trials missing after Ctrl-C
 _BYTES_PER_TRIAL = 1000  # measured: 670 B for a trial and its record, before its result
 

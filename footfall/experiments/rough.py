@@ -14,7 +14,8 @@ from footfall.terrain import TerrainError, rough
 
 NAME = "rough"
 QUICK = {"amplitudes_m": (0.0, 0.02, 0.04), "trials": 4}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {}, "ls": {}}  # "LS about 60 % more successes than LIPM" (no per-level numbers)
+# Figure 7 and its text: "approximately 60 % greater stability in trials" for LS (no per-level numbers)
+PAPER = {"lipm": {}, "ls": {"mean_success_ratio_to_lipm": 1.6}}
 PANELS = 1
 
 

@@ -12,7 +12,7 @@ from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "steps"
 QUICK = {}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {"mae_m": 0.003}, "ls": {"mae_m": 0.002}}
+PAPER = {"lipm": {"mae_m": 0.003}, "ls": {"mae_m": 0.002}}  # table 3
 PANELS = 1
 
 

@@ -11,7 +11,7 @@ from footfall.evaluation.trials import RunSpec, Trial
 
 NAME = "velocity"
 QUICK = {"steps": 30, "profile_seconds": 8.0}  # footfall report --quick: a first look in a few minutes
-PAPER = {"lipm": {"mae_mps": 0.0767, "std_mps": 0.0540}, "ls": {"mae_mps": 0.0136, "std_mps": 0.0141}}
+PAPER = {"lipm": {"mae_mps": 0.0767, "std_mps": 0.0540}, "ls": {"mae_mps": 0.0136, "std_mps": 0.0141}}  # table 2
 
 
 @dataclass

@@ -1,181 +1,23 @@
-"""`footfall report`: every experiment for the shipped policies in both simulators, as one README.
-
-Writes OUT/<policy>_<sim>/EXPERIMENT.{json,png} and OUT/README.md with two tables per experiment
-(velocity, steps, duration, cot, push, tiles, rough, gaps: the policies in PyBullet, then in MuJoCo,
-beside the paper's figures for LIPM and LS), the figures with captions, and our numbers beside the
-paper's. The LS policy is also run with its Raibert-type regulator switched on, since the paper
-credits LS's velocity tracking to it, and the LS policies trained with the regulator, on rough
-ground, on gap courses and with pushes. `render_report` writes the README again from the JSON
-files alone. A folder holding a committed report is only written with force: its JSON files are
-the data the committed README is drawn from.
-"""
+"""The report's README: the paper's claims first (from a study, where one is given), the columns
+with their policies and weights, the study's answers, our numbers beside the paper's, and one
+section per experiment with a table per simulator and the figures with their captions."""
 
 from __future__ import annotations
 
-import dataclasses
-import json
-import shutil
-import subprocess
-import time
 from pathlib import Path
 
-from footfall.controller.policy import load_policy
-from footfall.errors import PolicyError, UsageError
-from footfall.experiments import EXPERIMENTS, protocol_for, push, study as study_tables
-from footfall.experiments.run import run_experiment
+from footfall.experiments import EXPERIMENTS, gaps, protocol_for, push, rough
+from footfall.experiments.claims.markdown import claims_table
+from footfall.experiments.report.entries import ENTRIES, SIM_NAMES, SIMS, column, figure
+from footfall.experiments.report.freshness import SHORT_HASH, recorded_weights
 from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
-from footfall.policies import resolve
-from footfall.io import save_figure_atomic, write_text_atomic
+from footfall.experiments.study.markdown import answers
 from footfall.robot.spec import load_robot
-from footfall.validation import check_output_dir
 
-# (label, policy, LS regulator switched on at test time, experiments)
-ENTRIES = (
-    ("LIPM", "lipm", False, tuple(EXPERIMENTS)),
-    ("LS", "ls", False, tuple(EXPERIMENTS)),
-    ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
-    ("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
-    ("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
-    ("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
-    ("LS trained with pushes on rough ground", "ls_robust", False, ("velocity", "steps", "push", "rough")),
-)
-SIMS = ("pybullet", "mujoco")
-SIM_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
-
-
-def _dir_name(policy: str, regulator: bool, sim: str) -> str:
-    return f"{policy}{'_test_regulator' if regulator else ''}_{sim}"
-
-
-def _column(policy: str, regulator: bool) -> str:
-    """An entry's short name, its column in the tables."""
-    return f"{policy}{' + regulator' if regulator else ''}"
-
-
-def committed_report(out: Path) -> bool:
-    """Whether out holds a report that git tracks: its README.md is committed."""
-    readme = out / "README.md"
-    if not readme.is_file():
-        return False
-    try:
-        done = subprocess.run(["git", "ls-files", "--error-unmatch", readme.name], cwd=out, capture_output=True,
-                              timeout=10)
-    except (OSError, subprocess.SubprocessError):  # no git: nothing is committed
-        return False
-    return done.returncode == 0
-
-
-def _writable_out(out: str | Path, force: bool) -> Path:
-    out = check_output_dir(out, "--out")
-    if committed_report(out) and not force:
-        raise UsageError(f"--out {out}: holds a committed report (its README.md is tracked by git); --force "
-                         "overwrites it, or choose another --out")
-    return out
-
-
-def _read_study(study: str | Path) -> dict:
-    path = Path(study) / "study.json"
-    if not path.is_file():
-        raise UsageError(f"--study {study}: no study.json there; `footfall study --out {study}` writes it "
-                         "once every seed is trained and evaluated")
-    return json.loads(path.read_text())
-
-
-def _attach_study(study: str | Path, out: Path) -> None:
-    """OUT/study: the study's study.json, with its README.md and study.png drawn from it here."""
-    target = out / "study"
-    target.mkdir(exist_ok=True)
-    if (Path(study) / "study.json").resolve() != (target / "study.json").resolve():
-        shutil.copyfile(Path(study) / "study.json", target / "study.json")
-    study_tables.write_tables(target)
-
-
-def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
-               policies: dict[str, str] | None = None, resume: bool = False,
-               study: str | Path | None = None, force: bool = False) -> Path:
-    """policies maps an entry's key ('lipm', 'ls', 'ls_rough', ...) to a policy reference (default:
-    the shipped ones). resume keeps the finished experiments already in out (same protocol, policy
-    file and planner), so a report cut short goes on where it stopped. study: a finished `footfall
-    study` directory, whose tables (estimates over seeds with intervals) and answers join the report
-    in out/study. force: write into out even if it holds a committed report."""
-    out = _writable_out(out, force)
-    study_data = _read_study(study) if study is not None else None
-    policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
-    for key, ref in policies.items():  # every policy loads before the first experiment runs
-        try:
-            load_policy(resolve(ref))
-        except PolicyError as err:
-            raise PolicyError(f"--{key.replace('_', '-')} {ref}: {err}") from None
-    t0 = time.perf_counter()
-    runs: dict[tuple[str, str, str], dict] = {}
-    for label, key, regulator, experiments in ENTRIES:
-        for sim in SIMS:
-            for name in experiments:
-                module = EXPERIMENTS[name]
-                cfg = module.Config(**(module.QUICK if quick else {}))
-                data = run_experiment(name, policies[key], sim, cfg, out / _dir_name(key, regulator, sim), workers,
-                                      planner_overrides={"ls": {"regulator": True}} if regulator else None,
-                                      reuse=resume)
-                if data["interrupted"]:
-                    raise KeyboardInterrupt
-                runs[(label, sim, name)] = data
-    path = _write(out, runs, quick, study, study_data)
-    log(f"wrote {path} in {time.perf_counter() - t0:.0f} s")
-    return path
-
-
-def render_report(out: str | Path, study: str | Path | None = None, force: bool = False, log=print) -> Path:
-    """OUT/README.md and rough_comparison.png again from the experiments' JSON files in out (and
-    the study's study.json: study, or out/study where it has one): nothing runs."""
-    out = _writable_out(out, force)
-    runs = stored_runs(out)
-    if study is None and (out / "study" / "study.json").is_file():
-        study = out / "study"
-    path = _write(out, runs, ran_quick(runs), study, _read_study(study) if study is not None else None)
-    log(f"wrote {path}")
-    return path
-
-
-def stored_runs(out: Path) -> dict[tuple[str, str, str], dict]:
-    """Every entry's finished experiments as their JSON files in out hold them, keyed (label, sim, name)."""
-    runs, missing = {}, []
-    for label, key, regulator, experiments in ENTRIES:
-        for sim in SIMS:
-            for name in experiments:
-                path = out / _dir_name(key, regulator, sim) / f"{name}.json"
-                data = json.loads(path.read_text()) if path.is_file() else None
-                if data is None or data.get("summary") is None:
-                    missing.append(str(path))
-                else:
-                    runs[(label, sim, name)] = data
-    if missing:
-        raise UsageError(f"--out {out}: {len(missing)} experiments have no finished JSON (first: {missing[0]}); "
-                         "`footfall report --resume` runs them")
-    return runs
-
-
-def ran_quick(runs: dict) -> bool:
-    """Whether the runs' protocols are the experiments' QUICK ones (where QUICK changes anything)."""
-    def protocol(name, quick):
-        module = EXPERIMENTS[name]
-        return json.loads(json.dumps(dataclasses.asdict(module.Config(**(module.QUICK if quick else {})))))
-    return all(d["protocol"] == protocol(name, True) for (_, _, name), d in runs.items() if EXPERIMENTS[name].QUICK)
-
-
-def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_data: dict | None) -> Path:
-    plot_rough_comparison(runs, out / "rough_comparison.png")
-    if study_data is not None:
-        _attach_study(study, out)
-    experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
-    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data))
-    return out / "README.md"
-
-
-# --- the README -------------------------------------------------------------------------------
 
 def _cols(runs, name: str, sim: str) -> list[tuple[str, str]]:
     """(label, column) of every entry that ran the experiment in that simulator."""
-    return [(label, _column(key, reg)) for label, key, reg, _ in ENTRIES if (label, sim, name) in runs]
+    return [(label, column(key, reg)) for label, key, reg, _ in ENTRIES if (label, sim, name) in runs]
 
 
 def _table(runs, name: str, rows: list[Row], sim: str) -> str:
@@ -227,7 +69,7 @@ def _reading(runs) -> list[str]:
     if lipm is not None and ls is not None:
         ratio = f"{ls / lipm:.2f}x" if lipm > 0 else "infinitely many times"
         out.append(f"- **rough terrain, blind**: mean success LIPM {lipm:.2f}, LS {ls:.2f} in PyBullet, LS {ratio} "
-                   f"LIPM's (the paper: about 1.6x).")
+                   f"LIPM's (the paper: about {rough.PAPER['ls']['mean_success_ratio_to_lipm']:g}x).")
     rough_ls = _get(runs, "LS trained on rough ground", sim, "rough", "mean_success_rate")
     if rough_ls is not None and ls is not None:
         out.append(f"- **training on rough ground** (beyond the paper): LS's mean success {ls:.2f} before, "
@@ -256,11 +98,7 @@ def _reading(runs) -> list[str]:
 
 def _widest(per_width: list[dict], rate: float) -> str:
     """The widest gap crossed with the height map at least `rate` of the time, and every narrower one too."""
-    widest = None
-    for r in per_width:
-        if (r.get("success_map") or 0) < rate:
-            break
-        widest = r["width_m"]
+    widest = gaps.widest_crossed(per_width, rate)
     return "no width" if widest is None else f"up to {100 * widest:g} cm"
 
 
@@ -322,16 +160,23 @@ def _study_section(study: dict | None) -> list[str]:
             "the paper's questions and every other pair: [study/README.md](study/README.md); every seed's "
             "numbers: [study/study.json](study/study.json). A direction is stated only where two intervals "
             "separate:", "",
-            *study_tables.answers(study), "",
+            *answers(study), "",
             single_seed, ""]
 
 
-def _legend() -> list[str]:
-    """What each column of the tables is."""
-    return ["| column | policy |", "|---|---|",
-            *[f"| {_column(key, reg)} | {label}" + (f" (`footfall/policies/{key}`)" if not reg else
-                                                     ": the ls policy, its regulator switched on at test time")
-              + " |" for label, key, reg, _ in ENTRIES], ""]
+def _legend(runs) -> list[str]:
+    """What each column of the tables is: its policy and the sha256 of the weights its experiments
+    ran (freshness.stale_columns tells a column whose weights footfall/policies/ no longer ships)."""
+    recorded = recorded_weights(runs)
+    lines = ["| column | policy | weights (sha256, first 12 hex) |", "|---|---|---|"]
+    for label, key, reg, _ in ENTRIES:
+        name = column(key, reg)
+        what = f"{label}: the ls policy, its regulator switched on at test time" if reg else label
+        refs = recorded.get(name, {})
+        policy = ", ".join(f"`footfall/policies/{ref}`" if ref == key else f"`{ref}`" for ref in refs) or "-"
+        hashes = ", ".join(sorted(h[:SHORT_HASH] for by_ref in refs.values() for h in by_ref)) or "-"
+        lines.append(f"| {name} | {what} ({policy}) | {hashes} |")
+    return lines + [""]
 
 
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".",
@@ -340,13 +185,17 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
         "",
+        *(claims_table(study, out_dir) if study is not None else
+          ["## The paper's claims", "", "Rendered without a study: `footfall report --study DIR`, with a finished "
+           "`footfall study`, puts the table of the paper's claims, with each pair's seeds and intervals, here.", ""]),
+        "## This report", "",
         f"Generated by `footfall report{' --quick' if quick else ''}` at commit {any_run['git_commit']} "
         f"in {seconds / 60:.1f} min of experiments. Each experiment has two tables: our policies in PyBullet "
         "(sim-to-sim, as the paper), then in MuJoCo (the training simulator), beside the paper's figures. Raw "
         "data, protocols and seeds: the JSON files next to each figure; rerunning the command with as many "
         "worker processes gives the same numbers. The columns:",
         "",
-        *_legend(),
+        *_legend(runs),
         *_study_section(study),
         "## Our numbers beside the paper's (shipped policies)",
         "",
@@ -383,17 +232,13 @@ def _section(runs, name: str, section: Section, cfg) -> list[str]:
         for label, key, reg, _ in ENTRIES:
             for sim in SIMS:
                 if (label, sim, name) in runs:
-                    lines += [f"![{name}, {label}, {SIM_NAMES[sim]}]({_figure(key, reg, sim, name)})", "",
+                    lines += [f"![{name}, {label}, {SIM_NAMES[sim]}]({figure(key, reg, sim, name)})", "",
                               f"*{label} in {SIM_NAMES[sim]}: {section.caption}*", ""]
     if section.figures != "every":
-        lines += [_every_figure(runs, name, section.caption if section.figures != "pair" else ""), ""]
+        lines += [_everyfigure(runs, name, section.caption if section.figures != "pair" else ""), ""]
     if section.extra:
         lines += [section.extra, ""]
     return lines
-
-
-def _figure(key: str, regulator: bool, sim: str, name: str) -> str:
-    return f"{_dir_name(key, regulator, sim)}/{name}.png"
 
 
 def _pair(runs, name: str, caption: str) -> list[str]:
@@ -402,47 +247,18 @@ def _pair(runs, name: str, caption: str) -> list[str]:
              and (label, "pybullet", name) in runs]
     if not shown:
         return []
-    images = " ".join(f"![{label}, PyBullet]({_figure(key, False, 'pybullet', name)})" for label, key in shown)
+    images = " ".join(f"![{label}, PyBullet]({figure(key, False, 'pybullet', name)})" for label, key in shown)
     return [images, "", f"*{' (left) and '.join(label for label, _ in shown)}{' (right)' if len(shown) > 1 else ''} "
                         f"in PyBullet. {caption}*", ""]
 
 
-def _every_figure(runs, name: str, caption: str) -> str:
+def _everyfigure(runs, name: str, caption: str) -> str:
     """Links to the experiment's figure of every policy in both simulators."""
     per_sim = []
     for sim in SIMS:
-        links = [f"[{_column(key, reg)}]({_figure(key, reg, sim, name)})" for label, key, reg, _ in ENTRIES
+        links = [f"[{column(key, reg)}]({figure(key, reg, sim, name)})" for label, key, reg, _ in ENTRIES
                  if (runs.get((label, sim, name)) or {}).get("summary") is not None]
         if links:
             per_sim.append(f"{SIM_NAMES[sim]} " + ", ".join(links))
     what = f" ({caption[0].lower() + caption[1:].rstrip('.')})" if caption else ""
     return f"Every policy's figure{what}: " + "; ".join(per_sim) + "."
-
-
-def plot_rough_comparison(runs: dict, path: Path) -> Path | None:
-    """Figure 7: success per roughness level, LIPM beside LS, in both simulators."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    colors = {"LIPM": "tab:orange", "LS": "tab:blue", "LS trained on rough ground": "tab:green",
-              "LS trained with pushes on rough ground": "tab:purple"}
-    series = [(label, sim) for label in colors for sim in SIMS if (label, sim, "rough") in runs]
-    if not series:
-        return None
-    levels = [r["amplitude_m"] for r in runs[(series[0][0], series[0][1], "rough")]["summary"]["per_level"]]
-    fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
-    width = 0.8 / len(series)
-    for k, (label, sim) in enumerate(series):
-        rates = [r["success_rate"] for r in runs[(label, sim, "rough")]["summary"]["per_level"]]
-        ax.bar(np.arange(len(levels)) + (k - (len(series) - 1) / 2) * width, rates, width,
-               color=colors[label], hatch="" if sim == "pybullet" else "//",
-               edgecolor="white", label=f"{label} ({sim})")
-    ax.set_xticks(range(len(levels)), [f"+-{100 * a:g}" for a in levels])
-    ax.set(xlabel="roughness amplitude [cm]", ylabel="success rate", ylim=(0, 1.05), title="blind walking on rough ground")
-    ax.legend(fontsize=8, ncol=2)
-    save_figure_atomic(fig, path, dpi=110)
-    plt.close(fig)
-    return path

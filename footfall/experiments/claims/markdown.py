@@ -1,0 +1,88 @@
+"""The claims table and its five-line summary, in markdown, from a study.json's content."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from footfall.experiments.claims.verdicts import (DIAGNOSES, DOES_NOT_HOLD, HOLDS, NOT_COMPARABLE, PAIRS, REVERSED,
+                                                  ClaimResult, claims, pairs_in)
+from footfall.experiments.study.config import config_from_data
+
+_REPOSITORY = Path(__file__).resolve().parents[3]
+"""The checkout's root, where the diagnoses' docs/notes/ live."""
+
+
+def _diagnosis(key: str, readme_dir: Path) -> str:
+    path = DIAGNOSES.get(key)
+    if not path:
+        return ""
+    return f"[{Path(path).stem}]({Path(os.path.relpath(_REPOSITORY / path, Path(readme_dir).resolve())).as_posix()})"
+
+
+def _verdict_cell(verdict) -> str:
+    return f"**{verdict.word}**" + (f": {verdict.why}" if verdict.why else "")
+
+
+def _study_line(data: dict) -> str:
+    cfg = config_from_data(data)
+    return (f"`footfall study` at commit {data['git_commit']}: {cfg.seeds} seeds per configuration, {cfg.iterations} "
+            f"iterations each from scratch, evaluated in {cfg.sim}")
+
+
+def claims_table(data: dict, readme_dir: str | Path) -> list[str]:
+    """The section "The paper's claims": one row per claim with the paper's LS and LIPM figures,
+    each pair's estimates with their 95 % intervals and verdict, and the diagnosis note (linked
+    relative to readme_dir, the folder of the README it goes into)."""
+    pairs = pairs_in(data)
+    lines = ["## The paper's claims", "",
+             f"Each finding the paper reports for LS against LIPM, put to {_study_line(data)}. Ours: the estimate "
+             "over the seeds and its 95 % interval, for the pair as the paper runs them (`ls_paper`: LS's "
+             "regulator on, no position hold; `lipm_paper`: no position hold) and for the defaults (`ls`, `lipm`: "
+             "LS's regulator off, both holding position at a zero command). A verdict is decided only where the "
+             "two intervals separate: **holds** (in the paper's direction), **reversed** (the other way), **does "
+             "not hold** (they overlap where the paper claims a difference: no difference found; or, where the "
+             "paper gives both planners one figure, an interval excludes it), **not comparable** (and why). The "
+             "diagnosis column links the note that tests a cause for a claim that does not hold.", ""]
+    if not pairs:
+        return lines + ["The study has neither pair (" + "; ".join(f"{a} and {b}" for a, b, _ in PAIRS)
+                        + "): no claim is put to it.", ""]
+    head = ["claim", "paper LS", "paper LIPM"]
+    for ls, lipm, what in pairs:
+        head += [ls, lipm, f"verdict, {what}"]
+    lines += ["| " + " | ".join(head + ["diagnosis"]) + " |", "|---" * (len(head) + 1) + "|"]
+    for result in claims(data):
+        cells = [result.claim.text, result.paper_ls, result.paper_lipm]
+        for _, _, what in pairs:
+            pair = result.pairs[what]
+            cells += [pair.ls, pair.lipm, _verdict_cell(pair.verdict)]
+        lines.append("| " + " | ".join(cells + [_diagnosis(result.claim.key, readme_dir)]) + " |")
+    return lines + [""]
+
+
+def _tally(results: list[ClaimResult], what: str) -> str:
+    groups = {word: [r.claim.name for r in results if r.pairs[what].verdict.word == word]
+              for word in (HOLDS, REVERSED, DOES_NOT_HOLD, NOT_COMPARABLE)}
+    parts = [f"{word} on {len(names)} ({', '.join(names)})" for word, names in groups.items() if names]
+    return f"of {len(results)} claims, " + ", ".join(parts)
+
+
+def claims_summary(data: dict, table_link: str = "report/README.md") -> list[str]:
+    """Five lines a README can quote: the study, each pair's tally of verdicts, the claims that
+    neither pair can test, and where the table is (table_link, relative to that README)."""
+    results, present = claims(data), {what for _, _, what in pairs_in(data)}
+    lines = [f"The paper's claims on {_study_line(data)}; a verdict only where the 95 % intervals separate:"]
+    for ls, lipm, what in PAIRS:
+        lines.append(f"- {what} ({ls} against {lipm}): "
+                     + (_tally(results, what) if what in present else "not in this study") + ";")
+    untestable = [r for r in results if all(p.verdict.word == NOT_COMPARABLE for p in r.pairs.values())]
+    if not present:
+        lines.append("- no claim is put to either pair;")
+    elif untestable:
+        lines.append("- not comparable on either pair: " + "; ".join(
+            f"{r.claim.name} ({next(iter(r.pairs.values())).verdict.why})" for r in untestable) + ";")
+    else:
+        lines.append("- every claim is put to at least one pair;")
+    lines.append(f"- the table, with each pair's intervals and a diagnosis for each claim that does not hold: "
+                 f"[{table_link}]({table_link}).")
+    return lines

@@ -1,0 +1,139 @@
+"""Running the report: every entry's experiments in both simulators into OUT, read back from
+their JSON files, and OUT/README.md, OUT/rough_comparison.png and OUT/study drawn from them."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+import subprocess
+import time
+from pathlib import Path
+
+from footfall.controller.policy import load_policy
+from footfall.errors import PolicyError, UsageError
+from footfall.experiments import EXPERIMENTS
+from footfall.experiments.report.entries import ENTRIES, SIMS, dir_name, read_runs
+from footfall.experiments.report.freshness import stale_columns
+from footfall.experiments.report.markdown import render_markdown
+from footfall.experiments.report.plots import plot_rough_comparison
+from footfall.experiments.run import run_experiment
+from footfall.experiments.study.runs import write_tables
+from footfall.io import write_text_atomic
+from footfall.policies import resolve
+from footfall.validation import check_output_dir
+
+
+def committed_report(out: Path) -> bool:
+    """Whether out holds a report that git tracks: its README.md is committed."""
+    readme = out / "README.md"
+    if not readme.is_file():
+        return False
+    try:
+        done = subprocess.run(["git", "ls-files", "--error-unmatch", readme.name], cwd=out, capture_output=True,
+                              timeout=10)
+    except (OSError, subprocess.SubprocessError):  # no git: nothing is committed
+        return False
+    return done.returncode == 0
+
+
+def writable_out(out: str | Path, force: bool) -> Path:
+    out = check_output_dir(out, "--out")
+    if committed_report(out) and not force:
+        raise UsageError(f"--out {out}: holds a committed report (its README.md is tracked by git); --force "
+                         "overwrites it, or choose another --out")
+    return out
+
+
+def read_study(study: str | Path) -> dict:
+    path = Path(study) / "study.json"
+    if not path.is_file():
+        raise UsageError(f"--study {study}: no study.json there; `footfall study --out {study}` writes it "
+                         "once every seed is trained and evaluated")
+    return json.loads(path.read_text())
+
+
+def attach_study(study: str | Path, out: Path) -> None:
+    """OUT/study: the study's study.json, with its README.md and study.png drawn from it here."""
+    target = out / "study"
+    target.mkdir(exist_ok=True)
+    if (Path(study) / "study.json").resolve() != (target / "study.json").resolve():
+        shutil.copyfile(Path(study) / "study.json", target / "study.json")
+    write_tables(target)
+
+
+def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
+               policies: dict[str, str] | None = None, resume: bool = False,
+               study: str | Path | None = None, force: bool = False) -> Path:
+    """policies maps an entry's key ('lipm', 'ls', 'ls_rough', ...) to a policy reference (default:
+    the shipped ones). resume keeps the finished experiments already in out (same protocol, policy
+    file and planner), so a report cut short goes on where it stopped. study: a finished `footfall
+    study` directory, whose tables (estimates over seeds with intervals) and answers join the report
+    in out/study. force: write into out even if it holds a committed report."""
+    out = writable_out(out, force)
+    study_data = read_study(study) if study is not None else None
+    policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
+    for key, ref in policies.items():  # every policy loads before the first experiment runs
+        try:
+            load_policy(resolve(ref))
+        except PolicyError as err:
+            raise PolicyError(f"--{key.replace('_', '-')} {ref}: {err}") from None
+    t0 = time.perf_counter()
+    runs: dict[tuple[str, str, str], dict] = {}
+    for label, key, regulator, experiments in ENTRIES:
+        for sim in SIMS:
+            for name in experiments:
+                module = EXPERIMENTS[name]
+                cfg = module.Config(**(module.QUICK if quick else {}))
+                data = run_experiment(name, policies[key], sim, cfg, out / dir_name(key, regulator, sim), workers,
+                                      planner_overrides={"ls": {"regulator": True}} if regulator else None,
+                                      reuse=resume)
+                if data["interrupted"]:
+                    raise KeyboardInterrupt
+                runs[(label, sim, name)] = data
+    path = _write(out, runs, quick, study, study_data)
+    log(f"wrote {path} in {time.perf_counter() - t0:.0f} s")
+    return path
+
+
+def render_report(out: str | Path, study: str | Path | None = None, force: bool = False, log=print) -> Path:
+    """OUT/README.md and rough_comparison.png again from the experiments' JSON files in out (and
+    the study's study.json: study, or out/study where it has one): nothing runs."""
+    out = writable_out(out, force)
+    runs = stored_runs(out)
+    if study is None and (out / "study" / "study.json").is_file():
+        study = out / "study"
+    path = _write(out, runs, ran_quick(runs), study, read_study(study) if study is not None else None)
+    log(f"wrote {path}")
+    stale = stale_columns(out)
+    if stale:
+        log(f"stale: {len(stale)} columns ran weights that footfall/policies/ no longer ships: {'; '.join(stale)}")
+    return path
+
+
+def stored_runs(out: Path) -> dict[tuple[str, str, str], dict]:
+    """Every entry's finished experiments as their JSON files in out hold them, keyed (label, sim, name)."""
+    runs = {k: d for k, d in read_runs(out).items() if d.get("summary") is not None}
+    missing = [str(out / dir_name(key, regulator, sim) / f"{name}.json") for label, key, regulator, experiments
+               in ENTRIES for sim in SIMS for name in experiments if (label, sim, name) not in runs]
+    if missing:
+        raise UsageError(f"--out {out}: {len(missing)} experiments have no finished JSON (first: {missing[0]}); "
+                         "`footfall report --resume` runs them")
+    return runs
+
+
+def ran_quick(runs: dict) -> bool:
+    """Whether the runs' protocols are the experiments' QUICK ones (where QUICK changes anything)."""
+    def protocol(name, quick):
+        module = EXPERIMENTS[name]
+        return json.loads(json.dumps(dataclasses.asdict(module.Config(**(module.QUICK if quick else {})))))
+    return all(d["protocol"] == protocol(name, True) for (_, _, name), d in runs.items() if EXPERIMENTS[name].QUICK)
+
+
+def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_data: dict | None) -> Path:
+    plot_rough_comparison(runs, out / "rough_comparison.png")
+    if study_data is not None:
+        attach_study(study, out)
+    experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
+    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data))
+    return out / "README.md"

@@ -1,0 +1,104 @@
+"""A study's configurations (named `footfall train` flags, checked as `footfall train` parses them)
+and its settings."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import shlex
+from dataclasses import dataclass
+from pathlib import Path
+
+from footfall.errors import FootfallError, UsageError
+from footfall.experiments import EXPERIMENTS, protocol_for
+from footfall.robot.spec import load_robot
+from footfall.training.ppo_config import PPOConfig
+
+# name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
+CONFIGURATIONS = {
+    # as the paper runs them: LS with its Raibert-type regulator (the paper's gains, LSConfig's
+    # defaults, within its kp_max_steps cap), neither planner closing a position loop at a zero command
+    "ls_paper": "--planner ls --ls.regulator true --ls.hold-position false",
+    "lipm_paper": "--planner lipm --lipm.hold-position false",
+    "ls": "--planner ls",
+    "lipm": "--planner lipm",
+    "ls_regulator": "--planner ls --ls.regulator true",
+    "ls_regulator_hip": "--planner ls --ls.regulator true --ls.regulator-reading hip",
+    "ls_regulator_com": "--planner ls --ls.regulator true --ls.regulator-reading com",
+}
+# the paper's pair as it runs them, today's pair, and today's LS with its regulator on
+DEFAULT_CONFIGURATIONS = ("ls_paper", "lipm_paper", "ls", "lipm", "ls_regulator")
+NUMERIC_EXPERIMENTS = ("velocity", "steps", "duration", "cot", "push", "rough", "gaps")
+
+
+@dataclass
+class StudyConfig:
+    configurations: dict[str, str] = dataclasses.field(
+        default_factory=lambda: {k: CONFIGURATIONS[k] for k in DEFAULT_CONFIGURATIONS})
+    seeds: int = 3
+    iterations: int = PPOConfig.max_iterations
+    """PPO iterations per run, the same budget for every configuration: `footfall train`'s default
+    (24,576 samples each at the default 1024 environments x 24 steps)."""
+    sim: str = "pybullet"
+    experiments: tuple[str, ...] = NUMERIC_EXPERIMENTS
+    quick: bool = False
+    parallel: int = 1
+    """Training runs at once, the cores shared out among them."""
+    workers: int | None = None
+    """Evaluation worker processes (default: every core)."""
+
+
+def run_dir(root: Path, name: str, seed: int) -> Path:
+    return root / name / f"seed_{seed}"
+
+
+def parse_definition(text: str) -> tuple[str, str]:
+    """'NAME=FLAGS' -> (NAME, FLAGS); the name becomes a folder, so letters, digits, '_' and '-'."""
+    name, sep, flags = text.partition("=")
+    if not sep or not name or not all(c.isalnum() or c in "_-" for c in name):
+        raise UsageError(f"--define {text!r}: expected NAME=FLAGS, e.g. ls_kp=\"--planner ls --ls.kp 0.5 0.5\"")
+    return name, flags.strip()
+
+
+# Flags the study sets itself for every run.
+_STUDY_FLAGS = ("--seed", "--iterations", "--run-dir", "--num-threads", "--resume", "--init-from", "--procs")
+
+
+def check_definition(name: str, flags: str):
+    """Parse a configuration's flags as `footfall train` would, and check the config domains,
+    so that a typo fails before the first run rather than in the middle of the study. Returns its
+    TaskConfig."""
+    from footfall.training.flags import add_train_arguments, configs_from_args
+
+    class Raising(argparse.ArgumentParser):
+        def error(self, message):
+            raise UsageError(message)
+
+    words = shlex.split(flags)
+    for word in words:
+        if word.split("=")[0] in _STUDY_FLAGS:
+            raise UsageError(f"configuration {name!r}: {word.split('=')[0]} is set by the study itself")
+    parser = Raising(prog="footfall train")
+    add_train_arguments(parser)
+    try:
+        task, _ = configs_from_args(parser.parse_args(words))
+    except FootfallError as err:
+        raise UsageError(f"configuration {name!r}: {err}") from None
+    return task
+
+
+def experiment_config(cfg: StudyConfig, name: str):
+    """Experiment `name`'s protocol in this study (the QUICK one with --quick)."""
+    module = EXPERIMENTS[name]
+    # the study trains BRUCE (its configurations are `footfall train` flags without --robot)
+    return protocol_for(name, load_robot("bruce"), module.Config(**(module.QUICK if cfg.quick else {})))
+
+
+def config_from_data(data: dict) -> StudyConfig:
+    """The StudyConfig a study.json was written with, as far as its tables need it."""
+    seeds = [s for c in data["configurations"].values() for s in c["seeds"].values()]
+    ran = {exp for s in seeds for exp in s["summaries"]}
+    return StudyConfig(configurations={name: c["flags"] for name, c in data["configurations"].items()},
+                       seeds=max(len(c["seeds"]) for c in data["configurations"].values()),
+                       iterations=data["iterations"], sim=data["sim"],
+                       experiments=tuple(e for e in NUMERIC_EXPERIMENTS if e in ran), quick=data["quick"])

@@ -1,0 +1,135 @@
+"""The claims table: one row per claim of the paper, a verdict decided only where the two 95 %
+intervals separate, first in the study's README and in the report's."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from footfall.experiments.claims import markdown as claims_markdown, verdicts
+from footfall.experiments.claims.markdown import claims_summary, claims_table
+from footfall.experiments.claims.verdicts import CLAIMS, claims
+
+ROOT = Path(__file__).parent.parent
+WIDTHS = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
+STABILITY = {"lipm": {"factor": [0.5] * 4, "speed_mps": [0.5] * 4},
+             "kinematic": {"factor": [0.0] * 4, "speed_mps": [0.5] * 4}}
+
+
+def _seed(mae, push7, push5, falls=0, widest=0.30):
+    """One seed's summaries of velocity, duration, push and gaps (the rest not run)."""
+    per_duration = [{"step_duration_s": t, "fell": k < falls, "mae_mps": mae, "std_mps": 0.01, "mean_mps": 0.5,
+                     "steps": 80} for k, t in enumerate((0.20, 0.25, 0.30, 0.35, 0.40))]
+    return {"samples": 1e7, "training_min": 20.0, "bar_samples": 5e6, "bar_training_min": 10.0, "summaries": {
+        "velocity": {"steps": 100, "mae_mps": mae, "std_mps": mae, "mean_mps": 0.5, "fell": False},
+        "duration": {"per_duration": per_duration, "falls": falls, "worst_mae_mps": mae},
+        "push": {"per_impulse": {"7": {"success_rate": push7, "trials": 500},
+                                 "5": {"success_rate": push5, "trials": 500}}},
+        "gaps": {"per_width": [{"width_m": w, "success_map": 1.0 if w <= widest + 1e-9 else 0.0, "fell_map": 0,
+                                "success_blind": 0.0, "fell_blind": 10} for w in WIDTHS]}}}
+
+
+def _config(flags, seeds):
+    return {"flags": flags, "stability": STABILITY, "seeds": {str(k): s for k, s in enumerate(seeds)}}
+
+
+def study(quick=False):
+    """A study.json whose answers are known: as the paper runs them, LS tracks velocity better
+    (holds), survives fewer 7 N s pushes (reversed), as many 5 N s pushes (overlap) and falls on
+    the step-duration range (the paper: no falls); the paper gives no LIPM gap width."""
+    return {"git_commit": "abc1234", "sim": "pybullet", "iterations": 500, "quick": quick,
+            "training_min": 100.0, "evaluation_min": 10.0, "configurations": {
+                "ls_paper": _config("--planner ls --ls.regulator true --ls.hold-position false",
+                                    [_seed(0.010, 0.20, 0.80, falls=1), _seed(0.011, 0.25, 0.70, falls=1),
+                                     _seed(0.012, 0.20, 0.90, falls=2)]),
+                "lipm_paper": _config("--planner lipm --lipm.hold-position false",
+                                      [_seed(0.070, 0.60, 0.75), _seed(0.075, 0.65, 0.85), _seed(0.080, 0.60, 0.70)]),
+                "ls": _config("--planner ls", [_seed(0.070, 0.60, 0.80), _seed(0.080, 0.65, 0.80),
+                                               _seed(0.075, 0.60, 0.85)]),
+                "lipm": _config("--planner lipm", [_seed(0.010, 0.20, 0.80), _seed(0.012, 0.25, 0.80),
+                                                   _seed(0.011, 0.20, 0.85)]),
+            }}
+
+
+def _verdicts(data, pair):
+    return {r.claim.key: str(r.pairs[pair].verdict) for r in claims(data)}
+
+
+def test_each_claim_gets_the_verdict_its_intervals_decide():
+    paper = _verdicts(study(), "as the paper runs them")
+    assert paper["velocity_mae"] == "holds"
+    assert paper["push_7"] == "reversed"
+    assert paper["push_5"] == "does not hold: no difference found"
+    assert paper["duration_falls"] == "does not hold: the interval of ls_paper excludes the paper's 0"
+    assert paper["gap_width"] == "not comparable: the paper gives no LIPM figure"
+    assert paper["footstep_error"] == "not comparable: the study did not run steps"
+    defaults = _verdicts(study(), "the defaults")  # the same numbers the other way round
+    assert defaults["velocity_mae"] == "reversed" and defaults["push_7"] == "holds"
+    assert defaults["duration_falls"] == "holds"  # no seed fell: the paper's zero is inside both intervals
+    quick = _verdicts(study(quick=True), "the defaults")
+    assert all(quick[k] == "not comparable: the study ran the quick protocols, not the paper's"
+               for k in ("velocity_mae", "push_7", "push_5", "duration_falls"))
+
+
+def test_the_claims_table_has_a_row_per_claim_with_the_papers_figures_and_both_pairs(tmp_path):
+    lines = claims_table(study(), tmp_path)
+    head = next(line for line in lines if line.startswith("| claim |"))
+    assert [c.strip() for c in head.strip("|").split("|")] == [
+        "claim", "paper LS", "paper LIPM", "ls_paper", "lipm_paper", "verdict, as the paper runs them",
+        "ls", "lipm", "verdict, the defaults", "diagnosis"]
+    rows = {c.key: next(line for line in lines if line.startswith(f"| {c.text} |")) for c in CLAIMS}
+    assert "| 0.0136 | 0.0767 |" in rows["velocity_mae"] and "**holds**" in rows["velocity_mae"]
+    assert "| 0.55 | 0.43 |" in rows["push_7"] and "**reversed**" in rows["push_7"]
+    assert "| about 1.6x LIPM's | - |" in rows["rough_blind"]
+    assert rows["gap_width"].count("**not comparable**: the paper gives no LIPM figure") == 2
+    without_paper_pair = study()
+    for name in ("ls_paper", "lipm_paper"):
+        del without_paper_pair["configurations"][name]
+    assert "verdict, as the paper runs them" not in "\n".join(claims_table(without_paper_pair, tmp_path))
+
+
+def test_the_summary_is_five_lines_naming_each_pairs_verdicts():
+    lines = claims_summary(study())
+    assert len(lines) == 5
+    assert lines[1].startswith("- as the paper runs them (ls_paper against lipm_paper): of 10 claims, holds on 2 "
+                               "(velocity MAE, velocity std), reversed on 1 (push at 7 N s), does not hold on 2 "
+                               "(step-duration range, push at 5 N s), not comparable on 5 (")
+    assert "gap width (the paper gives no LIPM figure)" in lines[3]
+
+
+def test_a_diagnosis_is_linked_relative_to_the_readme(monkeypatch):
+    assert all((ROOT / path).is_file() for path in verdicts.DIAGNOSES.values())
+    monkeypatch.setitem(verdicts.DIAGNOSES, "push_7", "docs/notes/2026-12-21-kl-target.md")
+    row = next(line for line in claims_table(study(), ROOT / "report") if line.startswith("| push recovery at 7"))
+    assert row.endswith("| [2026-12-21-kl-target](../docs/notes/2026-12-21-kl-target.md) |")
+    assert claims_markdown._diagnosis("push_7", ROOT / "report" / "study").startswith("[2026-12-21-kl-target](../../")
+
+
+def test_the_claims_come_first_in_the_study_readme_and_in_the_report(tmp_path):
+    from footfall.experiments.report import entries, markdown as report_markdown
+    from footfall.experiments.study.config import config_from_data
+    from footfall.experiments.study.markdown import render
+
+    text = render(config_from_data(study()), study(), tmp_path)
+    assert text.index("## The paper's claims") < text.index("## The study") < text.index("## Reading")
+    assert text.index("### LS against LIPM as the paper runs them") < text.index("### LS against LIPM on the defaults")
+    report = report_markdown.render_markdown(entries.read_runs(ROOT / "report"), False, 60.0, ROOT / "report",
+                                             study())
+    claims_at = report.index("## The paper's claims")
+    assert report.splitlines()[2] == "## The paper's claims" and claims_at < report.index("## This report")
+    assert "| velocity MAE at 0.5 m/s [m/s] (table 2) | 0.0136 | 0.0767 |" in report[claims_at:]
+    assert "`footfall report --study DIR`" in report_markdown.render_markdown(
+        entries.read_runs(ROOT / "report"), False, 60.0, ROOT / "report", None)
+
+
+@pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: c.key)
+def test_every_claim_names_a_row_of_its_experiment_and_the_papers_figures(claim):
+    """A renamed row or a paper figure gone from a PAPER dict fails here, not in a stale table."""
+    from footfall.experiments import EXPERIMENTS
+
+    module = EXPERIMENTS[claim.experiment]
+    row = verdicts.claim_row(claim, type("S", (), {"rows": module.report_section(module.Config()).rows,
+                                                   "title": claim.experiment})())
+    ls, lipm, direction = verdicts._paper(claim, row, module.PAPER)
+    assert ls != "-" and (direction is not None or claim.key == "gap_width")
+    assert json.dumps(module.PAPER)  # plain figures
