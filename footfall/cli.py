@@ -21,8 +21,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="footfall", description="Learned bipedal walking on planned footsteps (BRUCE).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    from footfall.commands import bench, check, curves, eval, export, play, report, robot, study, train
-    for command in (train, export, check, play, eval, report, study, curves, bench, robot):
+    from footfall.commands import bench, check, curves, eval, export, play, report, robot, study, train, view
+    for command in (train, export, check, play, view, eval, report, study, curves, bench, robot):
         command.add_parser(sub)
     return parser
 

@@ -42,7 +42,7 @@ LAYERS = (
     {"controller"},
     {"task", "evaluation"},
     {"training"},
-    {"experiments"},
+    {"experiments", "viewer"},
     {"commands"},
     {"cli"},
 )

@@ -63,6 +63,18 @@ def check_commands(policy: Policy, vel: Tensor, step_duration_s: Tensor) -> None
             raise CommandError(f"{name} = {float(values[bad][0]):g} is outside the trained range [{lo:g}, {hi:g}]")
 
 
+def stand(loop: ControlLoop, start_xy: Tensor | None = None) -> None:
+    """Every robot of the loop standing still in its nominal pose at start_xy (M, 2) m (default:
+    the origin), its gait clock restarted in right stance under the commands it has."""
+    n, robot = loop.sim.num_envs, loop.ctrl.robot
+    ids = torch.arange(n)
+    home = torch.tensor([0.0, 0.0, robot.nominal_base_height_m]).repeat(n, 1)
+    if start_xy is not None:  # on level ground (terrain generators keep the start flat)
+        home[:, :2] = start_xy
+    loop.sim.set_state(ids, home, torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), loop.ctrl.nominal_pose.repeat(n, 1))
+    loop.ctrl.reset(ids, loop.sim.state())
+
+
 @dataclass
 class RolloutLog:
     """Per-robot records. Steps are counted after `settle_s`; arrays are numpy."""
@@ -99,13 +111,8 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     n = vel.shape[0]
     ctrl = make_controller(policy, n, sim, height_map, planner_overrides=planner_overrides, footsteps=footsteps)
     loop = ControlLoop(sim, ctrl, terminations)
-    ids = torch.arange(n)
-    ctrl.set_command(ids, vel, step_duration_s)
-    home = torch.tensor([0.0, 0.0, policy.robot.nominal_base_height_m]).repeat(n, 1)
-    if start_xy is not None:  # on level ground (terrain generators keep the start flat)
-        home[:, :2] = start_xy
-    sim.set_state(ids, home, torch.tensor([1.0, 0, 0, 0]).repeat(n, 1), ctrl.nominal_pose.repeat(n, 1))
-    ctrl.reset(ids, sim.state())
+    ctrl.set_command(torch.arange(n), vel, step_duration_s)
+    stand(loop, start_xy)
     steps = int(round(seconds / ctrl.cfg.control_dt_s))
     settle = int(round(settle_s / ctrl.cfg.control_dt_s))
     log = RolloutLog(dt_s=ctrl.cfg.control_dt_s, fell=np.zeros(n, bool), fall_time_s=np.full(n, np.inf),

@@ -1,0 +1,91 @@
+"""`footfall view`: a live browser viewer that walks a policy while the page changes its command,
+pushes it and switches the terrain."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import json
+import signal
+import socket
+import threading
+
+from footfall.errors import UsageError
+from footfall.evaluation.rollout import SIMULATORS
+from footfall.policies import SHIPPED
+from footfall.validation import int_at_least, number_at_least
+
+
+def _check_port_free(host: str, port: int) -> None:
+    """Before anything is loaded: a port in use is bad input, not a traceback from the server."""
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind((host, port))
+        except OSError as err:
+            reason = "in use" if err.errno == errno.EADDRINUSE else (err.strerror or str(err)).lower()
+            raise UsageError(f"--host {host} --port {port}: cannot listen there ({reason}); "
+                             f"choose another with --port") from None
+
+
+def _main(args: argparse.Namespace) -> int:
+    from footfall.controller.policy import load_policy
+    from footfall.policies import resolve
+    from footfall.robot.spec import load_robot
+
+    _check_port_free(args.host, args.port)
+    robot = load_robot(args.robot) if args.robot else None
+    policy = load_policy(resolve(args.policy), robot)
+    from footfall.viewer.server import ViewServer, measure
+    from footfall.viewer.session import LiveWalk
+
+    ranges = policy.controller_config().ranges
+    walk = LiveWalk(policy, args.sim, (min(max(args.vx, ranges.vx_mps[0]), ranges.vx_mps[1]), 0.0))
+    view = ViewServer(walk, args.host, args.port)
+    if args.measure_s:
+        r = measure(view, args.measure_s)
+        print(f"real-time factor {r['real_time_factor']:.2f}: {r['sim_s']:.1f} s walked in {r['wall_s']:.1f} s, "
+              f"drawing the scene at the viewer's frame rate ({args.sim}, {policy.robot.name})")
+        print(json.dumps(r))
+        return 0
+    # Ctrl-C (130) and SIGTERM (143) end it the same way, also where the shell started it with SIGINT ignored
+    stopped = {}
+    done = threading.Event()
+    for signum, status in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+        signal.signal(signum, lambda *_, status=status: (stopped.setdefault("status", status), done.set()))
+    view.start()
+    print(f"footfall view: {view.url}  ({policy.robot.name}, {policy.planner} policy {args.policy}, {args.sim}; "
+          f"Ctrl-C to stop)", flush=True)
+    try:
+        done.wait()
+    finally:
+        view.stop()
+    print("footfall view: stopped")
+    return stopped["status"]
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("view", help="watch and drive a policy live in the browser",
+                       description="Starts a web server that simulates one robot walking a policy and draws it in "
+                                   "the browser: its footstep targets (red right, blue left; the swing foot's "
+                                   "solid), its touchdowns, and controls for the speed, the step duration, the "
+                                   "planner's switches, pushes, pause / step / reset, the real-time factor and the "
+                                   "terrain. Every open tab shows the same robot. Over SSH, forward the port "
+                                   "(ssh -L 8080:127.0.0.1:8080 HOST).",
+                       epilog="Examples: `footfall view` (the shipped LS policy); `footfall view --policy lipm "
+                              "--port 8081`; `footfall view --policy ls --measure-s 20` (the real-time factor "
+                              "this computer reaches, then exit).")
+    p.add_argument("--policy", default="ls",
+                   help=f"a shipped policy ({', '.join(SHIPPED)}) or a checkpoint path (default: ls)")
+    p.add_argument("--robot", default=None, metavar="NAME|PATH",
+                   help="the robot description to run it on (default: the policy's own)")
+    p.add_argument("--sim", choices=SIMULATORS, default="mujoco", help="simulator (default: mujoco)")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1, this computer "
+                                                       "only; 0.0.0.0 for every network)")
+    p.add_argument("--port", type=int_at_least(1), default=8080, help="port (default: 8080)")
+    p.add_argument("--vx", type=number_at_least(-10.0), default=0.3,
+                   help="forward speed to start with, m/s, within the policy's range (default: 0.3)")
+    p.add_argument("--measure-s", type=number_at_least(0.5), default=None, metavar="S",
+                   help="instead of serving: run the viewer's loop unthrottled for S simulated seconds and print "
+                        "the real-time factor reached")
+    p.set_defaults(func=_main)

@@ -1,0 +1,1 @@
+"""`footfall view`: a live browser view of a policy walking, on the evaluation control loop."""

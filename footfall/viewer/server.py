@@ -1,0 +1,267 @@
+"""The browser side of `footfall view`: a Viser server that draws a `LiveWalk` and turns the page's
+controls into its commands.
+
+Threads: Viser calls the controls' callbacks on its own thread; they only queue an action, and the
+simulation thread applies the queue before its next control step, so every control acts within
+one control period and the walk is only ever touched by one thread. All browser tabs share the
+one scene and the one robot.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import queue
+import threading
+import time
+from typing import Callable
+
+import numpy as np
+import viser
+
+from footfall.errors import FootfallError, UsageError
+from footfall.sim.state import LEFT, RIGHT
+from footfall.viewer.geometry import RobotPoser
+from footfall.viewer.session import LiveWalk, TerrainChoice, planner_switches, terrain_levels
+
+FRAME_HZ = 25.0  # scene updates per second of simulated time
+READOUT_HZ = 5.0
+ROBOT_RGB = (235, 130, 40)  # where the model gives a geom no colour of its own
+DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)  # MuJoCo's colour for a geom without one
+TARGET_RGB = {RIGHT: (230, 25, 25), LEFT: (25, 75, 240)}  # as in the GIFs
+CAMERA_OFFSET_M = np.array([-0.8, -1.0, 0.45])  # behind and to the right of the robot
+
+
+def _terrain_label(kind: str, level_m: float) -> str:
+    return "flat" if kind == "flat" else f"{kind} {100 * level_m:g} cm"
+
+
+class ViewServer:
+    def __init__(self, walk: LiveWalk, host: str = "127.0.0.1", port: int = 8080):
+        self.walk = walk
+        with contextlib.redirect_stdout(io.StringIO()):  # Viser prints a banner of its own; the command prints the URL
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        if self.server.get_port() != port:  # Viser moves on to a free port rather than fail
+            self.server.stop()
+            raise UsageError(f"--port {port}: in use; choose another with --port")
+        self.server.scene.set_up_direction("+z")
+        self._actions: queue.SimpleQueue[Callable[[], None]] = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self.paused, self._single_steps = False, 0
+        self.error: str | None = None  # the last control that could not be applied
+        self.real_time_factor, self.measured_rtf = 1.0, 0.0
+        self._poser = RobotPoser(walk.policy.robot)
+        self._base_xy = np.zeros(2)
+        self._terrains = {_terrain_label(kind, level): TerrainChoice(kind, level if kind == "rough" else 0.0,
+                                                                     level if kind == "gaps" else 0.0)
+                          for kind, levels in terrain_levels(walk.policy).items() for level in levels}
+        self._build_scene()
+        self._build_controls()
+        home = self._look_at()
+        self.server.initial_camera.position, self.server.initial_camera.look_at = home + CAMERA_OFFSET_M, home
+        self.server.on_client_connect(self._on_connect)
+        self._thread = threading.Thread(target=self._run, name="footfall-view-sim", daemon=True)
+
+    # --- scene -------------------------------------------------------------------------------
+    def _build_scene(self) -> None:
+        scene = self.server.scene
+        self._draw_ground()
+        self._geoms = []
+        for k, part in enumerate(self._poser.parts):
+            rgb = ROBOT_RGB if part.rgba == DEFAULT_RGBA else tuple(int(255 * c) for c in part.rgba[:3])
+            self._geoms.append(scene.add_mesh_simple(f"/robot/{k}_{part.name}", part.vertices, part.faces, color=rgb,
+                                                     side="double"))
+        self._targets = {foot: scene.add_box(f"/targets/{'right' if foot == RIGHT else 'left'}", color=rgb,
+                                             dimensions=(0.09, 0.04, 0.004)) for foot, rgb in TARGET_RGB.items()}
+        self._touchdowns = [scene.add_box(f"/touchdowns/{k}", color=(120, 120, 120), dimensions=(0.03, 0.03, 0.003),
+                                          visible=False) for k in range(self.walk.touchdowns.maxlen)]
+
+    def _draw_ground(self) -> None:
+        scene = self.server.scene
+        terrain = self.walk.terrain
+        if terrain is None:
+            self._ground = scene.add_grid("/ground", cell_size=0.5, section_size=1.0, infinite_grid=True,
+                                          plane_color=(225, 228, 232), plane_opacity=1.0, position=(0, 0, -0.001))
+            return
+        # the height field at no finer than 5 cm: enough for 10 cm blocks and trench edges
+        stride = max(1, int(round(0.05 / terrain.cell_m)))
+        h = terrain.heights_m[::stride, ::stride]
+        ys, xs = np.meshgrid(np.arange(h.shape[0]) * terrain.cell_m * stride + terrain.origin_xy[1],
+                             np.arange(h.shape[1]) * terrain.cell_m * stride + terrain.origin_xy[0], indexing="ij")
+        verts = np.stack([xs, ys, h], -1).reshape(-1, 3).astype(np.float32)
+        rows, cols = h.shape
+        idx = np.arange(rows * cols).reshape(rows, cols)
+        a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+        faces = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
+        self._ground = scene.add_mesh_simple("/ground", verts, faces.astype(np.int32), color=(200, 204, 210),
+                                             flat_shading=True, side="double")
+
+    def _draw(self) -> None:
+        walk = self.walk
+        state = walk.state()
+        positions, quats = self._poser.poses(state)
+        targets, swing = walk.targets(), walk.swing_foot()
+        with self.server.atomic():
+            for handle, p, q in zip(self._geoms, positions, quats):
+                handle.position, handle.wxyz = p, q
+            for foot, handle in self._targets.items():
+                x, y, yaw = targets[foot]
+                z = 0.0 if walk.terrain is None else float(walk.terrain.height_at(np.array([[x, y]]))[0])
+                handle.position = (x, y, z + 0.003)
+                handle.wxyz = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
+                handle.opacity = 1.0 if foot == swing else 0.45  # the swing foot's target is the one being tracked
+            for handle, touchdown in zip(self._touchdowns, list(walk.touchdowns) + [None] * len(self._touchdowns)):
+                handle.visible = touchdown is not None
+                if touchdown is not None:
+                    foot, x, y, z = touchdown
+                    handle.position = (x, y, z + 0.001)
+                    handle.color = tuple(int(0.6 * c + 0.4 * 255) for c in TARGET_RGB[foot])
+            self._base_xy = state.base_pos[0, :2].numpy().astype(float)
+            look_at = self._look_at()
+            for client in self.server.get_clients().values():
+                # Follow the robot, keeping the user's orbit (camera minus target). Viser moves the
+                # target with the camera when the position is set, so the position goes first.
+                orbit = client.camera.position - client.camera.look_at
+                client.camera.position = look_at + orbit
+                client.camera.look_at = look_at
+
+    def _look_at(self) -> np.ndarray:
+        return np.append(self._base_xy, 0.7 * self.walk.policy.robot.nominal_base_height_m)
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        look_at = self._look_at()
+        client.camera.position = look_at + CAMERA_OFFSET_M
+        client.camera.look_at = look_at
+
+    # --- controls ----------------------------------------------------------------------------
+    def _queue(self, action: Callable[[], None]) -> None:
+        self._actions.put(action)
+
+    def _build_controls(self) -> None:
+        gui, walk = self.server.gui, self.walk
+        policy = walk.policy
+        ranges = policy.controller_config().ranges
+        with gui.add_folder("Command"):
+            self.vx = gui.add_slider("forward speed (m/s)", *ranges.vx_mps, 0.01, walk.vel_mps[0])
+            self.vy = gui.add_slider("lateral speed (m/s)", *ranges.vy_mps, 0.01, walk.vel_mps[1])
+            self.step_duration = gui.add_slider("step duration (s)", *ranges.step_duration_s, 0.01,
+                                                round(walk.step_duration_s, 2))
+        for handle in (self.vx, self.vy, self.step_duration):
+            handle.on_update(lambda _: self._queue(lambda v=(self.vx.value, self.vy.value, self.step_duration.value):
+                                                   walk.set_command(*v)))
+        switches = planner_switches(policy)
+        if switches:
+            with gui.add_folder("Planner"):
+                for name, value in switches.items():
+                    box = gui.add_checkbox(name.replace("_", " "), value)
+                    box.on_update(lambda event, name=name: self._queue(
+                        lambda v=bool(event.target.value): walk.set_planner(**{name: v})))
+        with gui.add_folder("Push"):
+            max_impulse = policy.robot.max_push_impulse_ns
+            self.impulse = gui.add_slider("impulse (N s)", 0.0, round(max_impulse, 1), 0.1, min(5.0, max_impulse))
+            self.direction = gui.add_slider("direction (deg, 0 forward, 90 left)", -180, 180, 5, 90)
+            push = gui.add_button("Push")
+            push.on_click(lambda _: self._queue(lambda i=self.impulse.value, d=self.direction.value: walk.push(i, d)))
+        with gui.add_folder("Simulation"):
+            pause = gui.add_button("Pause / run")
+            step = gui.add_button("Step")
+            reset = gui.add_button("Reset")
+            rtf = gui.add_slider("real-time factor", 0.1, 2.0, 0.05, 1.0)
+            terrain = gui.add_dropdown("terrain", list(self._terrains), initial_value="flat")
+        pause.on_click(lambda _: self._queue(self._toggle_pause))
+        step.on_click(lambda _: self._queue(self._step_once))
+        reset.on_click(lambda _: self._queue(walk.reset))
+        rtf.on_update(lambda _: setattr(self, "real_time_factor", float(rtf.value)))
+        terrain.on_update(lambda _: self._queue(lambda choice=self._terrains[terrain.value]: self._set_terrain(choice)))
+        self.readout = gui.add_markdown("")
+
+    def _toggle_pause(self) -> None:
+        self.paused = not self.paused
+
+    def _step_once(self) -> None:
+        self.paused, self._single_steps = True, self._single_steps + 1
+
+    def _set_terrain(self, choice: TerrainChoice) -> None:
+        self.walk.set_terrain(choice)
+        self._ground.remove()
+        self._draw_ground()
+
+    def _show_readout(self) -> None:
+        r = self.walk.readout(self.measured_rtf)
+        error = "-" if r.last_footstep_error_m is None else f"{100 * r.last_footstep_error_m:.1f} cm"
+        self.readout.content = (
+            f"**t** {r.sim_time_s:.1f} s{' (paused)' if self.paused else ''} · real-time factor "
+            f"{r.real_time_factor:.2f}\n\n"
+            f"commanded v_x {r.command_mps[0]:+.2f} m/s, v_y {r.command_mps[1]:+.2f} m/s, T_d {r.step_duration_s:.2f} s\n\n"
+            f"measured v_x {r.measured_mps[0]:+.2f} m/s, v_y {r.measured_mps[1]:+.2f} m/s (last step)\n\n"
+            f"footstep error {error} (last touchdown) · falls {r.falls} · pushes {r.pushes}"
+            + (f"\n\n**not applied:** {self.error}" if self.error else ""))
+
+    # --- simulation thread -------------------------------------------------------------------
+    def _run(self) -> None:
+        dt = self.walk.loop.dt_s
+        draw_every = max(1, round(1.0 / (FRAME_HZ * dt)))
+        readout_every = max(1, round(1.0 / (READOUT_HZ * dt)))
+        steps, next_wall = 0, time.perf_counter()
+        window = [(time.perf_counter(), 0.0)]  # (wall, sim) over about the last second, for the measured rate
+        self._draw()
+        while not self._stop.is_set():
+            while not self._actions.empty():
+                try:
+                    self._actions.get()()
+                    self.error = None
+                except FootfallError as err:  # a control the policy cannot take: say so, keep walking
+                    self.error = str(err)
+            if self.paused and not self._single_steps:
+                self._show_readout()
+                self._stop.wait(0.05)
+                next_wall = time.perf_counter()
+                continue
+            if self._single_steps:
+                self._single_steps -= 1
+            self.walk.step()
+            steps += 1
+            if steps % draw_every == 0 or self.paused:
+                self._draw()
+            now = time.perf_counter()
+            window.append((now, self.walk.sim_time_s))
+            while len(window) > 2 and now - window[0][0] > 1.0:
+                window.pop(0)
+            span = window[-1][0] - window[0][0]
+            self.measured_rtf = (window[-1][1] - window[0][1]) / span if span > 0 else 0.0
+            if steps % readout_every == 0:
+                self._show_readout()
+            next_wall += dt / self.real_time_factor  # 0 when unthrottled (inf)
+            if next_wall > now:
+                self._stop.wait(next_wall - now)
+            else:
+                next_wall = now  # behind: run as fast as possible, do not try to catch up
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5.0)
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
+        self.walk.close()
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+
+def measure(view: ViewServer, seconds: float) -> dict:
+    """The viewer's own loop, drawing the scene, run as fast as it goes for `seconds` of simulated
+    walking: simulated seconds per wall second (what a real-time factor of 1 needs: at least 1)."""
+    view.real_time_factor = float("inf")
+    t0 = time.perf_counter()
+    view.start()
+    while view.walk.sim_time_s < seconds and view._thread.is_alive():
+        time.sleep(0.05)
+    wall_s = time.perf_counter() - t0
+    sim_s = view.walk.sim_time_s
+    view.stop()
+    return {"sim_s": sim_s, "wall_s": wall_s, "real_time_factor": sim_s / wall_s}

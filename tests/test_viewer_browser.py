@@ -1,0 +1,157 @@
+"""`footfall view` in a real browser: headless Chromium driven by Playwright draws the robot, moves
+the speed slider, pushes the robot, shares the robot between tabs, and Ctrl-C ends the server.
+
+Needs Playwright (the `test` extra) and a Chromium (Debian's `chromium`, or FOOTFALL_CHROMIUM);
+without them it skips with the reason. CI installs both.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.slow
+
+CHROMIUM = os.environ.get("FOOTFALL_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+# software WebGL (no GPU), and none of Chromium's own network traffic
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--no-first-run", "--disable-quic"]
+ROBOT_RGB = (235, 130, 40)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    playwright = pytest.importorskip("playwright.sync_api", reason="Playwright is not installed (pip install playwright)")
+    if CHROMIUM is None:
+        pytest.skip("no Chromium found (apt install chromium, or set FOOTFALL_CHROMIUM)")
+    with playwright.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "footfall.cli", "view", "--policy", "ls", "--port", str(port),
+                             "--vx", "0.2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    line = proc.stdout.readline()  # the URL, once the server listens
+    if f"127.0.0.1:{port}" not in line:
+        proc.kill()
+        pytest.fail(f"footfall view did not start: {line}{proc.stdout.read()}")
+    yield proc, f"http://127.0.0.1:{port}"
+    if proc.poll() is None:
+        proc.kill()
+
+
+def _readout(page) -> dict[str, float]:
+    """The numbers of the page's live readout."""
+    text = page.inner_text("body")
+    out = {}
+    for key, pattern in (("measured_vx", r"measured v_x ([+-][\d.]+)"), ("measured_vy", r"measured .*?v_y ([+-][\d.]+)"),
+                         ("commanded_vx", r"commanded v_x ([+-][\d.]+)"), ("pushes", r"pushes (\d+)"),
+                         ("falls", r"falls (\d+)"), ("rtf", r"real-time factor ([\d.]+)"), ("t", r"\bt ([\d.]+) s")):
+        m = re.search(pattern, text)
+        if m:
+            out[key] = float(m.group(1))
+    return out
+
+
+def _wait_for(page, predicate, timeout_s: float, every_s: float = 0.25) -> list[dict]:
+    """Readouts until predicate(readout) holds; all of them (the last one passing) or fails."""
+    seen, end = [], time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        r = _readout(page)
+        seen.append(r)
+        if r and predicate(r):
+            return seen
+        time.sleep(every_s)
+    pytest.fail(f"the readout never got there: {seen[-3:]}")
+
+
+def _open(browser, url):
+    page = browser.new_page(viewport={"width": 1100, "height": 750})
+    page.goto(url)
+    _wait_for(page, lambda r: r.get("t", 0) > 1.0, 90)
+    return page
+
+
+def _robot_pixels(page) -> int:
+    from io import BytesIO
+
+    import imageio.v2 as imageio
+
+    shot = imageio.imread(BytesIO(page.locator("canvas").first.screenshot()))[..., :3].astype(int)
+    r, g, b = shot[..., 0], shot[..., 1], shot[..., 2]
+    # the robot's orange, lit or in shade: red well above green well above blue
+    return int(((r > 90) & (r - g > 40) & (g - b > 25)).sum())
+
+
+def test_the_page_draws_the_robot_and_its_controls_drive_it(browser, server):
+    proc, url = server
+    page = _open(browser, url)
+    assert _robot_pixels(page) > 300
+
+    slider = page.get_by_role("slider").first  # forward speed, 0.2 m/s now
+    assert float(slider.get_attribute("aria-valuenow")) == pytest.approx(0.2)
+    _wait_for(page, lambda r: abs(r["measured_vx"] - 0.2) < 0.08, 30)
+    slider.focus()
+    for _ in range(35):  # 0.01 m/s a key
+        page.keyboard.press("ArrowRight")
+    assert float(slider.get_attribute("aria-valuenow")) == pytest.approx(0.55)
+    _wait_for(page, lambda r: r["commanded_vx"] == pytest.approx(0.55), 5)
+    _wait_for(page, lambda r: abs(r["measured_vx"] - 0.55) < 0.08, 30)  # the robot follows
+
+    before = _readout(page)
+    page.get_by_role("button", name="Push").click()  # 5 N s to the left (the page's defaults)
+    seen = _wait_for(page, lambda r: r["pushes"] == before["pushes"] + 1, 5)
+    for _ in range(8):
+        time.sleep(0.25)
+        seen.append(_readout(page))
+    # the push reaches the simulation: over the next steps the robot moves left far faster than it sways
+    assert max(r["measured_vy"] for r in seen) > 0.25 or seen[-1]["falls"] > before["falls"]
+    t = _readout(page)["t"]
+    _wait_for(page, lambda r: r["t"] > t, 5)  # still walking (its real-time factor: footfall view --measure-s)
+    if os.environ.get("FOOTFALL_VIEW_SCREENSHOT"):  # the README's picture
+        page.screenshot(path=os.environ["FOOTFALL_VIEW_SCREENSHOT"])
+    page.close()
+
+
+def test_two_tabs_share_one_robot_and_closing_them_keeps_the_server(browser, server):
+    proc, url = server
+    a, b = _open(browser, url), _open(browser, url)
+    ta, tb = _readout(a)["t"], _readout(b)["t"]
+    assert abs(ta - tb) < 1.0  # one simulation, seen twice
+    a.close()
+    b.close()
+    time.sleep(1.0)
+    assert proc.poll() is None
+    assert urllib.request.urlopen(url, timeout=10).status == 200
+    c = _open(browser, url)  # a new tab after all were closed
+    assert _readout(c)["t"] > tb
+    c.close()
+
+
+def test_ctrl_c_ends_the_server_cleanly(server):
+    proc, url = server
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=20) == 130
+    with pytest.raises(OSError):
+        urllib.request.urlopen(url, timeout=2)
