@@ -33,17 +33,17 @@ def _limits(fig):
 
 
 def test_the_lipm_figure_draws_lipms_bar_limit_and_not_lss(tmp_path):
-    lipm = _run(tmp_path, "lipm_s0", "ttw_lipm_seed0")
+    lipm = _run(tmp_path, "lipm_s0", "lipm")
     assert lipm.planner == "lipm" and lipm.limits["bar/velocity_mae_mps"] == pytest.approx(0.10)
     assert _limits(draw_curves({"lipm_s0": lipm})) == [pytest.approx(BAR_VELOCITY_MAE_MPS["lipm"])]
-    ls = _run(tmp_path, "ls_s0", "ttw_ls_seed0")
+    ls = _run(tmp_path, "ls_s0", "ls")
     assert _limits(draw_curves({"ls_s0": ls, "lipm_s0": lipm})) == [pytest.approx(0.05), pytest.approx(0.10)]
     text = caption({"lipm_s0": lipm})
     assert "\n" not in text and "velocity MAE LIPM 0.1 m/s" in text and "samples [M]" in text
 
 
 def test_the_x_axis_is_samples_or_minutes_at_the_benched_rate(tmp_path):
-    lipm = _run(tmp_path, "lipm_s0", "ttw_lipm_seed0")
+    lipm = _run(tmp_path, "lipm_s0", "lipm")
     fig = draw_curves({"lipm_s0": lipm}, samples_per_s=8100.0)
     ax = fig.axes[0]
     assert ax.get_xlabel() == "minutes at 8100 samples/s"
