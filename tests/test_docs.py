@@ -42,7 +42,8 @@ def _cited(doc: Path) -> list[str]:
     for span in CODE.findall(doc.read_text()):
         first = span.split("/")[0]
         placeholder = any(re.fullmatch(r"[A-Z_]+", part) for part in span.split("/"))
-        if "/" not in span or span.startswith(OUTPUTS) or placeholder or "<" in span:
+        in_history = re.match(r"[0-9a-f]{7,40}:", span)  # REV:PATH, what `git show REV:PATH` prints
+        if "/" not in span or span.startswith(OUTPUTS) or placeholder or "<" in span or in_history:
             continue
         if span.rstrip("/").endswith(FILE_ENDINGS) or first in tops or first == "shared":
             out.append(span)
@@ -71,7 +72,8 @@ def test_every_cited_repository_file_exists(doc):
 def test_cited_paths_are_told_from_placeholders_and_outputs(tmp_path):
     doc = tmp_path / "x.md"
     doc.write_text("`footfall/io.py`, `shared/specs/bruce.md`, `footfall/policies/ls`, `DIR/README.md`, "
-                   "`footfall/policies/NAME`, `runs/ls/checkpoint.pt`, `--out report`, `report/*/velocity.json`")
+                   "`footfall/policies/NAME`, `runs/ls/checkpoint.pt`, `--out report`, `report/*/velocity.json`, "
+                   "`8a80684:checkpoints/ls/checkpoint.pt`")
     assert _cited(doc) == ["footfall/io.py", "shared/specs/bruce.md", "footfall/policies/ls", "report/*/velocity.json"]
     assert [_exists(doc, p) for p in _cited(doc)] == [True, False, True, True]
 
@@ -315,22 +317,16 @@ def test_every_flag_a_page_names_exists(doc):
 @pytest.mark.parametrize("doc", PAGES, ids=_id)
 def test_every_command_a_page_shows_parses(doc):
     bad = []
-    for command in _commands(doc.read_text()):
-        argv = _argv(command)
-        if argv is None:
-            module = shlex.split(command)[2]
-            if not _module(module):
-                bad.append(f"{command}: no module {module}")
-        elif (complaint := _parses(argv)):
-            bad.append(f"{command}: {complaint}")
-    for command in _mentions(doc.read_text()):
-        argv = _argv(command)
-        if argv is None:
-            module = shlex.split(command)[2]
-            if not _module(module):
-                bad.append(f"{command}: no module {module}")
-        elif (complaint := _mention_holds(argv)):
-            bad.append(f"{command}: {complaint}")
+    # shown commands must parse; commands named in prose need only their subcommand and flags
+    for commands, check in ((_commands(doc.read_text()), _parses), (_mentions(doc.read_text()), _mention_holds)):
+        for command in commands:
+            argv = _argv(command)
+            if argv is None:
+                module = shlex.split(command)[2]
+                if not _module(module):
+                    bad.append(f"{command}: no module {module}")
+            elif (complaint := check(argv)):
+                bad.append(f"{command}: {complaint}")
     assert not bad, f"{_id(doc)} shows commands footfall does not take: {bad}"
 
 

@@ -123,7 +123,13 @@ def test_the_posed_robot_stands_on_the_ground(ls):
 
 
 def test_view_refuses_bad_input_in_one_line_before_serving(tmp_path):
+    """A port in use, a checkpoint that cannot load, a robot description or a model that is not
+    there: one line, exit 2, before any server listens."""
+    import os
     import socket
+
+    env = {k: v for k, v in os.environ.items() if k != "FOOTFALL_ROBOT_PATH"}  # so the model is nowhere
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
 
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", 0))
@@ -131,8 +137,9 @@ def test_view_refuses_bad_input_in_one_line_before_serving(tmp_path):
         port = busy.getsockname()[1]
         for args, words in ((["--port", str(port)], "in use"),
                             (["--policy", str(tmp_path / "missing.pt")], "checkpoint not found"),
-                            (["--robot", str(tmp_path / "nowhere")], "no such robot description")):
+                            (["--robot", str(tmp_path / "nowhere")], "no such robot description"),
+                            (["--robot", "berkeley_humanoid"], "footfall robot fetch berkeley_humanoid")):
             out = subprocess.run([sys.executable, "-m", "footfall.cli", "view", *args], capture_output=True,
-                                 text=True, timeout=120)
+                                 text=True, timeout=120, env=env)
             assert out.returncode == 2, out.stderr
             assert words in out.stderr and len(out.stderr.strip().splitlines()) == 1
