@@ -45,25 +45,43 @@ def add_fields(parser: argparse.ArgumentParser, cfg, prefix: str = "", skip: tup
                 add_fields(parser, inner, prefix + key + ".", default_text=default_text)
             continue
         hint = hints[f.name]
+        if value is None:  # the robot's: the field's own type is the one beside None
+            hint = next(t for t in typing.get_args(hint) if t is not type(None))
         kwargs: dict = {"dest": _dest(prefix, f.name), "default": None, "metavar": "X"}
         if isinstance(value, bool):
             kwargs.update(type=parse_bool, metavar="BOOL")
-        elif isinstance(value, tuple):
-            inner = typing.get_args(hint)[0] if typing.get_args(hint) else float
+        elif typing.get_origin(hint) is tuple or isinstance(value, tuple):
+            args = typing.get_args(hint)
+            inner = args[0] if args else float
             inner = finite if inner is float else inner
-            fixed = Ellipsis not in typing.get_args(hint)
-            kwargs.update(type=inner, nargs=len(value) if fixed else "+", metavar=("X",) * len(value) if fixed else "X")
-        elif value is None:  # "the robot's": the field's own type is the one beside None
-            inner = next(t for t in typing.get_args(hint) if t is not type(None))
-            kwargs.update(type=finite if inner is float else inner)
+            size = len(args) if value is None else len(value)
+            fixed = Ellipsis not in args
+            kwargs.update(type=inner, nargs=size if fixed else "+", metavar=("X",) * size if fixed else "X")
         else:
-            kwargs.update(type=finite if isinstance(value, float) else type(value))
+            kind = hint if value is None else type(value)
+            kwargs.update(type=finite if kind is float else kind)
         shown = " ".join(map(str, value)) if isinstance(value, tuple) else value
         if value is None or value == ():
-            shown = "the robot description's"
+            shown = _robot_default(f)
         text = default_text or f"default: {shown}"
         parser.add_argument(flag_name(prefix, f.name), help=f"{notes[f.name]}; {text}" if f.name in notes else text,
                             **kwargs)
+
+
+def _robot_default(f: dataclasses.Field) -> str:
+    """How the help states a default that is the robot's (robot/scaling.py's `scaled` and `described`)."""
+    if "scaled" in f.metadata:
+        reference, kind = f.metadata["scaled"]
+        shown = " ".join(map(str, reference)) if isinstance(reference, tuple) else reference
+        return f"{shown} for BRUCE, scaled as a {kind} for another robot (docs/robots.md)"
+    if "described" in f.metadata:
+        return f"the robot description's {f.metadata['described']}"
+    return "the robot description's"
+
+
+def _value(given):
+    """An argparse value as a config holds it: several values as a tuple."""
+    return tuple(given) if isinstance(given, list) else given
 
 
 def given_fields(args: argparse.Namespace, cfg, prefix: str = "") -> dict:
@@ -72,7 +90,7 @@ def given_fields(args: argparse.Namespace, cfg, prefix: str = "") -> dict:
     for f in dataclasses.fields(cfg):
         given = getattr(args, _dest(prefix, f.name), None)
         if given is not None:
-            out[f.name] = tuple(given) if isinstance(getattr(cfg, f.name), tuple) else given
+            out[f.name] = _value(given)
     return out
 
 
@@ -88,5 +106,5 @@ def apply_fields(args: argparse.Namespace, cfg, prefix: str = ""):
             continue
         given = getattr(args, _dest(prefix, f.name), None)
         if given is not None:
-            changes[f.name] = tuple(given) if isinstance(value, tuple) else given
+            changes[f.name] = _value(given)
     return dataclasses.replace(cfg, **changes)

@@ -2,7 +2,8 @@
 
 A config dataclass declares `DOMAINS: ClassVar[dict[str, tuple[Rule, ...]]]`, field name (or "*"
 for every numeric field without its own entry) to rules. `check_config` walks a config and its nested
-configs: every float must be finite (NaN passes every `<`), then each rule must hold. The error
+configs: every float must be finite (NaN passes every `<`), then each rule must hold; a field left
+None (the robot's: robot/scaling.py) is checked once it is filled in. The error
 names the field as its command-line flag (`--physics.timestep-s`), so a config built from flags,
 from a policy file or in code is refused with the same line.
 """
@@ -20,13 +21,6 @@ from typing import Any, Callable
 
 from footfall.errors import ConfigError, UsageError
 from footfall.machine import available_memory_bytes
-
-
-def robot_defaults(cfg, **values):
-    """`cfg` with each named field set to `values[name]` where it still holds its class default:
-    a robot description fills what the user left, and a field given is kept."""
-    default = type(cfg)()
-    return dataclasses.replace(cfg, **{k: v for k, v in values.items() if getattr(cfg, k) == getattr(default, k)})
 
 
 def flag_name(prefix: str, name: str) -> str:
@@ -81,6 +75,8 @@ def check_config(cfg, prefix: str = "") -> None:
         value = getattr(cfg, f.name)
         if dataclasses.is_dataclass(value):
             check_config(value, prefix + f.name + ".")
+            continue
+        if value is None:
             continue
         flag = flag_name(prefix, f.name)
         if not all(math.isfinite(v) for v in _numbers(value)):

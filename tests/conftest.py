@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from footfall.errors import RobotError
+from footfall.planners import LIPMConfig, LSConfig
 from footfall.robot.spec import load_robot
 
 SHARED_ROBOTS = Path(__file__).resolve().parent.parent.parent / "shared" / "robots"
@@ -21,3 +22,13 @@ def berkeley():
         return load_robot("berkeley_humanoid")
     except RobotError as err:
         pytest.skip(f"the Berkeley Humanoid's model is not found (CI: FOOTFALL_ROBOT_PATH=../shared/robots): {err}")
+
+
+def bruce_ls(**fields) -> LSConfig:
+    """An LS config for BRUCE: the `fields` given, the rest BRUCE's (robot/scaling.py)."""
+    return LSConfig(**fields).for_robot(load_robot("bruce"))
+
+
+def bruce_lipm(**fields) -> LIPMConfig:
+    """A LIPM config for BRUCE: the `fields` given, the rest BRUCE's."""
+    return LIPMConfig(**fields).for_robot(load_robot("bruce"))

@@ -10,7 +10,7 @@ import torch
 
 from footfall.controller.controller import ControllerConfig, FootstepController
 from footfall.controller.loop import ControlLoop
-from footfall.planners import make_planner
+from footfall.planners import LSConfig, make_planner
 from footfall.robot.spec import load_robot
 
 BRUCE = load_robot("bruce")
@@ -160,8 +160,10 @@ def test_free_flight_joint_motion_agrees_between_backends():
 
 def test_the_loop_refuses_a_backend_at_another_control_period():
     sim = MujocoBatch(BRUCE, 1, 0.03, PhysicsConfig(timestep_s=0.01), num_threads=1)
+    planner = make_planner("ls", LSConfig().for_robot(BRUCE))
+    ctrl = FootstepController(BRUCE, 1, planner, ControllerConfig(control_dt_s=0.02))
     with pytest.raises(ValueError, match="control period"):
-        ControlLoop(sim, FootstepController(BRUCE, 1, make_planner("ls"), ControllerConfig(control_dt_s=0.02)))
+        ControlLoop(sim, ctrl)
 
 
 def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and_actions():
@@ -173,7 +175,7 @@ def test_the_training_observation_is_the_evaluation_loops_for_the_same_state_and
     still = Randomization(friction=(1.0, 1.0), added_base_mass_kg=(0.0, 0.0), kp_scale=(1.0, 1.0),
                           kd_scale=(1.0, 1.0), motor_strength=(1.0, 1.0), push_velocity_mps=0.0,
                           observation_noise=False)
-    cfg = TaskConfig(num_envs=2, num_threads=1, randomization=still, start_at_command=False)  # set_state: at rest
+    cfg = TaskConfig(num_envs=2, num_threads=1, randomization=still, start_at_command=False).for_robot(BRUCE)  # at rest
     env = WalkingEnv(cfg)
     s = env.sim.state()
     sim = MujocoBatch(BRUCE, 2, cfg.controller.control_dt_s, cfg.physics_for(BRUCE), num_threads=1)

@@ -1,6 +1,9 @@
 """Bad input, table-driven: every refusal is exit status 2, one line on stderr that names the flag
 (or the file), no traceback, before any simulator is built, and nothing on disk changes."""
 
+import shutil
+from pathlib import Path
+
 import pytest
 import torch
 
@@ -48,6 +51,11 @@ def world(tmp_path_factory):
     empty = root / "empty_run"
     empty.mkdir()
     (empty / "progress.jsonl").write_text('{"iteration": 1, "sampl')
+    biped = Path(__file__).parent / "data" / "biped"
+    shutil.copytree(biped, root / "biped")
+    shutil.copytree(biped, root / "heavy_biped")
+    text = (root / "heavy_biped" / "robot.toml").read_text()
+    (root / "heavy_biped" / "robot.toml").write_text(text.replace("total_mass_kg = 9.6", "total_mass_kg = -1"))
     return root
 
 
@@ -182,6 +190,13 @@ CASES = [
     (["export", "{root}/no_actor.pt", "--out", "{root}/exported2"], "no actor weights (actor_state_dict)"),
     (["export", "{root}/meta_missing.pt", "--out", "{root}/exported2"], "metadata"),
     (["export", "{root}/meta_dt0.pt", "--out", "{root}/exported2"], "--control-dt-s"),
+    # robots: a policy on another robot than its own, a description's field out of its domain
+    (["view", "--policy", "ls", "--robot", "{root}/biped", "--port", "18093"],
+     "trained for robot 'bruce', not 'test_biped'"),
+    (["train", "--robot", "{root}/biped", "--run-dir", "{root}/biped_run", "--init-from", "{root}/run/checkpoint.pt"],
+     "trained for robot 'bruce', not 'test_biped'"),
+    (["robot", "check", "{root}/heavy_biped"], "total_mass_kg: -1 must be > 0"),
+    (["train", "--robot", "{root}/heavy_biped", "--run-dir", "{root}/r"], "total_mass_kg: -1 must be > 0"),
     # curves, bench
     (["curves", "{root}/nowhere"], "no progress.jsonl"),
     (["curves", "{root}/garbage_run", "--out", "{root}/c.png"], "cannot read checkpoint"),

@@ -125,10 +125,12 @@ def test_the_claims_come_first_in_the_study_readme_and_in_the_report(tmp_path):
 @pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: c.key)
 def test_every_claim_names_a_row_of_its_experiment_and_the_papers_figures(claim):
     """A renamed row or a paper figure gone from a PAPER dict fails here, not in a stale table."""
-    from footfall.experiments import EXPERIMENTS
+    from footfall.experiments import EXPERIMENTS, protocol_for
+    from footfall.robot.spec import load_robot
 
     module = EXPERIMENTS[claim.experiment]
-    row = verdicts.claim_row(claim, type("S", (), {"rows": module.report_section(module.Config()).rows,
+    cfg = protocol_for(claim.experiment, load_robot("bruce"))
+    row = verdicts.claim_row(claim, type("S", (), {"rows": module.report_section(cfg).rows,
                                                    "title": claim.experiment})())
     ls, lipm, direction = verdicts._paper(claim, row, module.PAPER)
     assert ls != "-" and (direction is not None or claim.key == "gap_width")

@@ -11,6 +11,8 @@ from footfall.controller.observations import obs_dim, terms, noise_scale, observ
 from footfall.planners import make_planner
 from footfall.robot.spec import load_robot
 
+from conftest import bruce_lipm, bruce_ls
+
 BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.state import LEFT, RIGHT
@@ -22,7 +24,7 @@ def home_state():
 
 
 def test_step_switches_follow_the_commanded_step_duration(home_state):
-    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls", bruce_ls()))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.zeros(3, 2), torch.tensor([0.2, 0.3, 0.4]))
     ctrl.reset(ids, home_state)
@@ -38,7 +40,7 @@ def test_step_switches_follow_the_commanded_step_duration(home_state):
 
 
 def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_state):
-    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls", bruce_ls()))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.tensor([[0.5, 0.0]] * 3), torch.full((3,), 0.2))
     ctrl.reset(ids, home_state)
@@ -59,7 +61,7 @@ def test_touchdown_alternates_feet_and_replans_only_the_new_swing_foot(home_stat
 
 
 def test_joint_targets_are_nominal_plus_scaled_actions():
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     a = torch.tensor([[0.0] * 10, [2.0] * 10])
     q = ctrl.joint_targets(a)
     torch.testing.assert_close(q[0], torch.tensor(BRUCE.nominal_pose_rad))
@@ -67,7 +69,7 @@ def test_joint_targets_are_nominal_plus_scaled_actions():
 
 
 def test_observation_layout_is_defined_once_and_each_term_has_its_dimension(home_state):
-    ctrl = FootstepController(BRUCE, 3, make_planner("lipm"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("lipm", bruce_lipm()))
     ctrl.reset(torch.arange(3), home_state)
     values = observation_terms(home_state, ctrl)
     assert list(values) == [t.name for t in terms(BRUCE.num_joints)]
@@ -87,7 +89,7 @@ def test_base_frame_observations_do_not_change_when_the_robot_is_turned_and_move
     base = torch.tensor([[0.0, 0.0, BRUCE.nominal_base_height_m], [1.5, -0.7, BRUCE.nominal_base_height_m]])
     quat = torch.tensor([[1.0, 0.0, 0.0, 0.0], [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]])
     sim.set_state(torch.arange(2), base, quat, torch.tensor(BRUCE.nominal_pose_rad).repeat(2, 1))
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     ctrl.set_command(torch.arange(2), torch.tensor([[0.3, 0.1]] * 2), torch.full((2,), 0.3), torch.tensor([0.0, yaw]))
     ctrl.reset(torch.arange(2), sim.state())
     t = observation_terms(sim.state(), ctrl)
@@ -102,7 +104,7 @@ def test_base_frame_observations_do_not_change_when_the_robot_is_turned_and_move
 
 
 def test_observation_values_at_the_nominal_stance(home_state):
-    ctrl = FootstepController(BRUCE, 3, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 3, make_planner("ls", bruce_ls()))
     ids = torch.arange(3)
     ctrl.set_command(ids, torch.tensor([[0.3, -0.1]] * 3), torch.full((3,), 0.35))
     ctrl.reset(ids, home_state)

@@ -97,7 +97,7 @@ def test_command_curriculum_starts_small_and_widens_only_after_good_tracking():
     cfg = TaskConfig(num_envs=64, num_threads=1, zero_command_prob=0.0,
                      command_curriculum=CommandCurriculum(enabled=True, start_scale=0.3, step=0.1, promote_at=0.7))
     env = WalkingEnv(cfg)
-    lo, hi = cfg.controller.ranges.vx_mps
+    lo, hi = env.cfg.controller.ranges.vx_mps  # BRUCE's, filled in for its robot
     assert float(env.ctrl.cmd_vel[:, 0].min()) >= 0.3 * lo - 1e-6 and float(env.ctrl.cmd_vel[:, 0].max()) <= 0.3 * hi + 1e-6
     assert float(env.ctrl.cmd_vel[:, 0].max()) > 0.15 * hi  # the shrunk range is sampled, not a constant
     finished = torch.zeros(64, dtype=torch.bool)

@@ -8,10 +8,12 @@ import pytest
 from footfall.robot.spec import load_robot
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.evaluation import trials as trials_module
-from footfall.experiments import EXPERIMENTS
+from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.experiments.run import run_experiment
 from footfall.evaluation.metrics import (cost_of_transport, impulses_in_disk, joint_energy,
                                           success_rate, velocity_tracking)
+
+BRUCE = load_robot("bruce")
 
 
 # --- metrics on hand-made trajectories ----------------------------------------------------------
@@ -52,12 +54,12 @@ def test_impulses_are_uniform_over_the_disk():
 
 
 def test_push_trials_are_seeded_and_cover_the_gait_cycle():
-    cfg = push.Config(pushes=200, max_impulses_ns=(7.0, 5.0), seed=3)
+    cfg = protocol_for("push", BRUCE, push.Config(pushes=200, max_impulses_ns=(7.0, 5.0), seed=3))
     a, b = push.trials(cfg), push.trials(cfg)
     assert a == b and set(a) == {"7", "5"}
     times = np.array([t.push_time_s for t in a["7"][0]])
     assert times.min() >= 0 and times.max() < 2 * cfg.step_duration_s and times.std() > 0.1
-    assert push.trials(push.Config(pushes=200, seed=4))["7"] != a["7"]
+    assert push.trials(protocol_for("push", BRUCE, push.Config(pushes=200, seed=4)))["7"] != a["7"]
 
 
 # --- tiny experiments end to end ------------------------------------------------------------------
@@ -88,7 +90,7 @@ def test_each_experiment_writes_its_json_and_figure(name, tmp_path):
         again = module.summarize(module.Config(**{k: tuple(v) if isinstance(v, list) else v
                                                   for k, v in written["protocol"].items()
                                                   if not isinstance(v, dict)}), written["results"],
-                                 load_robot("bruce"))
+                                 BRUCE)
         assert json.loads(json.dumps(again)) == written["summary"]
         image = imageio.imread(tmp_path / f"{name}.png")
         assert image.ndim == 3 and image.shape[0] > 300 and image.shape[1] >= 500 * getattr(module, "PANELS", 1)
@@ -125,7 +127,7 @@ def test_a_resumed_run_keeps_only_finished_results_of_the_same_experiment(tmp_pa
 
 
 def test_push_in_pybullet_runs_in_worker_processes(tmp_path):
-    cfg = push.Config(pushes=2, max_impulses_ns=(0.0,), recover_s=1.0, settle_s=0.5)
+    cfg = protocol_for("push", BRUCE, push.Config(pushes=2, max_impulses_ns=(0.0,), recover_s=1.0, settle_s=0.5))
     results, interrupted = trials_module.run_trials("ls", "pybullet", push.trials(cfg)["0"][0],
                                                     push.trials(cfg)["0"][1], workers=2, chunk_size=1,
                                                     show_progress=False)
@@ -223,8 +225,8 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     runs = entries.read_runs(root)
     assert runs, "the committed report's JSON files"
     text = markdown.render_markdown(runs, False, 60.0, root)
-    titles = [EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()).title for n in EXPERIMENTS]
-    assert all(isinstance(EXPERIMENTS[n].report_section(EXPERIMENTS[n].Config()), Section) for n in EXPERIMENTS)
+    titles = [EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)).title for n in EXPERIMENTS]
+    assert all(isinstance(EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)), Section) for n in EXPERIMENTS)
     positions = [text.index(f"## {t}") for t in titles]
     assert positions == sorted(positions)
     mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
@@ -232,7 +234,7 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
     sections = dict(zip(EXPERIMENTS, (text[p:q] for p, q in zip(positions, positions[1:] + [len(text)]))))
     for label, sim, name in runs:  # every policy the report ran shows in that experiment's table of that simulator
-        if not EXPERIMENTS[name].report_section(EXPERIMENTS[name].Config()).rows:
+        if not EXPERIMENTS[name].report_section(protocol_for(name, BRUCE)).rows:
             continue
         table = sections[name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
         header = next(line for line in table.splitlines() if line.startswith("| metric |"))
@@ -264,12 +266,8 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
 def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():
     """Copper loss is R (tau / k_t)^2: at R = 0 the electrical cost is the mechanical one, and each
     ohm adds integral tau^2 dt / k_t^2 / (m g d); power is energy over the walk's duration."""
-    from footfall.robot.spec import load_robot
-
-    BRUCE = load_robot("bruce")
-
     cfg = cot.Config(steps=40, step_duration_s=0.25, winding_resistance_sweep_ohm=(0.0, 0.5, 1.0))
-    cfg = cot.for_robot(cfg, BRUCE)
+    cfg = protocol_for("cot", BRUCE, cfg)
     s = cot.summarize(cfg, {"walk": [{"mech_work_j": 30.0, "torque_sq_integral": 8.0, "distance_m": 6.0,
                                       "fell": False}]}, BRUCE)
     rows = s["electrical_by_winding_resistance"]

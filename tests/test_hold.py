@@ -10,6 +10,7 @@ from footfall.planners import LIPMConfig, LIPMPlanner, LSConfig, make_planner
 from footfall.planners.hold import PositionHold, hold_correction, update_anchor
 from footfall.planners.lipm import lipm_state_at
 
+from conftest import bruce_lipm, bruce_ls
 from test_planners import F64, make_input, t
 
 BIAS_M = t(-0.004, 0.002)  # each touchdown 4 mm short of its target and 2 mm to the left
@@ -35,8 +36,8 @@ def biased_walk(cfg: LSConfig, steps: int = 80, cmd=(0.0, 0.0)) -> torch.Tensor:
 
 
 def test_a_landing_bias_drifts_without_the_hold_and_stays_put_with_it():
-    open_loop = biased_walk(LSConfig(hold_position=False))
-    held = biased_walk(LSConfig())
+    open_loop = biased_walk(bruce_ls(hold_position=False))
+    held = biased_walk(bruce_ls())
     # 4 mm a step, 80 steps: more than the walking bar's 0.2 m
     assert float(open_loop[-1, 0] - open_loop[0, 0]) == pytest.approx(79 * float(BIAS_M[0]), abs=1e-9)
     assert (held - held[0]).norm(dim=-1).max() < 0.005  # within the bias of where it began
@@ -46,10 +47,10 @@ def test_a_landing_bias_drifts_without_the_hold_and_stays_put_with_it():
 def test_lipm_moves_its_pushed_out_footstep_by_the_same_correction():
     anchor = t([[0.03, 0.0]])
     inp = make_input(1, stance_foot_pos=t([[0.0, -0.07, 0.0]]), com_pos=t([[0.0, -0.02, 0.43]]))
-    free = LIPMPlanner(LIPMConfig(hold_position=False)).plan(inp)[:, :2]
+    free = LIPMPlanner(bruce_lipm(hold_position=False)).plan(inp)[:, :2]
     inp.hold_anchor = anchor
-    held = LIPMPlanner(LIPMConfig()).plan(inp)[:, :2]
-    expected = hold_correction(free, inp.stance_foot_pos[:, :2], anchor, LIPMConfig(), inp.heading)
+    held = LIPMPlanner(bruce_lipm()).plan(inp)[:, :2]
+    expected = hold_correction(free, inp.stance_foot_pos[:, :2], anchor, bruce_lipm(), inp.heading)
     torch.testing.assert_close(held, expected)
     assert float((held - free).norm()) <= 0.05 + 1e-9 and held[0, 0] > free[0, 0]  # 5 cm at most, toward it
 
@@ -79,9 +80,9 @@ def test_lipm_across_the_heading_holds_with_the_pendulum_sign_and_drifts_with_th
     hold must step beyond the offset (hold_lateral_gain < 0), and moving the foot toward the anchor,
     as along the heading, drives it away."""
     bias = 0.003  # 3 mm to the left at every touchdown
-    open_loop = lipm_walk(LIPMConfig(hold_position=False), bias)
-    held = lipm_walk(LIPMConfig(), bias)
-    same_sign = lipm_walk(LIPMConfig(hold_lateral_gain=0.5), bias)
+    open_loop = lipm_walk(bruce_lipm(hold_position=False), bias)
+    held = lipm_walk(bruce_lipm(), bias)
+    same_sign = lipm_walk(bruce_lipm(hold_lateral_gain=0.5), bias)
     assert abs(float(open_loop[-1])) > 0.2  # the walking bar's drift limit, in 15 s
     assert float((held[-20:] - held[-1]).abs().max()) < 1e-3  # settled: an offset (5 cm here), not a drift
     assert abs(float(held[-1])) < 0.1
@@ -90,7 +91,7 @@ def test_lipm_across_the_heading_holds_with_the_pendulum_sign_and_drifts_with_th
 
 def test_the_hold_leaves_a_moving_command_alone():
     for cmd in ((0.5, 0.0), (0.0, 0.2)):
-        assert torch.equal(biased_walk(LSConfig(hold_position=False), 20, cmd), biased_walk(LSConfig(), 20, cmd))
+        assert torch.equal(biased_walk(bruce_ls(hold_position=False), 20, cmd), biased_walk(bruce_ls(), 20, cmd))
 
 
 def test_the_correction_is_two_g_times_the_midpoint_error_bounded_per_step():

@@ -15,18 +15,20 @@ from footfall.evaluation.walking_bar import BAR_VELOCITY_MAE_MPS, run_check, wal
 from footfall.geometry import from_heading_frame
 from footfall.planners import PLANNERS, StepPlanner, make_planner, register_planner
 from footfall.planners.base import swing_side
+from footfall.robot.scaling import described, for_robot
+from footfall.robot.spec import load_robot
 from footfall.task.config import TaskConfig
-from footfall.validation import POSITIVE, robot_defaults
+from footfall.validation import POSITIVE
 
 
 @dataclass
 class FixedStepConfig:
-    width_m: float = 0.14
+    width_m: float | None = described("steps.nominal_width_m")  # None: the robot's, filled by for_robot
 
     DOMAINS: ClassVar = {"width_m": (POSITIVE,)}
 
     def for_robot(self, robot):
-        return robot_defaults(self, width_m=robot.steps.nominal_width_m)
+        return for_robot(self, robot)
 
 
 class FixedStepPlanner(StepPlanner):
@@ -35,8 +37,8 @@ class FixedStepPlanner(StepPlanner):
     name = "fixed"
     reading = "fixed: stance foot + (v_x T_d, s width_m + v_y T_d) in the heading frame"
 
-    def __init__(self, cfg: FixedStepConfig | None = None):
-        self.cfg = cfg or FixedStepConfig()
+    def __init__(self, cfg: FixedStepConfig):
+        self.cfg = cfg
 
     def plan(self, inp):
         side = swing_side(inp.swing_is_left, inp.cmd_vel)
@@ -69,7 +71,8 @@ def test_the_task_and_the_walking_bar_read_a_registered_planner(fixed_planner):
     task = TaskConfig(planner="fixed")
     assert task.planner_config() == FixedStepConfig() and task.planners["ls"].regulator is False
     assert BAR_VELOCITY_MAE_MPS["fixed"] == 0.08 and list(BAR_VELOCITY_MAE_MPS) == ["ls", "lipm", "fixed"]
-    assert isinstance(make_planner("fixed"), FixedStepPlanner)
+    assert task.planner_config_for(load_robot("bruce")) == FixedStepConfig(width_m=0.14)  # the robot's feet apart
+    assert isinstance(make_planner("fixed", FixedStepConfig(width_m=0.14)), FixedStepPlanner)
 
 
 def test_a_registered_planner_trains_two_iterations_evaluates_and_walks_the_bar(fixed_planner, tmp_path, capsys):

@@ -10,7 +10,6 @@ import torch
 from footfall.geometry import from_heading_frame, to_heading_frame
 from footfall.planners import (
     PLANNERS,
-    LIPMConfig,
     LIPMPlanner,
     LinearStepPlanner,
     LSConfig,
@@ -24,10 +23,17 @@ from footfall.planners.lipm import (
     push_out_min_distance,
 )
 from footfall.planners.ls import ls_step_offsets, raibert_offset
+from footfall.planners.stability import Walker
+from footfall.robot.spec import load_robot
+
+from conftest import bruce_lipm, bruce_ls
 
 F64 = torch.float64
 E = math.e
 OMEGA_4_COM_Z = 9.81 / 16  # com_z = 0.613125 m gives omega = 4 1/s
+
+BRUCE = load_robot("bruce")
+WALKER = Walker.of(BRUCE)
 
 
 def t(*values) -> torch.Tensor:
@@ -67,13 +73,15 @@ def lateral_in_heading(target_xy, stance_xy, heading):
 
 def test_registry_and_errors():
     assert tuple(PLANNERS) == ("ls", "lipm")
-    assert isinstance(make_planner("ls"), LinearStepPlanner)
-    assert isinstance(make_planner("lipm", LIPMConfig(step_width_m=0.2)), LIPMPlanner)
-    assert make_planner("ls").name == "ls" and make_planner("lipm").name == "lipm"
+    assert isinstance(make_planner("ls", bruce_ls()), LinearStepPlanner)
+    assert isinstance(make_planner("lipm", bruce_lipm(step_width_m=0.2)), LIPMPlanner)
+    assert make_planner("ls", bruce_ls()).name == "ls" and make_planner("lipm", bruce_lipm()).name == "lipm"
     with pytest.raises(ValueError, match=r"unknown planner 'raibert'; choose from ls, lipm"):
-        make_planner("raibert")
+        make_planner("raibert", bruce_ls())
     with pytest.raises(TypeError):
-        make_planner("ls", LIPMConfig())
+        make_planner("ls", bruce_lipm())
+    with pytest.raises(ValueError, match=r"LSConfig\.\w+ is the robot's: fill it with for_robot\(robot\) first"):
+        make_planner("ls", LSConfig())  # never BRUCE's geometry by accident
 
 
 def test_heading_frame_round_trip():
@@ -88,7 +96,7 @@ def test_heading_frame_round_trip():
 def test_output_shape_and_heading(name):
     cmd = torch.full((5, 2), 0.3, dtype=F64)
     inp = make_input(5, heading=t(0.0, 0.5, -1.0, 3.0, 2.0), cmd_vel=cmd)
-    out = make_planner(name).plan(inp)
+    out = make_planner(name, PLANNERS[name].config_class().for_robot(BRUCE)).plan(inp)
     assert out.shape == (5, 3) and out.dtype == F64
     torch.testing.assert_close(out[:, 2], inp.heading)  # target heading = commanded heading
 
@@ -97,7 +105,7 @@ def test_output_shape_and_heading(name):
 
 
 def test_x_step_literal_cases():
-    cfg = LSConfig()  # l_max = 0.30
+    cfg = bruce_ls()  # l_max = 0.30
     vx = t(0.8, 1.2, 2.0, -0.8, -1.2, -2.0)
     cmd = torch.stack([vx, torch.zeros_like(vx)], -1)
     x_step, _ = ls_step_offsets(cmd, torch.full((6,), 0.25, dtype=F64), cfg)
@@ -108,7 +116,7 @@ def test_x_step_literal_cases():
 def test_lateral_steps_lead_out_and_trail_in_never_nearer_than_w_min():
     """Leading foot: w_nominal + v_y T out; trailing foot: w_nominal - v_y T, floored at w_min (the
     paper's trailing case)."""
-    cfg = LSConfig()  # w_nominal 0.14, w_min 0.04
+    cfg = bruce_ls()  # w_nominal 0.14, w_min 0.04
     vy = t(0.2, 0.2, -0.2, -0.2, 0.0, 0.0, 0.45)
     left = torch.tensor([True, False, False, True, True, False, False])
     n = len(vy)
@@ -116,20 +124,20 @@ def test_lateral_steps_lead_out_and_trail_in_never_nearer_than_w_min():
     _, y_step = ls_step_offsets(cmd, torch.full((n,), 0.25, dtype=F64), cfg)
     torch.testing.assert_close(y_step, vy * 0.25)
     inp = make_input(n, swing_is_left=left, cmd_vel=cmd, stance_foot_pos=torch.zeros(n, 3, dtype=F64))
-    gap = (left.to(F64) * 2 - 1) * LinearStepPlanner(LSConfig(regulator=False)).plan(inp)[:, 1]
+    gap = (left.to(F64) * 2 - 1) * LinearStepPlanner(bruce_ls(regulator=False)).plan(inp)[:, 1]
     # leading 0.19, trailing 0.09, in place 0.14; v_y T = 0.1125 > 0.1 would close to 0.0275: floored
     torch.testing.assert_close(gap, t(0.19, 0.09, 0.19, 0.09, 0.14, 0.14, 0.04))
 
 
 def test_raibert_offset_literal_formula_and_cap():
-    cfg = LSConfig()
+    cfg = bruce_ls()
     v_a, v_prev, v_d = t([[0.5, 0.1]]), t([[0.4, 0.2]]), t([[0.4, 0.0]])
     # 0.3 (0.1, 0.1) + 0.1 (0.1, -0.1) = (0.04, 0.02)
     torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg), t([[0.04, 0.02]]))
     # cap min(0.3, 0.75 T): inactive at T = 0.4; at T = 0.2 Kp -> 0.15: 0.15 (0.1, 0.1) + (0.01, -0.01)
     torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.4)), t([[0.04, 0.02]]))
     torch.testing.assert_close(raibert_offset(v_a, v_prev, v_d, cfg, t(0.2)), t([[0.025, 0.005]]))
-    uncapped = LSConfig(kp_max_steps=math.inf)
+    uncapped = bruce_ls(kp_max_steps=math.inf)
     delta = raibert_offset(v_a, v_prev, v_d, uncapped, t(0.2))
     torch.testing.assert_close(delta, t([[0.04, 0.02]]))
 
@@ -145,7 +153,7 @@ def test_ls_target_hand_computed_with_heading():
     inp = make_input(2, com_pos=t([[1.0, 2.0, 0.5]] * 2), stance_foot_pos=t([[1.0, 2.0, 0.0]] * 2),
                      swing_is_left=torch.tensor([True, False]), cmd_vel=cmd, heading=yaw,
                      step_vel=v_world, prev_step_vel=v_world)
-    target = LinearStepPlanner().plan(inp)
+    target = LinearStepPlanner(bruce_ls()).plan(inp)
     torch.testing.assert_close(target[:, :2], t([1.0 - 0.19, 2.1], [1.09, 2.1]))
 
 
@@ -155,7 +163,7 @@ def test_footholds_are_measured_from_the_stance_foot_not_the_com():
     stance = t([[0.3, -0.07, 0.0]] * 3)
     com = t([[0.25, 0.0, 0.36], [0.40, 0.0, 0.36], [0.3, 0.05, 0.36]])
     inp = make_input(3, com_pos=com, stance_foot_pos=stance, cmd_vel=cmd, step_vel=cmd, prev_step_vel=cmd)
-    target = LinearStepPlanner().plan(inp)
+    target = LinearStepPlanner(bruce_ls()).plan(inp)
     torch.testing.assert_close(target[:, :2], t([0.425, 0.07], [0.425, 0.07], [0.425, 0.07]))
 
 
@@ -188,13 +196,13 @@ def test_regulator_corrects_velocity_error(heading, swing_left):
     v_a = t([0.4, 0.0], [0.5, 0.0], [0.3, 0.0], [0.4, 0.1], [0.4, -0.1], [0.4, 0.0], [3.0, -3.0])
     v_prev = v_a.clone()
     v_prev[5] = t(0.3, 0.0)  # accelerating: v^a_k - v^a_{k-1} = +0.1 forward
-    tgt = regulated_target_h(LSConfig(), v_a, v_prev, heading, swing_left)
+    tgt = regulated_target_h(bruce_ls(), v_a, v_prev, heading, swing_left)
     shift = tgt - tgt[0]  # against the same swing without any velocity error
     expected = t([0, 0], [0.03, 0], [-0.03, 0], [0, 0.03], [0, -0.03], [0.01, 0], [0.08, -0.08])
     # too fast -> foot ahead of the neutral point (decelerates), too slow -> behind; the same
     # laterally; the Kd term leans forward when accelerating; |Delta| <= max_offset_m
     torch.testing.assert_close(shift, expected.to(F64))
-    off = regulated_target_h(LSConfig(regulator=False), v_a, v_prev, heading, swing_left)
+    off = regulated_target_h(bruce_ls(regulator=False), v_a, v_prev, heading, swing_left)
     torch.testing.assert_close(off, tgt[:1].expand_as(off))  # regulator off: Delta = 0
 
 
@@ -209,7 +217,7 @@ def test_footholds_advance_at_commanded_velocity(regulator):
     step = t(0.25, 0.3, 0.25, 0.4, 0.2, 0.35)
     n = cmd.shape[0]
     v_world = from_heading_frame(cmd, yaw)
-    planner = LinearStepPlanner(LSConfig(regulator=regulator))
+    planner = LinearStepPlanner(bruce_ls(regulator=regulator))
     stance = torch.zeros(n, 3, dtype=F64)
     stance[:, :2] = from_heading_frame(t([0.0, -0.07]).expand(n, 2), yaw)
     com0 = torch.tensor([0.0, 0.0, 0.5], dtype=F64).expand(n, 3)
@@ -234,7 +242,7 @@ def test_footholds_advance_at_commanded_velocity(regulator):
 
 @pytest.mark.parametrize(
     "cfg",
-    [LSConfig(), LSConfig(regulator=False), LSConfig(kp_max_steps=math.inf)],
+    [bruce_ls(), bruce_ls(regulator=False), bruce_ls(kp_max_steps=math.inf)],
     ids=["default", "no_regulator", "uncapped"],
 )
 def test_feet_never_cross(cfg):
@@ -314,7 +322,7 @@ STEP_DURATIONS = t(0.2, 0.25, 0.3, 0.4)
 
 @pytest.mark.parametrize("com_velocity", [False, True], ids=["foothold_velocity", "com_velocity"])
 def test_regulated_walker_reaches_command_from_stepping_in_place(com_velocity):
-    vel = target_tracking_walk(LinearStepPlanner().plan, STEP_DURATIONS, com_velocity=com_velocity)
+    vel = target_tracking_walk(LinearStepPlanner(bruce_ls()).plan, STEP_DURATIONS, com_velocity=com_velocity)
     last = vel[-5:]  # (5, N, 2)
     assert ((last[..., 0] - 0.5).abs() < 0.02).all(), last[..., 0]
     assert (last[..., 1].abs() < 0.02).all(), last[..., 1]
@@ -324,7 +332,7 @@ def test_regulated_walker_reaches_command_from_stepping_in_place(com_velocity):
 def test_walker_speed_does_not_depend_on_where_the_com_sits_over_the_feet(com_lag_m):
     """A CoM behind (or ahead of) the feet's midpoint shifted the equilibrium speed by about
     -8 x the lag in the neutral-point reading; measured from the stance foot it does not."""
-    vel = target_tracking_walk(LinearStepPlanner().plan, STEP_DURATIONS, com_lag_m=com_lag_m)
+    vel = target_tracking_walk(LinearStepPlanner(bruce_ls()).plan, STEP_DURATIONS, com_lag_m=com_lag_m)
     assert ((vel[-5:, :, 0] - 0.5).abs() < 0.02).all(), vel[-1, :, 0]
 
 
@@ -333,8 +341,8 @@ def test_regulator_amplifies_a_footstep_undershoot():
     v_d - delta / T without it. This is why the regulator slows a target-tracking policy."""
     step = t(0.25)
     kp = 0.75 * 0.25
-    with_reg = target_tracking_walk(LinearStepPlanner().plan, step, undershoot_m=0.01)[-1, 0, 0]
-    without = target_tracking_walk(LinearStepPlanner(LSConfig(regulator=False)).plan, step,
+    with_reg = target_tracking_walk(LinearStepPlanner(bruce_ls()).plan, step, undershoot_m=0.01)[-1, 0, 0]
+    without = target_tracking_walk(LinearStepPlanner(bruce_ls(regulator=False)).plan, step,
                                    undershoot_m=0.01)[-1, 0, 0]
     assert float(with_reg) == pytest.approx(0.5 - 0.01 / (0.25 - kp), abs=1e-3)  # 0.34 m/s
     assert float(without) == pytest.approx(0.5 - 0.01 / 0.25, abs=1e-3)  # 0.46 m/s
@@ -342,7 +350,7 @@ def test_regulator_amplifies_a_footstep_undershoot():
 
 def test_paper_gains_uncapped_fall_into_the_stalling_trap_at_short_steps():
     """Documents the Kp cap: with Kp = 0.3 s at T = 0.2 s the speed error grows step by step."""
-    plan = LinearStepPlanner(LSConfig(kp_max_steps=math.inf)).plan
+    plan = LinearStepPlanner(bruce_ls(kp_max_steps=math.inf)).plan
     vel = target_tracking_walk(plan, t(0.2))
     final = vel[-1, 0, 0]
     assert not (torch.isfinite(final) and (final - 0.5).abs() < 0.1), final
@@ -398,7 +406,7 @@ def test_lipm_offset_sign_per_swing_foot(heading):
     vel[:, :2] = from_heading_frame(cmd, yaw)
     inp = make_input(n, com_pos=com, base_lin_vel=vel, swing_is_left=torch.tensor([True, False]),
                      cmd_vel=cmd, heading=yaw)
-    target = LIPMPlanner().plan(inp)
+    target = LIPMPlanner(bruce_lipm()).plan(inp)
     origin = torch.zeros(n, 2, dtype=F64)
     xi = capture_point_end_of_step(com[:, :2], vel[:, :2], origin, t(4.0, 4.0), inp.step_duration_s)
     offset_h = to_heading_frame(target[:, :2] - xi, yaw)  # theta = heading here (v_y = 0)
@@ -411,7 +419,7 @@ def test_lipm_offset_follows_velocity_direction_but_not_heading():
     cmd, yaw = t([[0.0, 0.4]]), t(math.pi / 2)
     com = torch.tensor([[0.0, 0.0, OMEGA_4_COM_Z]], dtype=F64)
     inp = make_input(1, com_pos=com, cmd_vel=cmd, heading=yaw, stance_foot_pos=t([[0.5, 0.5, 0.0]]))
-    target = LIPMPlanner().plan(inp)
+    target = LIPMPlanner(bruce_lipm()).plan(inp)
     at_rest = torch.zeros(1, 2, dtype=F64)
     xi = capture_point_end_of_step(com[:, :2], at_rest, t([[0.5, 0.5]]), t(4.0), t(0.25))
     b_x, b_y = 0.1 / (E - 1), 0.14 / (E + 1)
@@ -433,7 +441,7 @@ def test_min_distance_rule_in_planner_pushes_to_swing_side():
     # foot, so it goes 0.09 m to the swing side (heading 90 deg: left is world -x)
     inp = make_input(2, com_pos=t([[1.0, 2.0, 0.5]] * 2), stance_foot_pos=t([[1.0, 2.0, 0.0]] * 2),
                      swing_is_left=torch.tensor([True, False]), heading=t(math.pi / 2, math.pi / 2))
-    target = LIPMPlanner(LIPMConfig(step_width_m=0.0)).plan(inp)
+    target = LIPMPlanner(bruce_lipm(step_width_m=0.0)).plan(inp)
     torch.testing.assert_close(target[:, :2], t([1.0 - 0.09, 2.0], [1.0 + 0.09, 2.0]))
 
 
@@ -445,7 +453,7 @@ def test_stationary_symmetric_stance():
     stance = t([[0.0, -0.07, 0.0], [0.0, 0.07, 0.0]])
     left = torch.tensor([True, False])
     inp = make_input(2, com_pos=com, stance_foot_pos=stance, swing_is_left=left)
-    target = LIPMPlanner().plan(inp)
+    target = LIPMPlanner(bruce_lipm()).plan(inp)
     y = 0.15793152698393248
     torch.testing.assert_close(target[:, :2], t([0.0, y], [0.0, -y]))
     torch.testing.assert_close((target[:, 1] - stance[:, 1]).abs(), t(0.2279315269839325).expand(2))
@@ -464,8 +472,8 @@ def test_lipm_width_along_heading_keeps_each_foot_on_its_own_side_walking_backwa
     at_rest = torch.zeros(1, 2, dtype=F64)
     xi = capture_point_end_of_step(com[:, :2], at_rest, t([[0.0, -0.5]]), t(4.0), t(0.25))
     b_x, b_y = 0.1 / (E - 1), 0.14 / (E + 1)
-    across_heading = LIPMPlanner(LIPMConfig(width_along_heading=True)).plan(inp)
-    literal = LIPMPlanner().plan(inp)
+    across_heading = LIPMPlanner(bruce_lipm(width_along_heading=True)).plan(inp)
+    literal = LIPMPlanner(bruce_lipm()).plan(inp)
     torch.testing.assert_close(to_heading_frame(across_heading[:, :2] - xi, yaw), t([[b_x, b_y]]))
     torch.testing.assert_close(to_heading_frame(literal[:, :2] - xi, yaw), t([[b_x, -b_y]]))
 
@@ -476,7 +484,7 @@ def test_a_pendulum_whose_footsteps_ignore_its_com_runs_away_by_e_to_the_omega_t
     from footfall.planners.stability import COM_HEIGHT_M, GRAVITY_MPS2, step_contraction, walk
 
     t = torch.tensor([0.2, 0.3, 0.4])
-    vx = walk(make_planner("ls", LSConfig(regulator=False)), "lipm", t, 0.5, steps=30, vx_error_mps=1e-6)
+    vx = walk(make_planner("ls", bruce_ls(regulator=False)), "lipm", t, 0.5, WALKER, steps=30, vx_error_mps=1e-6)
     expected = torch.exp(math.sqrt(GRAVITY_MPS2 / COM_HEIGHT_M) * t.double())
     torch.testing.assert_close(step_contraction(vx), expected, rtol=1e-3, atol=0)
 
@@ -488,11 +496,12 @@ def test_on_a_walker_that_lands_on_its_targets_the_stance_regulator_converges_to
     from footfall.planners.stability import step_contraction, walk
 
     t = torch.tensor([0.25, 0.4])
-    plain = walk(make_planner("ls", LSConfig(regulator=False)), "kinematic", t, 0.5, steps=40)
+    plain = walk(make_planner("ls", bruce_ls(regulator=False)), "kinematic", t, 0.5, WALKER, steps=40)
     torch.testing.assert_close(plain[:, 1:], torch.full_like(plain[:, 1:], 0.5))
-    regulated = walk(make_planner("ls", LSConfig(regulator=True)), "kinematic", t, 0.5, steps=60)
+    regulated = walk(make_planner("ls", bruce_ls(regulator=True)), "kinematic", t, 0.5, WALKER, steps=60)
     assert (regulated[:, 0] - 0.5 > 0.01).all() and torch.allclose(regulated[:, -1], torch.tensor(0.5, dtype=F64), atol=1e-3)
-    hip = walk(make_planner("ls", LSConfig(regulator=True, regulator_reading="hip")), "kinematic", t, 0.5, steps=40)
+    hip = walk(make_planner("ls", bruce_ls(regulator=True, regulator_reading="hip")), "kinematic", t, 0.5, WALKER,
+               steps=40)
     assert (hip[:, -1] > 2.0).all() and (step_contraction(hip) > 0.99).all()
 
 
@@ -507,7 +516,7 @@ def test_the_hip_reading_is_raiberts_placement_from_the_hip_predicted_at_touchdo
     inp = make_input(2, heading=yaw, base_lin_vel=torch.cat([v_world, torch.zeros(2, 1, dtype=F64)], -1),
                      cmd_vel=torch.tensor([[0.5, 0.0]] * 2, dtype=F64),
                      swing_hip_pos=torch.cat([hip_world, torch.full((2, 1), 0.45, dtype=F64)], -1))
-    cfg = LSConfig(regulator=True, regulator_reading="hip", w_min_m=0.0)
+    cfg = bruce_ls(regulator=True, regulator_reading="hip", w_min_m=0.0)
     target = LinearStepPlanner(cfg).plan(inp)
     k = math.sqrt(0.5 / 9.81)  # CoM 0.5 m above the stance foot
     expected_h = hip_h + 1.5 * 0.25 * v_h + k * (v_h - torch.tensor([0.5, 0.0], dtype=F64))
@@ -517,10 +526,8 @@ def test_the_hip_reading_is_raiberts_placement_from_the_hip_predicted_at_touchdo
 
 def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it():
     """Hip yaw joint origin (0.029216, +-0.075856, -0.039765) in the base frame, rotated with the base."""
+    assert BRUCE.hip_m == ((0.029216, -0.075855745, -0.039765), (0.029216, 0.075855745, -0.039765))  # the URDF's
     from footfall.controller.controller import ControllerConfig, FootstepController
-    from footfall.robot.spec import load_robot
-
-    BRUCE = load_robot("bruce")
     from footfall.sim.state import RobotState
 
     seen = {}
@@ -530,7 +537,7 @@ def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it()
             seen["hip"], seen["left"] = inp.swing_hip_pos.clone(), inp.swing_is_left.clone()
             return super().plan(inp)
 
-    ctrl = FootstepController(BRUCE, 1, Spy(), ControllerConfig())
+    ctrl = FootstepController(BRUCE, 1, Spy(bruce_ls()), ControllerConfig())
     z = torch.zeros
     quat = torch.tensor([[math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)]])  # yaw 90 degrees
     state = RobotState(base_pos=torch.tensor([[1.0, 2.0, 0.4]]), base_quat=quat, base_lin_vel=z(1, 3),
@@ -538,5 +545,5 @@ def test_the_controller_gives_the_planner_the_swing_hip_where_the_urdf_puts_it()
                        foot_pos=z(1, 2, 3), foot_yaw=z(1, 2), foot_force_z=z(1, 2), com_pos=z(1, 3),
                        knee_height=z(1, 2))
     ctrl.reset(torch.arange(1), state)
-    x, y, zz = BRUCE.legs[1 if bool(seen["left"][0]) else 0].hip_m
+    x, y, zz = BRUCE.hip_m[1 if bool(seen["left"][0]) else 0]
     torch.testing.assert_close(seen["hip"][0], torch.tensor([1.0 - y, 2.0 + x, 0.4 + zz]))

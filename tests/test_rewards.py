@@ -10,6 +10,8 @@ from footfall.controller.controller import FootstepController
 from footfall.planners import make_planner
 from footfall.robot.spec import load_robot
 
+from conftest import bruce_ls
+
 BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.task import rewards as R
@@ -27,11 +29,11 @@ def standing():
 
 
 def _inputs(state, ctrl=None, actions=None, prev=None, prev2=None):
-    ctrl = ctrl or FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = ctrl or FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     z = torch.zeros(2, 10)
     return R.RewardInputs(state, ctrl, z if actions is None else actions, z if prev is None else prev,
-                          z if prev2 is None else prev2, 0.02, 0.25, RewardParams(velocity_error_scale_mps=1.0,
-                                                                                footstep_error_scale_m=1.0))
+                          z if prev2 is None else prev2, 0.02, 0.25,
+                          RewardParams(velocity_error_scale_mps=1.0, footstep_error_scale_m=1.0).for_robot(BRUCE))
 
 
 def test_every_table_1_term_has_a_weight_and_a_function():
@@ -44,7 +46,7 @@ def test_every_table_1_term_has_a_weight_and_a_function():
 
 def test_velocity_tracking_is_two_when_exact_and_falls_with_error(standing):
     s = standing
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     s.base_lin_vel[:] = 0.0
     s.base_lin_vel[:, 0] = torch.tensor([0.5, 0.0])
     ctrl.cmd_vel[:] = torch.tensor([0.5, 0.0])
@@ -56,7 +58,7 @@ def test_velocity_tracking_is_two_when_exact_and_falls_with_error(standing):
 
 def test_velocity_error_scale_sharpens_the_penalty_on_a_slow_drift(standing):
     s = standing
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     s.base_lin_vel[:] = 0.0
     s.base_lin_vel[:, 0] = 0.07  # the drift of a robot told to step in place
     ctrl.cmd_vel[:] = 0.0
@@ -113,7 +115,7 @@ def test_action_smoothness_divides_set_point_differences_by_the_baselines_period
 
 def test_contact_schedule_rewards_the_scheduled_stance_foot(standing):
     s = standing
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     ctrl.targets[:, :, :2] = s.foot_pos[:, :, :2]  # stance foot on its target: distance ~ 0
     ctrl.phase[:] = torch.tensor([0.25, 0.75])  # right stance, then left stance
     s.foot_force_z[:] = torch.tensor([[30.0, 0.0], [30.0, 0.0]])  # only the right foot loaded
@@ -126,7 +128,7 @@ def test_contact_schedule_rewards_the_scheduled_stance_foot(standing):
 
 def test_footstep_error_scale_sizes_the_contact_schedule_kernel(standing):
     s = standing
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", bruce_ls()))
     ctrl.targets[:, :, :2] = s.foot_pos[:, :, :2]
     ctrl.phase[:] = 0.25  # right stance
     s.foot_force_z[:] = torch.tensor([[30.0, 0.0], [30.0, 0.0]])

@@ -10,7 +10,7 @@ BRUCE = load_robot("bruce")
 from footfall.sim.mujoco_batch import MujocoBatch
 from footfall.sim.mujoco_model import build_model
 from footfall.sim.pybullet_backend import PyBulletSim
-from footfall.controller.loop import fallen
+from footfall.controller.loop import Terminations, fallen
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +82,7 @@ def test_robot_stands_under_pd_at_nominal_pose_for_5_s(backend, pybullet_sim):
         sim.set_state(torch.tensor([0]), torch.tensor([[0.0, 0.0, BRUCE.nominal_base_height_m]]),
                       torch.tensor([[1.0, 0, 0, 0]]), torch.tensor([BRUCE.nominal_pose_rad]))
     s, start = _stand(sim)
-    assert not fallen(s).any()
+    assert not fallen(s, Terminations().for_robot(BRUCE)).any()
     assert float(torch.linalg.norm(s.base_pos[0, :2] - start[0, :2])) < 0.03
     assert float(s.base_pos[0, 2]) > 0.40
     assert float(s.base_lin_vel.abs().max()) < 0.01  # still, not sliding

@@ -10,7 +10,7 @@ import torch
 from footfall.controller.controller import FootstepController
 from footfall.controller.observations import obs_dim, terms, observe
 from footfall.controller.symmetry import augment_with_mirror, mirror_action, mirror_observation
-from footfall.planners import make_planner
+from footfall.planners import LSConfig, make_planner
 from footfall.robot.spec import load_robot
 
 BRUCE = load_robot("bruce")
@@ -65,7 +65,7 @@ def test_the_mirrored_observation_is_the_observation_of_the_mirrored_robot():
     sim.step(targets)
     state = sim.state()
 
-    ctrl = FootstepController(BRUCE, 2, make_planner("ls"))
+    ctrl = FootstepController(BRUCE, 2, make_planner("ls", LSConfig().for_robot(BRUCE)))
     ctrl.set_command(ids, torch.tensor([[0.3, 0.1], [0.3, -0.1]]), torch.tensor([0.3, 0.3]),
                      heading=torch.tensor([0.3, -0.3]))
     ctrl.reset(ids, state)

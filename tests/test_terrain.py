@@ -110,11 +110,11 @@ def _plan(height_map, vx=0.6, step_s=0.25, heading=0.0):
                        cmd_vel=torch.tensor([[vx, 0.0]]), heading=torch.tensor([heading]),
                        step_duration_s=torch.tensor([step_s]), step_vel=torch.zeros(1, 2),
                        prev_step_vel=torch.zeros(1, 2), height_map=height_map)
-    planner = GapAwarePlanner(LinearStepPlanner(LSConfig(regulator=False)))
-    return planner.plan(inp)[0], LinearStepPlanner(LSConfig(regulator=False)).plan(inp)[0]
+    planner = GapAwarePlanner(LinearStepPlanner(LSConfig(regulator=False).for_robot(BRUCE)), G)
+    return planner.plan(inp)[0], LinearStepPlanner(LSConfig(regulator=False).for_robot(BRUCE)).plan(inp)[0]
 
 
-G = GapAwareConfig()
+G = GapAwareConfig().for_robot(BRUCE)
 HEEL, TOE = G.heel_m + G.edge_margin_m, G.toe_m + G.edge_margin_m  # 0.055 and 0.07 m
 
 
@@ -218,7 +218,7 @@ def test_gap_training_plans_footsteps_off_the_trenches():
     lowest, crossed = 0.0, 0
     for _ in range(150):
         env.loop.step(policy.act(env.loop.observe()))
-        up = ~fallen(env.sim.state())
+        up = ~fallen(env.sim.state(), env.loop.terminations)
         t = env.ctrl.targets[up, :, :2].reshape(-1, 2).numpy()
         z = terrain.height_at(np.stack([t[:, None, 0] + foot, np.repeat(t[:, 1:], len(foot), 1)], -1))
         lowest = min(lowest, float(z.min())) if len(t) else lowest

@@ -12,11 +12,12 @@ import torch
 from footfall.controller.observations import obs_dim
 from footfall.controller.policy import load_policy, read_checkpoint
 from footfall.errors import PolicyError
-from footfall.planners import LSConfig
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import CHECKPOINT, Trainer
 from footfall.robot.spec import load_robot
+
+from conftest import bruce_ls
 
 BRUCE = load_robot("bruce")
 
@@ -84,7 +85,7 @@ def test_a_resumed_run_goes_on_at_the_levels_its_curricula_reached(tmp_path):
     again = Trainer(task, TINY, tmp_path, resume=True, command="pytest resume")
     assert again.env.terrain_level.tolist() == [0, 1, 2, 2] and again.env.push_level.tolist() == [3, 0, 1, 2]
     start_y = again.env.sim.state().base_pos[:, 1]  # each robot reset onto its own lane's start pad
-    assert start_y[2] - start_y[0] == pytest.approx(2 * task.terrain.lane_width_m, abs=0.05)
+    assert start_y[2] - start_y[0] == pytest.approx(2 * again.env.cfg.terrain.lane_width_m, abs=0.05)
 
 
 def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(trained):
@@ -94,7 +95,7 @@ def test_a_new_run_refuses_to_overwrite_and_resume_refuses_the_other_planner(tra
         Trainer(_task(), TINY, run)
     with pytest.raises(PolicyError, match="planner"):
         Trainer(_task("lipm"), TINY, run, resume=True)
-    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, planners={"ls": LSConfig(regulator=True)})
+    regulated = TaskConfig(planner="ls", num_envs=8, num_threads=1, planners={"ls": bruce_ls(regulator=True)})
     with pytest.raises(PolicyError, match="task.ls.regulator"):
         Trainer(regulated, TINY, run, resume=True)
     assert (run / CHECKPOINT).read_bytes() == before
@@ -320,10 +321,10 @@ def test_check_every_logs_the_bar_and_until_bar_stops_at_the_first_pass(tmp_path
 def test_the_planner_config_travels_with_the_policy_and_evaluation_overrides_leave_it_alone(trained):
     run = trained[0]
     policy = load_policy(run / CHECKPOINT)
-    assert policy.planner_config() == LSConfig(regulator=False)  # the task's default, recorded
+    assert policy.planner_config() == bruce_ls(regulator=False)  # the task's default, recorded
     before = dict(policy.meta)
-    assert policy.planner_config({"regulator": True, "w_min_m": 0.05}) == LSConfig(regulator=True, w_min_m=0.05)
-    assert policy.meta == before and policy.planner_config() == LSConfig(regulator=False)
+    assert policy.planner_config({"regulator": True, "w_min_m": 0.05}) == bruce_ls(regulator=True, w_min_m=0.05)
+    assert policy.meta == before and policy.planner_config() == bruce_ls(regulator=False)
 
 
 def _as_before_the_record(meta: dict) -> dict:
@@ -340,7 +341,7 @@ def test_a_policy_from_before_planner_configs_gets_the_defaults_and_its_regulato
     del ckpt["meta"]["planner_config"]
     ckpt["meta"]["ls_regulator"] = True
     from footfall.controller.policy import policy_from_checkpoint
-    assert policy_from_checkpoint(ckpt, "legacy").planner_config() == LSConfig(regulator=True, hold_position=False)
+    assert policy_from_checkpoint(ckpt, "legacy").planner_config() == bruce_ls(regulator=True, hold_position=False)
 
 
 def test_a_policy_from_before_the_position_hold_runs_without_it(trained):
@@ -390,6 +391,7 @@ def test_a_run_from_before_a_field_existed_resumes_at_that_fields_default_only(t
     old.parent.mkdir()
     torch.save(ckpt, old)
     Trainer(_task(), TINY, old.parent, resume=True)
-    hip = TaskConfig(planner="ls", num_envs=8, num_threads=1, planners={"ls": LSConfig(regulator=False, regulator_reading="hip")})
+    hip = TaskConfig(planner="ls", num_envs=8, num_threads=1,
+                     planners={"ls": bruce_ls(regulator=False, regulator_reading="hip")})
     with pytest.raises(PolicyError, match="task.ls.regulator_reading"):
         Trainer(hip, TINY, old.parent, resume=True)

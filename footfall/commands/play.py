@@ -18,14 +18,15 @@ MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch 
 
 def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s: float, seconds: float,
          gif: str | None = None, fps: float = 25.0, gap_m: float | None = None, log=print) -> dict:
-    """gap_m: walk the gaps experiment's course with one trench this wide (1 m ahead of the start),
-    with the height map and gap-aware footsteps."""
+    """gap_m: walk the gaps experiment's course with one trench this wide (where the experiment's
+    starts: 1 m ahead of the start for BRUCE), with the height map and gap-aware footsteps."""
     policy = load_policy(resolve(policy_name))
     terrain = height_map = None
     if gap_m is not None:
-        from footfall.experiments import gaps
+        from footfall.experiments import gaps, protocol_for
 
-        cfg = gaps.Config(vx_mps=vx, step_duration_s=step_duration_s, seconds=seconds)
+        cfg = protocol_for("gaps", policy.robot, gaps.Config(vx_mps=vx, step_duration_s=step_duration_s,
+                                                             seconds=seconds))
         terrain, height_map = gaps.course(cfg, gap_m), cfg.height_map
     vel, step_duration = torch.tensor([[vx, vy]]), torch.tensor([step_duration_s])
     check_commands(policy, vel, step_duration)  # before the simulator is built

@@ -19,10 +19,31 @@ def _check(args: argparse.Namespace) -> int:
         print(f"  {sim_name:8s} standing {2:g} s: base at {r['base_height_m']:.3f} m "
               f"(nominal {robot.nominal_base_height_m:g}), feet carry {r['feet_force_n']:.1f} N, "
               f"{'fell' if r['fell_at_s'] is not None else 'stood'}")
+    _print_scale(robot)
     for line in problems:
         print(f"  wrong: {line}")
     print(f"{robot.name}: " + ("ready to train" if not problems else f"{len(problems)} problems"))
     return 1 if problems else 0
+
+
+def _print_scale(robot) -> None:
+    """The robot against BRUCE, and what it takes from BRUCE scaled (docs/robots.md)."""
+    from footfall.controller.controller import CommandRanges
+    from footfall.robot.scaling import for_robot, robot_scale
+    from footfall.robot.spec import SCALED
+
+    scale, hip = robot_scale(robot), robot.hip_m[0]
+    print(f"  scale    legs {scale.length_ratio:.4f}x BRUCE's (hip to sole {robot.leg_length_m:.4f} m, the right hip "
+          f"at ({hip[0]:.4f}, {hip[1]:.4f}, {hip[2]:.4f}) m in the base frame), mass {scale.mass_ratio:.4f}x: "
+          f"speeds and times x{scale.speed_ratio:.4f}")
+    declared = dict(robot.declared)
+    scaled = [f"{field} {robot.scaled_value(attribute):.4g}" for attribute, (field, _) in SCALED.items()
+              if attribute not in declared]
+    if scaled:
+        print(f"  scaled   from BRUCE's: {', '.join(scaled)}")
+    r = for_robot(CommandRanges(), robot)
+    print(f"  commands v_x {r.vx_mps[0]:.3f} to {r.vx_mps[1]:.3f} m/s, v_y {r.vy_mps[0]:.3f} to {r.vy_mps[1]:.3f} m/s, "
+          f"step duration {r.step_duration_s[0]:.3f} to {r.step_duration_s[1]:.3f} s")
 
 
 def _fetch(args: argparse.Namespace) -> int:

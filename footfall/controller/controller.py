@@ -16,6 +16,7 @@ foot and the planner gives it a new target. The stance foot keeps its previous t
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Callable, ClassVar
 
@@ -26,6 +27,7 @@ from footfall.planners import PlannerInput, StepPlanner
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.planners.hold import update_anchor
 from footfall.geometry import from_heading_frame, quat_rotate
+from footfall.robot.scaling import SPEED, TIME, FromRobot, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.terrain.heightmap import HeightMapConfig, sense
@@ -33,12 +35,13 @@ from footfall.validation import ORDERED, POSITIVE, within
 
 
 @dataclass(frozen=True)
-class CommandRanges:
-    """Commands a policy is trained for; evaluation refuses commands outside them."""
+class CommandRanges(FromRobot):
+    """Commands a policy is trained for; evaluation refuses commands outside them. BRUCE's, scaled
+    to another robot (robot/scaling.py): a bigger robot walks faster, with longer steps."""
 
-    vx_mps: tuple[float, float] = (-0.3, 0.7)
-    vy_mps: tuple[float, float] = (-0.25, 0.25)
-    step_duration_s: tuple[float, float] = (0.2, 0.4)
+    vx_mps: tuple[float, float] | None = scaled((-0.3, 0.7), SPEED)
+    vy_mps: tuple[float, float] | None = scaled((-0.25, 0.25), SPEED)
+    step_duration_s: tuple[float, float] | None = scaled((0.2, 0.4), TIME)
 
     DOMAINS: ClassVar = {"vx_mps": (ORDERED, within(-2.0, 2.0)), "vy_mps": (ORDERED, within(-2.0, 2.0)),
                          "step_duration_s": (ORDERED, within(0.1, 1.0))}
@@ -50,6 +53,7 @@ class ControllerConfig:
     """Policy period. 50 Hz (the baseline runs at 100 Hz): 10-20 decisions per step for T_d in
     [0.2, 0.4] s, and half the network evaluations, which matters on 2 cores."""
     action_scale_rad: float = 0.25
+    """An angle: the same for every robot (Froude scaling keeps angles, robot/scaling.py)."""
     action_clip: float = 10.0
     ranges: CommandRanges = CommandRanges()
 
@@ -75,6 +79,7 @@ class Perception:
     """(points (M, K, 2) world xy, robot ids (M,)) -> ground heights (M, K), m."""
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
     footsteps: GapAwareConfig = field(default_factory=GapAwareConfig)
+    """Filled for the robot by the controller where left to it."""
     generator: torch.Generator | None = None  # for the map's noise
 
 
@@ -85,13 +90,14 @@ class FootstepController:
                  device: str | torch.device = "cpu", perception: Perception | None = None):
         """perception None is a blind robot."""
         if perception is not None:
+            perception = dataclasses.replace(perception, footsteps=perception.footsteps.for_robot(robot))
             planner = GapAwarePlanner(planner, perception.footsteps)
         self.num_envs, self.planner, self.cfg, self.device = num_envs, planner, cfg, device
         self.perception = perception
         n, dev = num_envs, device
         self.robot = robot
         self.nominal_pose = torch.tensor(robot.nominal_pose_rad, device=dev)
-        self._hip_offset = torch.tensor([leg.hip_m for leg in robot.legs], device=dev)  # [RIGHT, LEFT]
+        self._hip_offset = torch.tensor(robot.hip_m, device=dev)  # [RIGHT, LEFT]
         self.phase = torch.zeros(n, device=dev)
         self.cmd_vel = torch.zeros(n, 2, device=dev)  # heading frame, m/s
         self.heading = torch.zeros(n, device=dev)  # rad

@@ -18,35 +18,31 @@ from torch import Tensor
 
 from footfall.controller.controller import FootstepController, StepEvents
 from footfall.controller.observations import observe, projected_gravity
-from footfall.robot.spec import RobotSpec
+from footfall.robot.scaling import RATE, SPEED, FromRobot, described, scaled
 from footfall.sim.base import SimBackend
 from footfall.sim.state import RobotState
-from footfall.validation import NON_NEGATIVE, POSITIVE, robot_defaults, within
+from footfall.validation import NON_NEGATIVE, POSITIVE, within
 
 
 @dataclass
-class Terminations:
-    """When a robot counts as fallen, in training and in every evaluation. The heights are BRUCE's;
-    `for_robot` gives another robot's from its description."""
+class Terminations(FromRobot):
+    """When a robot counts as fallen, in training and in every evaluation: the robot description's
+    heights, and speeds BRUCE's scaled to the robot (`for_robot`, robot/scaling.py)."""
 
-    min_base_height_m: float = 0.25
-    min_knee_height_m: float = 0.06
+    min_base_height_m: float | None = described("min_base_height_m")
+    min_knee_height_m: float | None = described("min_knee_height_m")
     max_gravity_xy: float = 0.7
-    max_lin_vel_mps: float = 10.0
-    max_ang_vel_radps: float = 8.0
+    max_lin_vel_mps: float | None = scaled(10.0, SPEED)
+    max_ang_vel_radps: float | None = scaled(8.0, RATE)
 
     DOMAINS: ClassVar = {"min_base_height_m": (NON_NEGATIVE,), "min_knee_height_m": (NON_NEGATIVE,),
                          "max_gravity_xy": (within(0, 1),), "max_lin_vel_mps": (POSITIVE,),
                          "max_ang_vel_radps": (POSITIVE,)}
 
-    def for_robot(self, robot: RobotSpec) -> Terminations:
-        """These with the robot description's heights where none is given."""
-        return robot_defaults(self, min_base_height_m=robot.min_base_height_m,
-                              min_knee_height_m=robot.min_knee_height_m)
 
-
-def fallen(state: RobotState, t: Terminations = Terminations()) -> Tensor:
-    """(N,) bool: base or knees too low, tilted past |g_x| or |g_y| > max_gravity_xy, or tumbling."""
+def fallen(state: RobotState, t: Terminations) -> Tensor:
+    """(N,) bool: base or knees too low, tilted past |g_x| or |g_y| > max_gravity_xy, or tumbling;
+    `t` filled for the robot."""
     g = projected_gravity(state.base_quat)
     return ((state.base_pos[:, 2] < t.min_base_height_m)
             | (state.knee_height.min(-1).values < t.min_knee_height_m)

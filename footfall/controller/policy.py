@@ -80,7 +80,7 @@ def checkpoint_robot(meta: dict, source: str | Path, robot: RobotSpec | None = N
                                   f"{err}") from None
     if robot.name != record["name"]:
         raise PolicyError(f"{source} was trained for robot {record['name']!r}, not {robot.name!r}")
-    if record.get("digest", robot.digest) != robot.digest:
+    if record.get("digest", robot.digest) not in (robot.digest, *robot.supersedes):
         raise PolicyError(f"{source} was trained on another description of {robot.name} (hash "
                           f"{record['digest'][:12]}, now {robot.digest[:12]}): its model or robot.toml changed")
     if meta.get("joints") != list(robot.joint_names):
@@ -129,7 +129,8 @@ class Policy:
         if "hold_position" in {f.name for f in dataclasses.fields(cls)}:
             recorded.setdefault("hold_position", False)  # policies from before the hold trained without it
         cfg = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in recorded.items()})
-        return dataclasses.replace(cfg, **(overrides or {}))
+        # a field recorded since the policy was trained keeps its default then: the robot's
+        return dataclasses.replace(cfg, **(overrides or {})).for_robot(self.robot)
 
     def physics_config(self) -> PhysicsConfig:
         """Simulation settings and PD gains of training."""

@@ -48,7 +48,7 @@ def make_controller(policy: Policy, num_envs: int, sim=None, height_map: HeightM
     planner = make_planner(policy.planner, policy.planner_config(planner_overrides))
     perception = None
     if height_map is not None:
-        perception = Perception(sim.ground_heights, height_map, footsteps or GapAwareConfig().for_robot(policy.robot),
+        perception = Perception(sim.ground_heights, height_map, footsteps or GapAwareConfig(),
                                 torch.Generator().manual_seed(seed))
     return FootstepController(policy.robot, num_envs, planner, policy.controller_config(), perception=perception)
 

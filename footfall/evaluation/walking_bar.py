@@ -2,24 +2,21 @@
 walking bar's fixed commands: ten trials on the evaluation engine of every experiment (trials.py:
 one batched MuJoCo call, or PyBullet worlds over the worker pool) with its metrics (metrics.py).
 
-The bar is BRUCE's; another robot walks it scaled by Froude number (equal v^2 / (g L) for leg
-length L): commanded speeds and the velocity-error limit by sqrt(L / L_BRUCE), the footstep-error
-and drift limits by L / L_BRUCE (`BarScale`). Step durations are kept: they are the policy's
-trained command range.
+The bar is BRUCE's; another robot walks it scaled by Froude number, as every default is
+(robot/scaling.py, legs r times BRUCE's): commanded speeds and the velocity-error limit by sqrt(r),
+step durations by sqrt(r), the footstep-error and drift limits by r. Its commands stay inside the
+robot's command ranges, which scale by the same rule.
 """
 
 from __future__ import annotations
 
-import functools
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
 from footfall.controller.policy import Policy, load_policy
 from footfall.planners import PLANNERS
-from footfall.robot.spec import RobotSpec, load_robot
+from footfall.robot.scaling import LENGTH, SPEED, TIME, Scale, robot_scale
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial, check_trial_commands, run_trials
 from footfall.policies import resolve
@@ -45,15 +42,16 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
     """The walking bar's trials, on the evaluation engine every experiment uses (trials.py), of a
     checkpoint (path or shipped name) or of a loaded policy. `seconds` include the settling."""
     policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
-    scale = bar_scale(policy.robot)
-    trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in scale.commands()]
+    scale = robot_scale(policy.robot)
+    commands = bar_commands(scale)
+    trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in commands]
     check_trial_commands(policy, trials)
     results, interrupted = run_trials(policy, sim, trials, RunSpec(seconds - settle_s, settle_s), "check",
                                       show_progress=show_progress)
     if interrupted:
         raise KeyboardInterrupt
     rows = []
-    for (name, vx, vy, t_d), r in zip(scale.commands(), results):
+    for (name, vx, vy, t_d), r in zip(commands, results):
         v_x, v_y = velocity_tracking(r["step_vx_mps"], vx), velocity_tracking(r["step_vy_mps"], vy)
         rows.append({
             "command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": t_d,
@@ -69,30 +67,10 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
             "settle_s": settle_s, "iterations": policy.meta.get("iterations"), "results": rows}
 
 
-@dataclass(frozen=True)
-class BarScale:
-    """The walking bar for a robot whose legs are `length_ratio` times BRUCE's."""
-
-    length_ratio: float = 1.0
-
-    @property
-    def speed_ratio(self) -> float:
-        return math.sqrt(self.length_ratio)
-
-    def commands(self) -> tuple[tuple[str, float, float, float], ...]:
-        """COMMANDS with the speeds scaled (names kept: they name the bar's criteria)."""
-        s = self.speed_ratio
-        return tuple((name, s * vx, s * vy, t_d) for name, vx, vy, t_d in COMMANDS)
-
-
-@functools.lru_cache(maxsize=1)
-def _reference_leg_length_m() -> float:
-    return load_robot("bruce").leg_length_m
-
-
-def bar_scale(robot: RobotSpec) -> BarScale:
-    """The bar's scale for `robot`, by its leg length (hip to sole at the nominal pose)."""
-    return BarScale(robot.leg_length_m / _reference_leg_length_m())
+def bar_commands(scale: Scale = Scale()) -> tuple[tuple[str, float, float, float], ...]:
+    """COMMANDS for a robot at `scale`: speeds and step durations scaled (names kept: they name the
+    bar's criteria)."""
+    return tuple((name, scale(SPEED, vx), scale(SPEED, vy), scale(TIME, t_d)) for name, vx, vy, t_d in COMMANDS)
 
 
 class _PlannerLimits(Mapping):
@@ -115,12 +93,12 @@ BAR_FOOTSTEP_ERROR_M = 0.02
 BAR_STAND_DRIFT_M = 0.2
 
 
-def bar_limits(planner: str, scale: BarScale = BarScale()) -> dict[str, float]:
+def bar_limits(planner: str, scale: Scale = Scale()) -> dict[str, float]:
     """Each measured criterion's limit, by its key in `walking_bar`'s checks, for a policy of
     `planner` on a robot at `scale`."""
-    return {"velocity_mae_mps": scale.speed_ratio * BAR_VELOCITY_MAE_MPS[planner],
-            "footstep_error_m": scale.length_ratio * BAR_FOOTSTEP_ERROR_M,
-            "stand_drift_m": scale.length_ratio * BAR_STAND_DRIFT_M}
+    return {"velocity_mae_mps": scale(SPEED, BAR_VELOCITY_MAE_MPS[planner]),
+            "footstep_error_m": scale(LENGTH, BAR_FOOTSTEP_ERROR_M),
+            "stand_drift_m": scale(LENGTH, BAR_STAND_DRIFT_M)}
 
 
 def bar_description() -> str:
@@ -129,14 +107,15 @@ def bar_description() -> str:
     return (f"The walking bar is four criteria: no fall under any of the {len(COMMANDS)} commands; per-step "
             f"velocity MAE at 0.5 m/s (T_d 0.25 s) at most {mae}; mean footstep error at 0.6 m/s at most "
             f"{BAR_FOOTSTEP_ERROR_M:g} m; drift when stepping in place (over --seconds, default 20 s) at most "
-            f"{BAR_STAND_DRIFT_M:g} m.")
+            f"{BAR_STAND_DRIFT_M:g} m. These are BRUCE's; another robot's speeds, step durations and limits are "
+            f"scaled by Froude number (docs/robots.md).")
 
 
 def walking_bar(report: dict) -> list[dict]:
     """Each criterion of the walking bar with its measured value and verdict, at the report's robot's
     scale (reports from before robots were recorded: BRUCE's)."""
     rows = {r["command"]: r for r in report["results"]}
-    scale = BarScale(report.get("leg_length_ratio", 1.0))
+    scale = Scale(report.get("leg_length_ratio", 1.0))
     checks = [{"key": f"fell/{name}", "criterion": f"no fall: {name}", "value": r["fall_time_s"], "limit": None,
                "passed": not r["fell"]} for name, r in rows.items()]
 

@@ -1,17 +1,20 @@
-"""The paper's experiments, declared one per module: its protocol (`Config`, the paper's values as
-defaults), `QUICK` settings for a first look, the trials it needs, the summary metrics, its figure
-and its report section. `run.py` runs one, `report/` all of them; the walking bar
-(evaluation/walking_bar.py) uses the same engine and metrics. A module's `for_robot(cfg, robot)`,
-where it has one, fills the settings that default to the robot description's."""
+"""The paper's experiments, declared one per module: its protocol (`Config`, the paper's values for
+BRUCE as defaults, another robot's scaled: robot/scaling.py), `QUICK` settings for a first look (in
+BRUCE's numbers), the trials it needs, the summary metrics, its figure and its report section.
+`run.py` runs one, `report/` all of them; the walking bar (evaluation/walking_bar.py) uses the same
+engine and metrics."""
 
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
+from footfall.robot.scaling import for_robot, scaled_values
 from footfall.robot.spec import RobotSpec
 
 EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, rough, gaps, tiles)}
 
 
-def protocol_for(name: str, robot: RobotSpec, cfg=None):
-    """Experiment `name`'s protocol (default: its Config()) for `robot`."""
+def protocol_for(name: str, robot: RobotSpec, cfg=None, quick: bool = False):
+    """Experiment `name`'s protocol for `robot`: `cfg` (default: its Config(), with `quick` its QUICK
+    settings scaled to the robot) with every field left to the robot filled in."""
     module = EXPERIMENTS[name]
-    cfg = cfg if cfg is not None else module.Config()
-    return module.for_robot(cfg, robot) if hasattr(module, "for_robot") else cfg
+    if cfg is None:
+        cfg = module.Config(**(scaled_values(module.Config, robot, module.QUICK) if quick else {}))
+    return for_robot(cfg, robot)

@@ -9,9 +9,9 @@ holds it for a range of R. The mass is the robot description's; k_t and R defaul
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
+from footfall.robot.scaling import SPEED, TIME, described, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import SIGNED, Row, Section, lookup
 from footfall.evaluation.metrics import cost_of_transport
@@ -28,25 +28,16 @@ PANELS = 2
 
 @dataclass
 class Config:
-    vx_mps: float = 0.6
-    step_duration_s: float = 0.25
+    vx_mps: float | None = scaled(0.6, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
     steps: int = 100
     settle_s: float = 2.0
-    winding_resistance_ohm: float | None = None
-    """Per actuator; default: the robot description's (BRUCE's 0.2 is assumed: not in its data sheet)."""
-    torque_constant_nm_per_a: float | None = None
-    """Default: the robot description's (BEAR: 0.35 N m per A at the joint)."""
+    winding_resistance_ohm: float | None = described("winding_resistance_ohm")
+    """Per actuator (BRUCE's 0.2 is assumed: not in its data sheet)."""
+    torque_constant_nm_per_a: float | None = described("torque_constant_nm_per_a")
+    """BEAR: 0.35 N m per A at the joint."""
     winding_resistance_sweep_ohm: tuple[float, ...] = (0.0, 0.1, 0.2, 0.4, 0.8)
     """The electrical figure at each of these resistances too (the same walk: copper loss is linear in R)."""
-
-
-def for_robot(cfg: Config, robot: RobotSpec) -> Config:
-    """The config with the robot description's motor constants where none are given."""
-    return dataclasses.replace(
-        cfg, winding_resistance_ohm=robot.winding_resistance_ohm if cfg.winding_resistance_ohm is None
-        else cfg.winding_resistance_ohm,
-        torque_constant_nm_per_a=robot.torque_constant_nm_per_a if cfg.torque_constant_nm_per_a is None
-        else cfg.torque_constant_nm_per_a)
 
 
 def validate(cfg: Config, robot: RobotSpec) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.robot.scaling import SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import COUNT, Row, Section, lookup
 from footfall.evaluation.metrics import velocity_tracking
@@ -17,8 +18,8 @@ PANELS = 1
 
 @dataclass
 class Config:
-    step_durations_s: tuple[float, ...] = (0.20, 0.25, 0.30, 0.35, 0.40)
-    vx_mps: float = 0.5
+    step_durations_s: tuple[float, ...] | None = scaled((0.20, 0.25, 0.30, 0.35, 0.40), TIME)
+    vx_mps: float | None = scaled(0.5, SPEED)
     seconds: float = 20.0
     settle_s: float = 2.0
 

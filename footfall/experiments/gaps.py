@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from footfall.robot.scaling import LENGTH, SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
@@ -22,19 +23,20 @@ PANELS = 2
 
 @dataclass
 class Config:
-    widths_m: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
+    widths_m: tuple[float, ...] | None = scaled((0.05, 0.10, 0.15, 0.20, 0.25, 0.30), LENGTH)
     trials: int = 10  # per width, starting at different distances (gait phases) from the gap
-    vx_mps: float = 0.6
-    step_duration_s: float = 0.25
-    gap_x_m: float = 1.0  # where the gap starts
-    depth_m: float = 0.3
+    vx_mps: float | None = scaled(0.6, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
+    gap_x_m: float | None = scaled(1.0, LENGTH)  # where the gap starts
+    depth_m: float | None = scaled(0.3, LENGTH)
     seconds: float = 5.0
     settle_s: float = 0.5
-    clear_m: float = 0.3  # success: no fall, and the base this far past the gap at the end
+    clear_m: float | None = scaled(0.3, LENGTH)  # success: no fall, and the base this far past the gap at the end
     blind_too: bool = True  # also run each course without the height map
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
     footsteps: GapAwareConfig = field(default_factory=GapAwareConfig)
-    """The gap-aware footsteps: edge margins, normal step and crossing reach (`--footsteps.*`)."""
+    """The gap-aware footsteps: edge margins, normal step and crossing reach (`--footsteps.*`), the
+    robot's foot and steps where not given."""
 
 
 def validate(cfg: Config, robot: RobotSpec) -> None:

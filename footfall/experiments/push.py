@@ -10,6 +10,7 @@ import numpy as np
 from footfall.experiments.section import RATE, Row, Section
 from footfall.evaluation.metrics import impulses_in_disk, success_rate
 from footfall.evaluation.trials import RunSpec, Trial
+from footfall.robot.scaling import IMPULSE, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.validation import check_fits_in_memory
 
@@ -22,11 +23,11 @@ _BYTES_PER_TRIAL = 1000  # measured: 670 B for a trial and its record, before it
 
 @dataclass
 class Config:
-    max_impulses_ns: tuple[float, ...] = (7.0, 5.0)
+    max_impulses_ns: tuple[float, ...] | None = scaled((7.0, 5.0), IMPULSE)
     pushes: int = 500  # per maximum impulse
     pulse_s: float = 0.1  # force pulse duration; force = impulse / pulse
     recover_s: float = 3.0  # success: no fall this long after the push starts
-    step_duration_s: float = 0.25
+    step_duration_s: float | None = scaled(0.25, TIME)
     settle_s: float = 1.5
     seed: int = 0
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.scaling import LENGTH, SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import RATE, Row, Section, lookup
 from footfall.evaluation.metrics import success_rate
@@ -21,11 +22,11 @@ PANELS = 1
 
 @dataclass
 class Config:
-    amplitudes_m: tuple[float, ...] = (0.0, 0.01, 0.02, 0.03, 0.04)  # heights uniform in +-amplitude
-    block_m: float = 0.1  # size of the square blocks of one height
+    amplitudes_m: tuple[float, ...] | None = scaled((0.0, 0.01, 0.02, 0.03, 0.04), LENGTH)  # heights in +-amplitude
+    block_m: float | None = scaled(0.1, LENGTH)  # size of the square blocks of one height
     trials: int = 20  # per level, side by side across the course
-    vx_mps: float = 0.4
-    step_duration_s: float = 0.25
+    vx_mps: float | None = scaled(0.4, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
     seconds: float = 5.0  # success: this long without a fall
     settle_s: float = 1.0
     seed: int = 0

@@ -10,13 +10,14 @@ import json
 import time
 from pathlib import Path
 
-from footfall.controller.policy import load_policy
+from footfall.controller.policy import load_policy, robot_record
 from footfall.errors import CommandError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.evaluation.trials import check_trial_commands, run_trials, trial_dicts
 from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.io import git_commit, save_figure_atomic, save_json_atomic
 from footfall.policies import resolve
+from footfall.robot.spec import RobotSpec, load_robot
 from footfall.validation import check_config, check_output_dir
 
 
@@ -33,6 +34,11 @@ def _training_record(meta: dict) -> dict:
     pushes = meta.get("task", {}).get("randomization", {})
     record["push_velocity_mps"], record["push_interval_s"] = pushes.get("push_velocity_mps"), pushes.get("push_interval_s")
     return record
+
+
+def recorded_robot(data: dict) -> RobotSpec:
+    """The robot an experiment's JSON ran (its record; before robots were recorded, BRUCE)."""
+    return load_robot(data.get("robot", {}).get("description", "bruce"))
 
 
 # What makes an earlier result the same experiment: a finished JSON with these equal is reused.
@@ -67,12 +73,13 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     if sim_name not in SIMULATORS:
         raise CommandError(f"unknown simulator {sim_name!r}; choose from {', '.join(SIMULATORS)}")
     module = EXPERIMENTS[name]
-    cfg = cfg if cfg is not None else module.Config()
-    check_config(cfg)
+    if cfg is not None:
+        check_config(cfg)
     out_dir = check_output_dir(out_dir, "--out")
     policy_path = resolve(policy_ref)
     policy = load_policy(policy_path)
-    cfg = protocol_for(name, policy.robot, cfg)
+    cfg = protocol_for(name, policy.robot, cfg)  # BRUCE's protocol scaled to the policy's robot where not given
+    check_config(cfg)
     module.validate(cfg, policy.robot)
     named = {k: v for k, v in (planner_overrides or {}).items() if v}
     for other in set(named) - {policy.planner}:
@@ -87,7 +94,8 @@ def run_experiment(name: str, policy_ref: str, sim_name: str, cfg=None, out_dir:
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     data = {
-        "experiment": name, "policy": policy_ref, "planner": policy.planner, "sim": sim_name,
+        "experiment": name, "policy": policy_ref, "robot": robot_record(policy.robot), "planner": policy.planner,
+        "sim": sim_name,
         "planner_config": dataclasses.asdict(planner_cfg), "planner_overrides": overrides,
         "protocol": dataclasses.asdict(cfg), "git_commit": git_commit(), "control_dt_s": policy.control_dt_s,
         "policy_meta": _training_record(policy.meta),

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.scaling import SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import Row, Section
 from footfall.evaluation.trials import RunSpec, Trial
@@ -18,8 +19,8 @@ PANELS = 1
 
 @dataclass
 class Config:
-    vx_mps: float = 0.6
-    step_duration_s: float = 0.25
+    vx_mps: float | None = scaled(0.6, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
     steps: int = 20
     settle_s: float = 2.0
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from footfall.robot.scaling import SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import Section
 from footfall.controller.policy import load_policy
@@ -20,8 +21,8 @@ PANELS = 0
 
 @dataclass
 class Config:
-    vx_mps: float = 0.6
-    step_duration_s: float = 0.25
+    vx_mps: float | None = scaled(0.6, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
     start_s: float = 3.0  # first tile, s after the start
     interval_s: float = 0.1
     tiles: int = 8

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from footfall.robot.scaling import SPEED, TIME, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.experiments.section import SIGNED, YES_NO, Row, Section
 from footfall.evaluation.metrics import velocity_tracking
@@ -16,12 +17,12 @@ PAPER = {"lipm": {"mae_mps": 0.0767, "std_mps": 0.0540}, "ls": {"mae_mps": 0.013
 
 @dataclass
 class Config:
-    vx_mps: float = 0.5
-    step_duration_s: float = 0.25
+    vx_mps: float | None = scaled(0.5, SPEED)
+    step_duration_s: float | None = scaled(0.25, TIME)
     steps: int = 100  # per-step velocities measured after settling
     settle_s: float = 2.0
     profile_times_s: tuple[float, ...] = (0.0, 3.0, 6.0, 9.0, 12.0)  # breakpoints of the profile
-    profile_vx_mps: tuple[float, ...] = (0.2, 0.4, 0.6, 0.3, 0.0)
+    profile_vx_mps: tuple[float, ...] | None = scaled((0.2, 0.4, 0.6, 0.3, 0.0), SPEED)
     profile_seconds: float = 15.0
 
 

@@ -22,8 +22,8 @@ class RegisteredPlanner:
     planner_class: type[StepPlanner]
     """Built as `planner_class(config)`; its `reading` is recorded with every policy trained on it."""
     config_class: type
-    """A dataclass with `DOMAINS` (every field a flag, checked) and `for_robot(robot)` (the robot
-    description's footstep geometry where a field is left at its default)."""
+    """A dataclass with `DOMAINS` (every field a flag, checked) and `for_robot(robot)` (the robot's
+    values where a field is left None: robot/scaling.py)."""
     bar_velocity_mae_mps: float
     """The walking bar's per-step velocity MAE limit at 0.5 m/s for BRUCE (evaluation/walking_bar.py)."""
     training_defaults: dict = field(default_factory=dict)
@@ -60,10 +60,10 @@ def registered(name: str) -> RegisteredPlanner:
     return PLANNERS[name]
 
 
-def make_planner(name: str, cfg=None) -> StepPlanner:
-    """Planner by name; cfg (the planner's config class) defaults to the config's defaults."""
+def make_planner(name: str, cfg) -> StepPlanner:
+    """Planner by name, of its config class's `cfg` filled for the robot (`cfg.for_robot(robot)`)."""
     entry = registered(name)
-    if cfg is not None and not isinstance(cfg, entry.config_class):
+    if not isinstance(cfg, entry.config_class):
         raise TypeError(f"planner {name!r} takes a {entry.config_class.__name__}, got {type(cfg).__name__}")
     return entry.planner_class(cfg)
 

@@ -13,13 +13,14 @@ the same lateral position, in the direction of travel:
      it, or beside the stance foot if there is none (stepping in place rather than into a gap).
 Lateral positions are the inner planner's, so the feet still never cross.
 
-What a step spans: steps are measured ankle to ankle, the foot reaches TOE_Y_M ahead of the ankle
-and -HEEL_Y_M behind (8.5 cm), so a step of length l leaves l - 0.085 m between the stance toe
-and the swing heel. The paper's "gaps up to the 30 cm maximum step" reads its step as that span:
-reach_m = 0.30 + 0.085 = 0.385 m, which is also BRUCE's straight-leg stride in double support at
-its nominal hip height (2 sqrt(0.405^2 - 0.356^2) = 0.385 m). The widest gap one crossing step
-spans is reach_m - 0.085 - 2 edge_margin_m: 0.26 m at the default 2 cm margins (a 2 cm map places
-an edge to within a cell, so a smaller margin lets a toe or heel hang over it).
+What a step spans, in BRUCE's numbers (another robot's are its description's: `for_robot`): steps
+are measured ankle to ankle, the foot reaches toe_m ahead of the ankle and heel_m behind (8.5 cm),
+so a step of length l leaves l - 0.085 m between the stance toe and the swing heel. The paper's
+"gaps up to the 30 cm maximum step" reads its step as that span: reach_m = 0.30 + 0.085 = 0.385 m,
+which is also BRUCE's straight-leg stride in double support at its nominal hip height
+(2 sqrt(0.405^2 - 0.356^2) = 0.385 m). The widest gap one crossing step spans is
+reach_m - 0.085 - 2 edge_margin_m: 0.26 m at the default 2 cm margins (a 2 cm map places an edge
+to within a cell, so a smaller margin lets a toe or heel hang over it).
 (The LIPM baseline's own rule smooths the map and searches in 2-D; one rule for both planners
 keeps the comparison about the planners.)
 """
@@ -32,8 +33,8 @@ from typing import ClassVar
 import torch
 from torch import Tensor
 
-from footfall.robot.spec import RobotSpec
-from footfall.validation import NON_NEGATIVE, POSITIVE, robot_defaults
+from footfall.robot.scaling import LENGTH, FromRobot, described, require_resolved, scaled
+from footfall.validation import NON_NEGATIVE, POSITIVE
 
 from footfall.geometry import from_heading_frame, to_heading_frame
 
@@ -41,30 +42,26 @@ from .base import PlannerInput, StepPlanner
 
 
 @dataclass(frozen=True)
-class GapAwareConfig:
-    gap_depth_m: float = 0.05  # ground this far below the stance foot counts as a hole
-    # BRUCE's foot and steps; `for_robot` puts another robot's description here.
-    toe_m: float = 0.05  # the foot reaches this far ahead of its sole point
-    heel_m: float = 0.035  # and this far behind it
+class GapAwareConfig(FromRobot):
+    gap_depth_m: float | None = scaled(0.05, LENGTH)  # ground this far below the stance foot counts as a hole
+    # The robot description's foot and steps (BRUCE: toe 0.05 m, heel 0.035 m, l_max 0.30 m, reach 0.385 m).
+    toe_m: float | None = described("sole.toe_m")  # the foot reaches this far ahead of its sole point
+    heel_m: float | None = described("sole.heel_m")  # and this far behind it
     edge_margin_m: float = 0.02  # clearance kept from a gap's edge at each end of the foot: the map's resolution
-    l_max_m: float = 0.30  # a normal step: the paper's maximum step length, ankle to ankle
-    reach_m: float = 0.385  # the crossing step: l_max as the span the foot clears (module docstring)
-    min_progress_m: float = 0.03  # an approach step shorter than this is not worth taking
-    search_step_m: float = 0.01
+    l_max_m: float | None = described("steps.l_max_m")  # a normal step: the longest step, ankle to ankle
+    reach_m: float | None = described("steps.reach_m")  # the crossing step: the span the foot clears (module docstring)
+    min_progress_m: float | None = scaled(0.03, LENGTH)  # an approach step shorter than this is not worth taking
+    search_step_m: float = 0.01  # as fine as the map
 
     DOMAINS: ClassVar = {"gap_depth_m": (POSITIVE,), "toe_m": (NON_NEGATIVE,), "heel_m": (NON_NEGATIVE,),
                          "edge_margin_m": (NON_NEGATIVE,), "l_max_m": (POSITIVE,), "reach_m": (POSITIVE,),
                          "min_progress_m": (NON_NEGATIVE,), "search_step_m": (POSITIVE,)}
 
-    def for_robot(self, robot: RobotSpec) -> GapAwareConfig:
-        """These settings with the robot description's sole and footstep geometry where none is given."""
-        return robot_defaults(self, toe_m=robot.sole.toe_m, heel_m=robot.sole.heel_m,
-                              l_max_m=robot.steps.l_max_m, reach_m=robot.steps.reach_m)
-
 
 class GapAwarePlanner(StepPlanner):
-    def __init__(self, inner: StepPlanner, cfg: GapAwareConfig | None = None):
-        self.inner, self.cfg = inner, cfg or GapAwareConfig()
+    def __init__(self, inner: StepPlanner, cfg: GapAwareConfig):
+        require_resolved(cfg)
+        self.inner, self.cfg = inner, cfg
         self.name = inner.name
         self.reading = inner.reading
 

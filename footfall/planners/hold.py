@@ -27,12 +27,14 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame
+from footfall.robot.scaling import LENGTH, FromRobot, scaled
 from footfall.validation import FRACTION, NON_NEGATIVE, within
 
 
 @dataclass
-class PositionHold:
-    """The position-hold fields of a planner config (LSConfig and LIPMConfig derive from it)."""
+class PositionHold(FromRobot):
+    """The position-hold fields of a planner config (LSConfig and LIPMConfig derive from it); a
+    planner config fills in its robot's values with `for_robot` (robot/scaling.py)."""
 
     hold_position: bool = True
     """Hold the position at a zero command (beyond the paper; false: the paper's open loop)."""
@@ -40,7 +42,7 @@ class PositionHold:
     """g: the share of the feet's midpoint error along the heading that one step takes back (2 g of it)."""
     hold_lateral_gain: float = 0.5
     """The same across the heading; < 0 steps away from the anchor, as a pendulum needs (LIPM)."""
-    hold_max_correction_m: float = 0.02
+    hold_max_correction_m: float | None = scaled(0.02, LENGTH)
     """Bound on the correction of one footstep, m (7x the per-step bias that fails the walking bar)."""
 
     HOLD_DOMAINS: ClassVar = {"hold_gain": (FRACTION,), "hold_lateral_gain": (within(-1, 1),),

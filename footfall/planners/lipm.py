@@ -25,8 +25,8 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame
-from footfall.robot.spec import RobotSpec
-from footfall.validation import POSITIVE, robot_defaults
+from footfall.robot.scaling import LENGTH, described, require_resolved, scaled
+from footfall.validation import POSITIVE
 
 from .base import PlannerInput, StepPlanner, swing_side
 from .hold import PositionHold, hold_correction
@@ -35,9 +35,9 @@ from .hold import PositionHold, hold_correction
 @dataclass
 class LIPMConfig(PositionHold):
     gravity: float = 9.81  # m/s^2
-    step_width_m: float = 0.14  # W; MIT Humanoid 0.3 m, BRUCE's feet at +-0.07 m
-    min_foot_distance_m: float = 0.09  # MIT Humanoid 0.2 m scaled by the width ratio (~0.47)
-    min_com_height_m: float = 0.05  # floor on com_z so omega stays finite
+    step_width_m: float | None = described("steps.nominal_width_m")  # W; MIT Humanoid 0.3 m, BRUCE's feet at +-0.07 m
+    min_foot_distance_m: float | None = scaled(0.09, LENGTH)  # BRUCE's: the MIT Humanoid's 0.2 m x its width ratio
+    min_com_height_m: float | None = scaled(0.05, LENGTH)  # floor on com_z so omega stays finite
     width_along_heading: bool = False
     """Where the step-width offset b_y points. False, the baseline's formula as written: rotated with
     b_x by theta, i.e. across the commanded velocity. The baseline's robot turns to face its
@@ -47,19 +47,12 @@ class LIPMConfig(PositionHold):
 
     hold_lateral_gain: float = -0.125
     """Across the heading the CoM swings over a narrow foot: the hold steps beyond it (hold.py)."""
-    hold_max_correction_m: float = 0.05
+    hold_max_correction_m: float | None = scaled(0.05, LENGTH)
     """A capture point moves 3.5x its CoM's offset at T_d = 0.25 s: a 2 cm bound left 0.15 m of drift.
     Trained with 10 cm, LIPM is no steadier: its drifting checkpoints follow half of any correction
     (docs/notes/2026-12-18-lipm-stepping-in-place.md)."""
 
     DOMAINS: ClassVar = {"*": (POSITIVE,), **PositionHold.HOLD_DOMAINS}
-
-    def for_robot(self, robot: RobotSpec) -> LIPMConfig:
-        """These settings with the robot description's step width where none is given; the minimum
-        foot distance keeps its ratio to the width."""
-        default, width = LIPMConfig(), robot.steps.nominal_width_m
-        return robot_defaults(self, step_width_m=width,
-                              min_foot_distance_m=default.min_foot_distance_m * (width / default.step_width_m))
 
 
 def lipm_state_at(x0: Tensor, v0: Tensor, omega: Tensor, t: Tensor) -> tuple[Tensor, Tensor]:
@@ -99,13 +92,14 @@ def push_out_min_distance(
 
 
 class LIPMPlanner(StepPlanner):
-    """Capture-point footstep planner of the LIPM baseline, scaled to BRUCE."""
+    """Capture-point footstep planner of the LIPM baseline, scaled to the robot."""
 
     name = "lipm"
     reading = "end-of-step capture point + periodic-gait offsets (Lee et al. 2024)"
 
-    def __init__(self, cfg: LIPMConfig | None = None):
-        self.cfg = cfg or LIPMConfig()
+    def __init__(self, cfg: LIPMConfig):
+        require_resolved(cfg)
+        self.cfg = cfg
 
     def plan(self, inp: PlannerInput) -> Tensor:
         cfg, yaw, t_d = self.cfg, inp.heading, inp.step_duration_s

@@ -58,8 +58,8 @@ import torch
 from torch import Tensor
 
 from footfall.geometry import from_heading_frame, to_heading_frame
-from footfall.robot.spec import RobotSpec
-from footfall.validation import NON_NEGATIVE, POSITIVE, one_of, robot_defaults
+from footfall.robot.scaling import LENGTH, TIME, described, require_resolved, scaled
+from footfall.validation import NON_NEGATIVE, POSITIVE, one_of
 
 from .base import PlannerInput, StepPlanner, swing_side
 from .hold import PositionHold, hold_correction
@@ -71,14 +71,15 @@ GRAVITY_MPS2 = 9.81
 
 @dataclass
 class LSConfig(PositionHold):
-    # The paper's robot (BRUCE); `for_robot` puts another robot's description here.
-    l_max_m: float = 0.30  # maximum step length (paper)
-    w_nominal_m: float = 0.14  # nominal lateral foot separation: BRUCE's feet at +-0.07 m
-    w_min_m: float = 0.04  # minimum step width; paper leaves it open, BRUCE uses 0.04-0.25 m
-    kp: tuple[float, float] = (0.3, 0.3)  # s, per heading-frame axis (paper)
-    kd: tuple[float, float] = (0.1, 0.1)  # s (paper)
+    # The footstep geometry is the robot description's (BRUCE: the paper's 0.30 m, its feet at
+    # +-0.07 m, steps 0.04-0.25 m wide); the gains and bounds are BRUCE's, scaled (robot/scaling.py).
+    l_max_m: float | None = described("steps.l_max_m")  # maximum step length (paper)
+    w_nominal_m: float | None = described("steps.nominal_width_m")  # nominal lateral foot separation
+    w_min_m: float | None = described("steps.min_width_m")  # minimum step width; the paper leaves it open
+    kp: tuple[float, float] | None = scaled((0.3, 0.3), TIME)  # s, per heading-frame axis (paper)
+    kd: tuple[float, float] | None = scaled((0.1, 0.1), TIME)  # s (paper)
     regulator: bool = True  # add the Raibert-like offset Delta
-    max_offset_m: float = 0.08  # bound on |Delta| per axis
+    max_offset_m: float | None = scaled(0.08, LENGTH)  # bound on |Delta| per axis
     kp_max_steps: float = 0.75  # Kp used = min(Kp, kp_max_steps * T_d); see module docstring
     regulator_reading: str = "stance"  # "stance", "hip" or "com": where the regulated target is measured from
 
@@ -86,11 +87,6 @@ class LSConfig(PositionHold):
                          "kp": (NON_NEGATIVE,), "kd": (NON_NEGATIVE,), "max_offset_m": (NON_NEGATIVE,),
                          "kp_max_steps": (POSITIVE,), "regulator_reading": (one_of(*REGULATOR_READINGS),),
                          **PositionHold.HOLD_DOMAINS}
-
-    def for_robot(self, robot: RobotSpec) -> LSConfig:
-        """These settings with the robot description's footstep geometry where none is given."""
-        steps = robot.steps
-        return robot_defaults(self, l_max_m=steps.l_max_m, w_nominal_m=steps.nominal_width_m, w_min_m=steps.min_width_m)
 
 
 def ls_step_offsets(cmd_vel: Tensor, step_duration_s: Tensor, cfg: LSConfig) -> tuple[Tensor, Tensor]:
@@ -151,8 +147,9 @@ class LinearStepPlanner(StepPlanner):
     name = "ls"
     reading = "stance-referenced x and y, y_step = v_y T_d"  # recorded with trained policies
 
-    def __init__(self, cfg: LSConfig | None = None):
-        self.cfg = cfg or LSConfig()
+    def __init__(self, cfg: LSConfig):
+        require_resolved(cfg)
+        self.cfg = cfg
 
     def plan(self, inp: PlannerInput) -> Tensor:
         cfg, yaw, t_d = self.cfg, inp.heading, inp.step_duration_s

@@ -11,29 +11,47 @@ bracket what a reading asks of one:
   footsteps and nothing else would do).
 
 `walk` runs the planner's own `plan` (one code path with training and evaluation), batched over
-step durations; `step_contraction` reads off how fast a speed error dies out.
+step durations, on a robot's geometry (`Walker.of`); `step_contraction` reads off how fast a speed
+error dies out.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import torch
 from torch import Tensor
 
 from footfall.planners.base import PlannerInput, StepPlanner
+from footfall.robot.scaling import LENGTH, robot_scale
+from footfall.robot.spec import RobotSpec
 
-# BRUCE's geometry, the paper's robot: its CoM above the soles in its walking pose (nominal); the
-# feet's width and the hips' lateral offset are `walk`'s defaults.
 COM_HEIGHT_M = 0.43
+"""BRUCE's CoM above its soles in its walking pose: the pendulum's length; another robot's is it
+scaled as a length (robot/scaling.py)."""
 GRAVITY_MPS2 = 9.81
 
 
-def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: float, steps: int = 40,
-         vx_error_mps: float = 0.05, width_m: float = 0.14, com_height_m: float = COM_HEIGHT_M,
-         hip_y_m: float = 0.075855745) -> Tensor:
+@dataclass(frozen=True)
+class Walker:
+    """The walker models' geometry, of one robot."""
+
+    com_height_m: float
+    width_m: float  # the feet's lateral separation
+    hip_y_m: float  # each hip's lateral offset from the CoM
+
+    @classmethod
+    def of(cls, robot: RobotSpec) -> Walker:
+        """The robot's: its CoM height scaled from BRUCE's, its feet's width, its hips from the model."""
+        return cls(robot_scale(robot)(LENGTH, COM_HEIGHT_M), robot.steps.nominal_width_m, robot.hip_m[1][1])
+
+
+def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: float, walker: Walker,
+         steps: int = 40, vx_error_mps: float = 0.05) -> Tensor:
     """Per-step mean forward velocity (N, steps) m/s, float64, for N step durations (N,) s, from the
     symmetric gait at the command with the base vx_error_mps too fast at the first step."""
+    width_m, com_height_m, hip_y_m = walker.width_m, walker.com_height_m, walker.hip_y_m
     n = len(step_duration_s)
     t = step_duration_s.double()  # float64: the errors die out below float32's resolution
     w = math.sqrt(GRAVITY_MPS2 / com_height_m)
@@ -91,14 +109,16 @@ def step_contraction(step_vx: Tensor) -> Tensor:
 def main() -> None:
     """`python -m footfall.planners.stability`: each LS reading on both walkers at 0.5 m/s."""
     from footfall.planners.ls import LinearStepPlanner, LSConfig
+    from footfall.robot.scaling import reference_robot
 
+    bruce = reference_robot()
     t = torch.tensor([0.2, 0.25, 0.3, 0.4])
     print("reading (regulator)   walker      per-step contraction at T_d = 0.20 / 0.25 / 0.30 / 0.40 s   "
           "speed after 40 steps [m/s]")
     for reading, on in (("stance", False), ("stance", True), ("hip", True), ("com", True)):
-        planner = LinearStepPlanner(LSConfig(regulator=on, regulator_reading=reading))
+        planner = LinearStepPlanner(LSConfig(regulator=on, regulator_reading=reading).for_robot(bruce))
         for model in ("lipm", "kinematic"):
-            vx = walk(planner, model, t, 0.5)
+            vx = walk(planner, model, t, 0.5, Walker.of(bruce))
             rho = " / ".join(f"{x:7.3g}" for x in step_contraction(vx).tolist())
             speed = " / ".join(f"{x:8.3g}" for x in vx[:, -2:].mean(-1).tolist())
             print(f"{reading + (' (on)' if on else ' (off)'):21s} {model:10s}  {rho}     {speed}")

@@ -3,6 +3,8 @@
 The model file holds the dynamics; the description holds the facts a model cannot: which joints
 the policy drives and in what order, their gains, the legs, the sole, the nominal pose, the mirror
 map, the joints held still, the footstep geometry, the motor constants and where the model comes from.
+What the model says (the hips: robot/kinematics.py) is read from it, not typed; the values a robot
+may leave out are BRUCE's, scaled to it (robot/scaling.py).
 
 Every field is checked on loading; an error names the file and the field in one line. The
 description's hash goes into every checkpoint, so a policy runs only on the robot it learnt.
@@ -42,7 +44,6 @@ class Leg:
     joints: tuple[str, ...]  # hip to ankle
     knee_body: str
     foot_body: str
-    hip_m: tuple[float, float, float]  # the hip centre in the base frame
 
 
 Vector = tuple[float, float, float]
@@ -61,7 +62,6 @@ class Sole:
     toe_m: float
     heel_m: float
     width_m: float
-    contact_radius_m: float | None = None  # of the contact spheres of a line foot, where its model has them
 
     @property
     def left(self) -> Vector:
@@ -87,6 +87,19 @@ class Steps:
     reach_m: float  # the span a gap-crossing step clears
 
 
+# The values a description may leave out, where in the file each is, and what kind of quantity it
+# is: left out, it is BRUCE's scaled to the robot as that kind (robot/scaling.py).
+SCALED = {
+    "walking_base_height_m": ("walking_base_height_m", "base height"),
+    "min_base_height_m": ("terminations.min_base_height_m", "base height"),
+    "min_knee_height_m": ("terminations.min_knee_height_m", "length"),
+    "max_push_velocity_mps": ("pushes.max_velocity_mps", "speed"),
+    "l_max_m": ("steps.l_max_m", "length"),
+    "min_width_m": ("steps.min_width_m", "length"),
+    "reach_m": ("steps.reach_m", "length"),
+}
+
+
 @dataclass(frozen=True)
 class Source:
     """Where the model's files are published: `{base_url}/{commit}/{folder}/{file}`, each of `files`
@@ -110,20 +123,20 @@ class RobotSpec:
     total_mass_kg: float
     base_body: str
     nominal_base_height_m: float
-    walking_base_height_m: float  # the base-height reward's target: a little lower, knees bent
     joints: tuple[Joint, ...]  # policy order
     legs: tuple[Leg, Leg]  # right, left
     mirror_index: tuple[int, ...]  # joint k's counterpart on the other leg
     mirror_sign: tuple[float, ...]  # -1 where a joint's angle changes sign in the mirror image
     locked_rad: tuple[tuple[str, float], ...]  # (joint, angle): model joints outside the legs, held still
     sole: Sole
-    steps: Steps
-    min_base_height_m: float
-    min_knee_height_m: float
-    max_push_velocity_mps: float  # the largest push worth asking for, as the base's velocity change
+    nominal_width_m: float  # lateral separation of the feet at the nominal pose
+    declared: tuple[tuple[str, float], ...]  # the `SCALED` values the file gives, by attribute
     torque_constant_nm_per_a: float
     winding_resistance_ohm: float
     digest: str  # sha256 of the description file and the model's files (an MJCF's includes too)
+    supersedes: tuple[str, ...] = ()
+    """Digests of earlier versions of the description that describe the same robot: a policy trained
+    on one of them runs on this one."""
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -161,14 +174,50 @@ class RobotSpec:
     def knee_bodies(self) -> tuple[str, str]:
         return (self.legs[0].knee_body, self.legs[1].knee_body)
 
+    def scaled_value(self, attribute: str) -> float:
+        """A `SCALED` value: the file's, else BRUCE's scaled to this robot."""
+        from footfall.robot.scaling import description_value
+
+        return description_value(self, attribute)
+
+    @property
+    def walking_base_height_m(self) -> float:
+        """The base-height reward's target: a little lower than the nominal, knees bent."""
+        return self.scaled_value("walking_base_height_m")
+
+    @property
+    def min_base_height_m(self) -> float:
+        return self.scaled_value("min_base_height_m")
+
+    @property
+    def min_knee_height_m(self) -> float:
+        return self.scaled_value("min_knee_height_m")
+
+    @property
+    def max_push_velocity_mps(self) -> float:
+        """The largest push worth asking for, as the base's velocity change."""
+        return self.scaled_value("max_push_velocity_mps")
+
     @property
     def max_push_impulse_ns(self) -> float:
         return self.max_push_velocity_mps * self.total_mass_kg
 
     @property
+    def steps(self) -> Steps:
+        return Steps(self.scaled_value("l_max_m"), self.nominal_width_m, self.scaled_value("min_width_m"),
+                     self.scaled_value("reach_m"))
+
+    @property
+    def hip_m(self) -> tuple[Vector, Vector]:
+        """(right, left): each hip in the base frame at the nominal pose, read from the model."""
+        from footfall.robot.kinematics import hips_m
+
+        return hips_m(self)
+
+    @property
     def leg_length_m(self) -> float:
-        """Hip to sole at the nominal pose: the length the walking bar's Froude scaling uses."""
-        return self.nominal_base_height_m + self.legs[0].hip_m[2]
+        """Hip to sole at the nominal pose: the length of Froude scaling (robot/scaling.py)."""
+        return self.nominal_base_height_m + self.hip_m[0][2]
 
 
 def robot_path(name_or_path: str | Path) -> Path:
@@ -255,10 +304,10 @@ _GAINS = {"kp_nm_per_rad", "kd_nms_per_rad", "armature_kgm2", "torque_limit_nm"}
 _KNOWN = {
     "": {"name", "model", "total_mass_kg", "base_body", "nominal_base_height_m", "walking_base_height_m",
          "joint_defaults", "joints", "mirror", "legs", "sole", "locked_rad", "steps", "terminations", "pushes",
-         "motors", "source"},
+         "motors", "source", "supersedes"},
     "joint_defaults": _GAINS, "joints": _GAINS | {"name", "limit_rad", "nominal_rad"}, "mirror": {"pairs", "negated"},
-    "legs": {"side", "joints", "knee_body", "foot_body", "hip_m"},
-    "sole": {"down_axis", "forward_axis", "quat_wxyz", "depth_m", "toe_m", "heel_m", "width_m", "contact_radius_m"},
+    "legs": {"side", "joints", "knee_body", "foot_body"},
+    "sole": {"down_axis", "forward_axis", "quat_wxyz", "depth_m", "toe_m", "heel_m", "width_m"},
     "steps": {"l_max_m", "nominal_width_m", "min_width_m", "reach_m"},
     "terminations": {"min_base_height_m", "min_knee_height_m"}, "pushes": {"max_velocity_mps"},
     "motors": {"torque_constant_nm_per_a", "winding_resistance_ohm"},
@@ -314,8 +363,7 @@ def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
             if joint not in names:
                 f.fail(f"legs[{k}].joints", f"{joint!r} is not in joints")
         legs.append(Leg(table["side"], chain, f.get(table, "knee_body", f"legs[{k}].knee_body", str),
-                        f.get(table, "foot_body", f"legs[{k}].foot_body", str),
-                        f.vector(table, "hip_m", f"legs[{k}].hip_m", 3)))
+                        f.get(table, "foot_body", f"legs[{k}].foot_body", str)))
     if sorted(legs[0].joints + legs[1].joints) != sorted(names):
         f.fail("legs", "the two legs' joints must be the joints, each once")
     mirror_index, mirror_sign = _mirror(f, f.get(raw, "mirror", "mirror", dict), names, legs)
@@ -325,10 +373,9 @@ def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
         if joint in names:
             f.fail(f"locked_rad.{joint}", "a driven joint cannot be locked")
     sole = _sole(f, f.get(raw, "sole", "sole", dict))
-    steps_raw = f.get(raw, "steps", "steps", dict)
-    steps = Steps(*(f.positive(steps_raw, k, f"steps.{k}") for k in ("l_max_m", "nominal_width_m", "min_width_m",
-                                                                     "reach_m")))
-    term = f.get(raw, "terminations", "terminations", dict)
+    nominal = f.positive(raw, "nominal_base_height_m", "nominal_base_height_m")
+    nominal_width = f.positive(f.get(raw, "steps", "steps", dict), "nominal_width_m", "steps.nominal_width_m")
+    declared = _declared(f, raw, nominal, nominal_width)
     motors = f.get(raw, "motors", "motors", dict)
     tree, model_files = read_model(model_path)
     _check_names(f, model_path, model_names(tree), raw.get("base_body"), names, legs, list(locked))
@@ -338,18 +385,13 @@ def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
         name=name, description_path=path, model_path=model_path,
         total_mass_kg=f.positive(raw, "total_mass_kg", "total_mass_kg"),
         base_body=f.get(raw, "base_body", "base_body", str),
-        nominal_base_height_m=f.positive(raw, "nominal_base_height_m", "nominal_base_height_m"),
-        walking_base_height_m=f.positive(raw, "walking_base_height_m", "walking_base_height_m"),
+        nominal_base_height_m=nominal,
         joints=tuple(joints), legs=tuple(legs), mirror_index=mirror_index, mirror_sign=mirror_sign,
         locked_rad=tuple(locked.items()),
-        sole=sole, steps=steps,
-        min_base_height_m=f.positive(term, "min_base_height_m", "terminations.min_base_height_m"),
-        min_knee_height_m=f.positive(term, "min_knee_height_m", "terminations.min_knee_height_m"),
-        max_push_velocity_mps=f.positive(f.get(raw, "pushes", "pushes", dict), "max_velocity_mps",
-                                         "pushes.max_velocity_mps"),
+        sole=sole, nominal_width_m=nominal_width, declared=declared,
         torque_constant_nm_per_a=f.positive(motors, "torque_constant_nm_per_a", "motors.torque_constant_nm_per_a"),
         winding_resistance_ohm=f.get(motors, "winding_resistance_ohm", "motors.winding_resistance_ohm"),
-        digest=digest)
+        digest=digest, supersedes=_supersedes(f, raw))
 
 
 def _unit(f: _Fields, v: tuple[float, ...], field: str) -> Vector:
@@ -388,9 +430,39 @@ def _sole(f: _Fields, table: dict) -> Sole:
             f.fail("sole.forward_axis", "must be perpendicular to sole.down_axis")
         # exactly perpendicular (an axis pair stays as it is: 0 along)
         forward = _unit(f, tuple(v - along * d for v, d in zip(forward, down)), "sole.forward_axis")
-    radius = f.positive(table, "contact_radius_m", "sole.contact_radius_m") if "contact_radius_m" in table else None
-    return Sole(down, forward, *(f.positive(table, k, f"sole.{k}") for k in ("depth_m", "toe_m", "heel_m", "width_m")),
-                contact_radius_m=radius)
+    return Sole(down, forward, *(f.positive(table, k, f"sole.{k}") for k in ("depth_m", "toe_m", "heel_m", "width_m")))
+
+
+def _declared(f: _Fields, raw: dict, nominal_m: float, nominal_width_m: float) -> tuple[tuple[str, float], ...]:
+    """The `SCALED` values the file gives, each positive and within its domain."""
+    out = {}
+    for attribute, (field, _) in SCALED.items():
+        *tables, key = field.split(".")
+        if tables and tables[0] not in raw:
+            continue
+        table = f.get(raw, tables[0], tables[0], dict) if tables else raw
+        if key in table:
+            out[attribute] = f.positive(table, key, field)
+    walking, fallen = out.get("walking_base_height_m"), out.get("min_base_height_m")
+    if walking is not None and walking > nominal_m:
+        f.fail("walking_base_height_m", f"{walking:g} must be at most nominal_base_height_m {nominal_m:g}")
+    if fallen is not None and fallen >= nominal_m:
+        f.fail("terminations.min_base_height_m", f"{fallen:g} must be below nominal_base_height_m {nominal_m:g}")
+    if out.get("min_width_m", 0.0) > nominal_width_m:
+        f.fail("steps.min_width_m", f"{out['min_width_m']:g} must be at most steps.nominal_width_m {nominal_width_m:g}")
+    return tuple(out.items())
+
+
+def _is_sha256(digest) -> bool:
+    return isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)
+
+
+def _supersedes(f: _Fields, raw: dict) -> tuple[str, ...]:
+    digests = f.get(raw, "supersedes", "supersedes", list, default=[])
+    for digest in digests:
+        if not _is_sha256(digest):
+            f.fail("supersedes", f"{digest!r} is not a sha256 (64 lowercase hex digits)")
+    return tuple(digests)
 
 
 def _source(f: _Fields, raw: dict) -> Source | None:
@@ -403,7 +475,7 @@ def _source(f: _Fields, raw: dict) -> Source | None:
         if not isinstance(file, str) or Path(file).is_absolute() or ".." in Path(file).parts or not file:
             f.fail("source.files", f"{file!r} is not a path inside the source's folder")
     for file, digest in files.items():
-        if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+        if not _is_sha256(digest):
             f.fail(f"source.files.{file}", f"{digest!r} is not a sha256 (64 lowercase hex digits)")
     if f.get(raw, "model", "model", str) not in files:
         f.fail("source.files", f"must hold the model file {raw['model']}")

@@ -10,10 +10,10 @@ from footfall.controller.controller import ControllerConfig
 from footfall.controller.loop import Terminations
 from footfall.errors import ConfigError
 from footfall.planners import PLANNERS
+from footfall.robot.scaling import LENGTH, MASS, SPEED, FromRobot, described, for_robot, scaled
 from footfall.robot.spec import RobotSpec, load_robot
 from footfall.sim.physics import PhysicsConfig
-from footfall.validation import (FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of,
-                                 robot_defaults, within)
+from footfall.validation import FRACTION, NON_NEGATIVE, ORDERED, POSITIVE, at_least, check_config, one_of, within
 
 _PUSH_BOUND_HELP = ("m/s per axis, at most the robot description's pushes.max_velocity_mps (BRUCE: 5, 3.4x what "
                     "its longest step catches); beyond it a robot can only fall")
@@ -58,19 +58,20 @@ class RewardWeights:
 
 
 @dataclass
-class RewardParams:
+class RewardParams(FromRobot):
     """The shapes of the reward terms, each named by the term that reads it (mjlab's reward-term
-    params): targets, kernel scales and soft limits. The baseline's values unless noted."""
+    params): targets, kernel scales and soft limits. The baseline's values unless noted; a length
+    or a speed is BRUCE's, scaled to another robot (robot/scaling.py)."""
 
-    base_height_target_m: float = 0.40
-    """BRUCE's walking height; another robot's is its description's `walking_base_height_m` unless given."""
-    velocity_error_scale_mps: float = 0.03
+    base_height_target_m: float | None = described("walking_base_height_m")
+    """The robot description's walking height (BRUCE: 0.40 m)."""
+    velocity_error_scale_mps: float | None = scaled(0.03, SPEED)
     """Velocity tracking rewards exp(-(e / (scale + |v_cmd|))^2 / sigma). The baseline's 1.0 suits
     the MIT Humanoid's 2 m/s: at BRUCE's 0.5 m/s a 0.35 m/s error still earns 0.80 of the reward
     (0.17 at 0.03). The scale matters most when stepping in place: at 0.1 a 2 cm/s drift keeps 0.85
     of the reward and policies that land every footstep within 1 cm drifted 0.5-0.6 m in 20 s;
     at 0.03 it keeps 0.17 (docs/notes/2026-12-12-drift-investigations.md)."""
-    footstep_error_scale_m: float = 0.25
+    footstep_error_scale_m: float | None = scaled(0.25, LENGTH)
     """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
     distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
     0.25 m (BRUCE's steps are a quarter of the MIT Humanoid's) 0.20."""
@@ -93,16 +94,17 @@ class RewardParams:
 
 
 @dataclass
-class Randomization:
-    """Domain randomisation, BRUCE scale (the baseline's MIT Humanoid figures scaled by mass)."""
+class Randomization(FromRobot):
+    """Domain randomisation: BRUCE's (the baseline's MIT Humanoid figures scaled by mass), scaled to
+    another robot (robot/scaling.py): the added mass in proportion to its mass, the pushes as a speed."""
 
     friction: tuple[float, float] = (0.5, 1.25)
-    added_base_mass_kg: tuple[float, float] = (-0.2, 0.4)
+    added_base_mass_kg: tuple[float, float] | None = scaled((-0.2, 0.4), MASS)
     kp_scale: tuple[float, float] = (0.85, 1.15)
     kd_scale: tuple[float, float] = (0.85, 1.15)
     motor_strength: tuple[float, float] = (0.9, 1.1)
     push_interval_s: float = 2.5
-    push_velocity_mps: float = 0.5
+    push_velocity_mps: float | None = scaled(0.5, SPEED)
     """Every push_interval_s the base's xy velocity gets U[-v, v] added (the baseline's figures; with
     0.3 m/s every 3 s LIPM never learnt to walk from scratch, docs/notes/2026-12-13-lipm-from-scratch.md)."""
     observation_noise: bool = True
@@ -115,22 +117,23 @@ class Randomization:
 
 
 @dataclass
-class TerrainCurriculum:
+class TerrainCurriculum(FromRobot):
     """Rough-ground or gap training, beyond the paper (whose policies train on flat ground). With
     levels > 0 the robots train on lanes side by side: `kind` "rough", lane k of blocks at
     +-max_amplitude_m (k + 1) / levels; "gaps", lane k crossed by trenches max_gap_m (k + 1) / levels
     wide every gap_spacing_m, with the height map and gap-aware footsteps in the controller (the
     evaluation's). A robot starts at level 0, moves up a lane after an episode in which it walked
-    promote_distance_m without falling, and down one after a fall (legged_gym's curriculum)."""
+    promote_distance_m without falling, and down one after a fall (legged_gym's curriculum). The
+    lengths are BRUCE's, scaled to another robot (robot/scaling.py)."""
 
     levels: int = 0  # 0: flat ground
     kind: str = "rough"
-    max_amplitude_m: float = 0.04
-    block_m: float = 0.1
-    max_gap_m: float = 0.30
-    gap_spacing_m: float = 1.0
-    lane_width_m: float = 2.0
-    promote_distance_m: float = 2.0
+    max_amplitude_m: float | None = scaled(0.04, LENGTH)
+    block_m: float | None = scaled(0.1, LENGTH)
+    max_gap_m: float | None = scaled(0.30, LENGTH)
+    gap_spacing_m: float | None = scaled(1.0, LENGTH)
+    lane_width_m: float | None = scaled(2.0, LENGTH)
+    promote_distance_m: float | None = scaled(2.0, LENGTH)
     seed: int = 0
 
     DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "kind": (one_of("rough", "gaps"),),
@@ -138,6 +141,7 @@ class TerrainCurriculum:
                          "gap_spacing_m": (POSITIVE,), "lane_width_m": (POSITIVE,), "promote_distance_m": (POSITIVE,)}
 
     def terrain(self):
+        """The training ground of this curriculum filled for its robot; None for flat ground."""
         from footfall.terrain import gap_lanes, lanes
 
         if self.levels <= 0:
@@ -149,7 +153,7 @@ class TerrainCurriculum:
 
 
 @dataclass
-class PushCurriculum:
+class PushCurriculum(FromRobot):
     """Pushes that grow as each robot survives them, up to the push test's impulses (beyond the
     paper). With levels > 0 a robot at level k is pushed with U[-v_k, v_k] m/s per axis, v_k
     from randomization.push_velocity_mps at level 0 to max_velocity_mps at the top; it moves up a
@@ -157,8 +161,8 @@ class PushCurriculum:
     curriculum's rule)."""
 
     levels: int = 0  # 0: off, every push at randomization.push_velocity_mps
-    max_velocity_mps: float = 1.5
-    """A 7 N s push, the test's largest, changes BRUCE's 4.65 kg by 1.5 m/s."""
+    max_velocity_mps: float | None = scaled(1.5, SPEED)
+    """A 7 N s push, the test's largest, changes BRUCE's 4.65 kg by 1.5 m/s (another robot: scaled)."""
 
     DOMAINS: ClassVar = {"levels": (NON_NEGATIVE,), "max_velocity_mps": (NON_NEGATIVE,)}
     HELP: ClassVar = {"max_velocity_mps": _PUSH_BOUND_HELP}
@@ -254,13 +258,14 @@ class TaskConfig:
         return self.planners[self.planner]
 
     def planner_config_for(self, robot: RobotSpec):
-        """The planner's config with the robot's footstep geometry."""
+        """The planner's config filled for the robot."""
         return self.planner_config().for_robot(robot)
 
     def for_robot(self, robot: RobotSpec) -> TaskConfig:
-        """The task as trained on `robot`: its gains and armature, every planner's footstep geometry
-        and its walking height wherever a field is left at its default."""
-        return dataclasses.replace(self, physics=self.physics_for(robot), reward_params=self.reward_params_for(robot),
+        """The task as trained on `robot`: its gains and armature, and each field left to the robot
+        (the commands, rewards, pushes, terrain, falls and every planner's) filled in; a field given
+        keeps its value (robot/scaling.py)."""
+        return dataclasses.replace(for_robot(self, robot), physics=self.physics_for(robot),
                                    planners={name: cfg.for_robot(robot) for name, cfg in self.planners.items()})
 
     def record(self) -> dict:
@@ -270,9 +275,6 @@ class TaskConfig:
         data.update(data.pop("planners"))
         return data
 
-    def reward_params_for(self, robot: RobotSpec) -> RewardParams:
-        """The reward shapes with the robot's walking height where none is given."""
-        return robot_defaults(self.reward_params, base_height_target_m=robot.walking_base_height_m)
 
     def physics_for(self, robot: RobotSpec) -> PhysicsConfig:
         """The physics settings with the robot's training gains and armature where none are given."""
@@ -292,9 +294,12 @@ class TaskConfig:
         for name, cfg in self.planners.items():
             check_config(cfg, f"{name}.")
         robot = load_robot(self.robot)
-        self.physics_for(robot)
-        for flag, value in (("--randomization.push-velocity-mps", self.randomization.push_velocity_mps),
-                            ("--push-curriculum.max-velocity-mps", self.push_curriculum.max_velocity_mps)):
+        task = self.for_robot(robot)  # the robot's values, within their domains too
+        check_config(task)
+        for name, cfg in task.planners.items():
+            check_config(cfg, f"{name}.")
+        for flag, value in (("--randomization.push-velocity-mps", task.randomization.push_velocity_mps),
+                            ("--push-curriculum.max-velocity-mps", task.push_curriculum.max_velocity_mps)):
             if value > robot.max_push_velocity_mps:
                 raise ConfigError(flag, value, f"must be at most {robot.max_push_velocity_mps:g} for {robot.name} "
                                                f"(its description's pushes.max_velocity_mps)")
@@ -309,7 +314,8 @@ class TaskConfig:
         if abs(substeps - round(substeps)) > 1e-6 or round(substeps) < 1:
             raise ConfigError("--physics.timestep-s", self.physics.timestep_s,
                               f"must divide the control period {self.controller.control_dt_s:g} s")
-        if self.push_curriculum.levels > 0 and self.push_curriculum.max_velocity_mps < self.randomization.push_velocity_mps:
-            raise ConfigError("--push-curriculum.max-velocity-mps", self.push_curriculum.max_velocity_mps,
+        pushes = task.push_curriculum
+        if pushes.levels > 0 and pushes.max_velocity_mps < task.randomization.push_velocity_mps:
+            raise ConfigError("--push-curriculum.max-velocity-mps", pushes.max_velocity_mps,
                               f"must be at least --randomization.push-velocity-mps "
-                              f"{self.randomization.push_velocity_mps:g}")
+                              f"{task.randomization.push_velocity_mps:g}")

@@ -1,4 +1,4 @@
-"""The training task: BRUCE walking on planned footsteps, batched MuJoCo, rsl_rl `VecEnv`.
+"""The training task: a robot walking on planned footsteps, batched MuJoCo, rsl_rl `VecEnv`.
 
 One `step(actions)`:
   1-2. one period of the control loop (controller/loop.py, the same as every evaluation's): PD
@@ -51,11 +51,11 @@ class WalkingEnv:
         goes on at its robots' terrain and push levels and its command scale."""
         if cfg.num_envs < 1:
             raise ValueError(f"--num-envs must be positive, got {cfg.num_envs}")
-        self.cfg = cfg
+        self.robot = robot = load_robot(cfg.robot)
+        self.cfg = cfg = cfg.for_robot(robot)  # every field left to the robot filled in
         self.device = dev = torch.device(cfg.device)
         self.num_envs = n = cfg.num_envs
-        self.robot = robot = load_robot(cfg.robot)
-        self._reward_params = cfg.reward_params_for(robot)
+        self._reward_params = cfg.reward_params
         self.num_actions = robot.num_joints
         self.generator = torch.Generator(dev).manual_seed(cfg.seed)
         terrain = cfg.terrain.terrain()
@@ -71,7 +71,7 @@ class WalkingEnv:
         self._episode_velocity_reward = torch.zeros(n, device=dev)  # unweighted sum over the episode, max 2 per step
         perception = None
         if terrain is not None and cfg.terrain.kind == "gaps":  # the evaluation's map and gap-aware footsteps
-            perception = Perception(self._terrain_heights(terrain), footsteps=GapAwareConfig().for_robot(robot))
+            perception = Perception(self._terrain_heights(terrain), footsteps=GapAwareConfig())
         self.ctrl = FootstepController(robot, n, make_planner(cfg.planner, cfg.planner_config_for(robot)),
                                        cfg.controller, dev, perception)
         self.loop = ControlLoop(self.sim, self.ctrl, cfg.terminations)

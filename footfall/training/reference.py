@@ -89,12 +89,12 @@ def _groups(robot: RobotSpec, rows: dict[str, tuple]) -> list[tuple[str, dict[st
 
 
 def markdown(robot_name: str = "bruce") -> str:
-    task, ppo = TaskConfig(robot=robot_name), PPOConfig()
-    robot = load_robot(task.robot)
-    ctrl, trained = task.controller, task.physics_for(robot)
+    robot, ppo = load_robot(robot_name), PPOConfig()
+    task = TaskConfig(robot=robot_name).for_robot(robot)
+    ctrl, trained = task.controller, task.physics
     substeps = round(ctrl.control_dt_s / trained.timestep_s)
-    params = task.reward_params_for(robot)
-    r, rnd, term = ctrl.ranges, task.randomization, task.terminations.for_robot(robot)
+    params = task.reward_params
+    r, rnd, term = ctrl.ranges, task.randomization, task.terminations
     lines = [
         "# The walking task",
         "",

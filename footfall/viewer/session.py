@@ -22,6 +22,7 @@ from footfall.evaluation.rollout import check_commands, make_controller, make_si
 from footfall.geometry import to_heading_frame
 from footfall.planners import make_planner
 from footfall.planners.gap_aware import GapAwarePlanner
+from footfall.robot.spec import RobotSpec
 from footfall.sim.state import RobotState
 from footfall.terrain import Terrain
 
@@ -54,18 +55,18 @@ def terrain_levels(policy: Policy) -> dict[str, list[float]]:
     return out
 
 
-def _build_terrain(choice: TerrainChoice, vx_max_mps: float):
+def _build_terrain(choice: TerrainChoice, vx_max_mps: float, robot: RobotSpec):
     """(terrain or None, height map or None) for a choice: courses for half a minute at full speed,
-    a gap course's trenches 1.5 m apart from 1 m ahead (the gaps experiment's first one)."""
+    a gap course's trenches 1.5 m apart from 1 m ahead (the gaps experiment's first one, the robot's)."""
     if choice.kind == "flat":
         return None, None
-    from footfall.experiments.gaps import Config as GapsConfig
+    from footfall.experiments import protocol_for
     from footfall.terrain import gaps, rough
 
     length = 3.0 + 30.0 * max(vx_max_mps, 0.1)
     if choice.kind == "rough":
         return rough(choice.amplitude_m, length_m=length, width_m=4.0, start_x_m=-2.0, flat_until_x_m=0.3), None
-    cfg = GapsConfig()
+    cfg = protocol_for("gaps", robot)
     count = int((length - 4.0) // 1.5)
     course = gaps((choice.gap_m,) * count, first_x_m=cfg.gap_x_m, spacing_m=1.5, depth_m=cfg.depth_m, width_m=3.0,
                   length_m=length, start_x_m=-2.0)
@@ -149,7 +150,7 @@ class LiveWalk:
         if self.sim is not None:
             self.sim.close()
         ranges = self.policy.controller_config().ranges
-        self.terrain, height_map = _build_terrain(self.terrain_choice, ranges.vx_mps[1])
+        self.terrain, height_map = _build_terrain(self.terrain_choice, ranges.vx_mps[1], self.policy.robot)
         self.sim = make_sim(self.sim_name, 1, self.policy, self.terrain)
         ctrl = make_controller(self.policy, 1, self.sim, height_map)
         self.loop = ControlLoop(self.sim, ctrl)

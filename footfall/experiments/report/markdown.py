@@ -9,10 +9,11 @@ from pathlib import Path
 from footfall.experiments import EXPERIMENTS, gaps, protocol_for, push, rough
 from footfall.experiments.claims.markdown import claims_table
 from footfall.experiments.report.entries import ENTRIES, SIM_NAMES, SIMS, column, figure
+from footfall.errors import UsageError
 from footfall.experiments.report.freshness import SHORT_HASH, recorded_weights
+from footfall.experiments.run import recorded_robot
 from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
 from footfall.experiments.study.markdown import answers
-from footfall.robot.spec import load_robot
 
 
 def _cols(runs, name: str, sim: str) -> list[tuple[str, str]]:
@@ -44,7 +45,7 @@ def _get(runs, label, sim, name, *path):
     return value
 
 
-def _reading(runs) -> list[str]:
+def _reading(runs, robot) -> list[str]:
     """Our numbers beside the paper's, per experiment (PyBullet), without ranking: one seed per policy."""
     sim, out = "pybullet", []
     checks = [
@@ -55,10 +56,10 @@ def _reading(runs) -> list[str]:
         ("electrical cost of transport E / (m g d)", "cot", ("electrical_dimensionless",), ".3f", ".2f",
          lambda planner: EXPERIMENTS["cot"].PAPER[planner]["electrical_dimensionless"]),
     ]
-    for impulse in push.Config().max_impulses_ns:
+    for impulse in protocol_for("push", robot).max_impulses_ns:
         k = f"{impulse:g}"
         checks.append((f"push recovery at {k} N s", "push", ("per_impulse", k, "success_rate"), ".2f", ".2f",
-                       lambda planner, k=k: push.PAPER[planner][k]))
+                       lambda planner, k=k: push.PAPER[planner].get(k)))
     for what, name, path, spec, paper_spec, paper in checks:
         lipm, ls = (_get(runs, label, sim, name, *path) for label in ("LIPM", "LS"))
         if lipm is None or ls is None:
@@ -74,7 +75,7 @@ def _reading(runs) -> list[str]:
     if rough_ls is not None and ls is not None:
         out.append(f"- **training on rough ground** (beyond the paper): LS's mean success {ls:.2f} before, "
                    f"{rough_ls:.2f} after (PyBullet).")
-    out += _robust_reading(runs, sim)
+    out += _robust_reading(runs, sim, robot)
     for label in ("LIPM", "LS", "LS trained on gap courses"):
         rows = _get(runs, label, sim, "gaps", "per_width")
         if rows:
@@ -102,15 +103,15 @@ def _widest(per_width: list[dict], rate: float) -> str:
     return "no width" if widest is None else f"up to {100 * widest:g} cm"
 
 
-def _robust_reading(runs, sim: str) -> list[str]:
+def _robust_reading(runs, sim: str, robot) -> list[str]:
     """The policy trained with pushes on rough ground against the paper's LS figures, beside flat-ground LS."""
     robust = "LS trained with pushes on rough ground"
     parts = []
-    for k in (f"{i:g}" for i in push.Config().max_impulses_ns):
+    for k in (f"{i:g}" for i in protocol_for("push", robot).max_impulses_ns):
         a, b = (_get(runs, label, sim, "push", "per_impulse", k, "success_rate") for label in ("LS", robust))
         if b is not None:
             parts.append(f"push recovery at {k} N s {fmt(a, '.2f')} -> {fmt(b, '.2f')} (the paper's LS "
-                         f"{push.PAPER['ls'][k]:.2f})")
+                         f"{fmt(push.PAPER['ls'].get(k), '.2f')})")
     level = 0.02
     a, b = (lookup(_get(runs, label, sim, "rough", "per_level") or [], "amplitude_m", level, "success_rate")
             for label in ("LS", robust))
@@ -181,7 +182,7 @@ def _legend(runs) -> list[str]:
 
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".",
                     study: dict | None = None) -> str:
-    any_run = next(iter(runs.values()))
+    any_run, robot = next(iter(runs.values())), _robot(runs)
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
         "",
@@ -199,7 +200,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         *_study_section(study),
         "## Our numbers beside the paper's (shipped policies)",
         "",
-        *_reading(runs),
+        *_reading(runs, robot),
         "",
         "Read these with what differs from the paper's setup:",
         "",
@@ -212,11 +213,19 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "  and cross with up to 0.385 m, BRUCE's straight-leg stride, which clears 0.30 m;",
         "",
     ]
-    bruce = load_robot("bruce")  # the report's policies are the shipped BRUCE policies
     for name, module in EXPERIMENTS.items():
-        cfg = protocol_for(name, bruce, module.Config(**(module.QUICK if quick else {})))
+        cfg = protocol_for(name, robot, quick=quick)
         parts += _section(runs, name, module.report_section(cfg), cfg)
     return "\n".join(parts) + "\n"
+
+
+def _robot(runs):
+    """The robot the report's policies walk (its protocols are BRUCE's scaled to it)."""
+    robots = {data.get("robot", {}).get("name", "bruce") for data in runs.values()}
+    if len(robots) > 1:
+        raise UsageError(f"the report's experiments ran {len(robots)} robots ({', '.join(sorted(robots))}): "
+                         f"one report holds one robot's policies")
+    return recorded_robot(next(iter(runs.values())))
 
 
 def _section(runs, name: str, section: Section, cfg) -> list[str]:

@@ -12,12 +12,12 @@ from pathlib import Path
 
 from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError, UsageError
-from footfall.experiments import EXPERIMENTS
+from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.experiments.report.entries import ENTRIES, SIMS, dir_name, read_runs
 from footfall.experiments.report.freshness import stale_columns
 from footfall.experiments.report.markdown import render_markdown
 from footfall.experiments.report.plots import plot_rough_comparison
-from footfall.experiments.run import run_experiment
+from footfall.experiments.run import recorded_robot, run_experiment
 from footfall.experiments.study.runs import write_tables
 from footfall.io import write_text_atomic
 from footfall.policies import resolve
@@ -73,9 +73,10 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
     out = writable_out(out, force)
     study_data = read_study(study) if study is not None else None
     policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
+    robots = {}
     for key, ref in policies.items():  # every policy loads before the first experiment runs
         try:
-            load_policy(resolve(ref))
+            robots[key] = load_policy(resolve(ref)).robot
         except PolicyError as err:
             raise PolicyError(f"--{key.replace('_', '-')} {ref}: {err}") from None
     t0 = time.perf_counter()
@@ -83,8 +84,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
     for label, key, regulator, experiments in ENTRIES:
         for sim in SIMS:
             for name in experiments:
-                module = EXPERIMENTS[name]
-                cfg = module.Config(**(module.QUICK if quick else {}))
+                cfg = protocol_for(name, robots[key], quick=quick)
                 data = run_experiment(name, policies[key], sim, cfg, out / dir_name(key, regulator, sim), workers,
                                       planner_overrides={"ls": {"regulator": True}} if regulator else None,
                                       reuse=resume)
@@ -124,10 +124,9 @@ def stored_runs(out: Path) -> dict[tuple[str, str, str], dict]:
 
 def ran_quick(runs: dict) -> bool:
     """Whether the runs' protocols are the experiments' QUICK ones (where QUICK changes anything)."""
-    def protocol(name, quick):
-        module = EXPERIMENTS[name]
-        return json.loads(json.dumps(dataclasses.asdict(module.Config(**(module.QUICK if quick else {})))))
-    return all(d["protocol"] == protocol(name, True) for (_, _, name), d in runs.items() if EXPERIMENTS[name].QUICK)
+    def protocol(name, data):
+        return json.loads(json.dumps(dataclasses.asdict(protocol_for(name, recorded_robot(data), quick=True))))
+    return all(d["protocol"] == protocol(name, d) for (_, _, name), d in runs.items() if EXPERIMENTS[name].QUICK)
 
 
 def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_data: dict | None) -> Path:

@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 from footfall.experiments import EXPERIMENTS
 from footfall.experiments.section import YES_NO, Row, protocol_line
-from footfall.experiments.study.config import StudyConfig, experiment_config
+from footfall.experiments.study.config import StudyConfig, experiment_config, study_robot
 
 TRAINING_ROWS = [
     Row("samples to the walking bar [M]", lambda r: None if r["bar_samples"] is None else r["bar_samples"] / 1e6,
@@ -105,8 +105,9 @@ def sections(cfg: StudyConfig, data: dict) -> list[StudySection]:
     out = [StudySection("Training", TRAINING_ROWS, training,
                         "samples and the training clock at the first checkpoint that passed the walking bar "
                         "(footfall train --check-every)", {})]
+    robot = study_robot(cfg)
     for exp in cfg.experiments:
-        protocol = experiment_config(cfg, exp)
+        protocol = experiment_config(cfg, exp, robot)
         section = EXPERIMENTS[exp].report_section(protocol)
         per_config = {name: [s["summaries"][exp] for s in c["seeds"].values() if s["summaries"].get(exp)]
                       for name, c in configs.items()}

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from footfall.errors import FootfallError, UsageError
-from footfall.experiments import EXPERIMENTS, protocol_for
-from footfall.robot.spec import load_robot
+from footfall.experiments import protocol_for
+from footfall.robot.spec import RobotSpec, load_robot
 from footfall.training.ppo_config import PPOConfig
 
 # name -> `footfall train` flags (the planner among them); `--define NAME=FLAGS` adds more.
@@ -87,11 +87,19 @@ def check_definition(name: str, flags: str):
     return task
 
 
-def experiment_config(cfg: StudyConfig, name: str):
-    """Experiment `name`'s protocol in this study (the QUICK one with --quick)."""
-    module = EXPERIMENTS[name]
-    # the study trains BRUCE (its configurations are `footfall train` flags without --robot)
-    return protocol_for(name, load_robot("bruce"), module.Config(**(module.QUICK if cfg.quick else {})))
+def study_robot(cfg: StudyConfig) -> RobotSpec:
+    """The robot the study's configurations train (`--robot`, default BRUCE): one, as its tables
+    compare configurations on one robot."""
+    robots = {check_definition(name, flags).robot for name, flags in cfg.configurations.items()}
+    if len(robots) > 1:
+        raise UsageError(f"the configurations train {len(robots)} robots ({', '.join(sorted(robots))}): "
+                         f"a study compares configurations of one robot")
+    return load_robot(robots.pop() if robots else "bruce")
+
+
+def experiment_config(cfg: StudyConfig, name: str, robot: RobotSpec):
+    """Experiment `name`'s protocol in this study for its robot (the QUICK one with --quick)."""
+    return protocol_for(name, robot, quick=cfg.quick)
 
 
 def config_from_data(data: dict) -> StudyConfig:

@@ -16,7 +16,7 @@ from pathlib import Path
 from footfall.errors import FootfallError, UsageError
 from footfall.experiments.run import run_experiment
 from footfall.experiments.study.config import (NUMERIC_EXPERIMENTS, StudyConfig, check_definition, config_from_data,
-                                               experiment_config, run_dir)
+                                               experiment_config, run_dir, study_robot)
 from footfall.experiments.study.markdown import render
 from footfall.experiments.study.plots import plot
 from footfall.experiments.study.stability import stability
@@ -104,10 +104,11 @@ def _last_iteration(d: Path) -> int:
 
 def evaluate_all(cfg: StudyConfig, root: Path, log=print) -> None:
     """Every experiment on every trained seed; a finished JSON of the same checkpoint and protocol is kept."""
+    robot = study_robot(cfg)
     for name, seed in itertools.product(cfg.configurations, range(cfg.seeds)):
         d = run_dir(root, name, seed)
         for exp in cfg.experiments:
-            data = run_experiment(exp, str(d / "checkpoint.pt"), cfg.sim, experiment_config(cfg, exp),
+            data = run_experiment(exp, str(d / "checkpoint.pt"), cfg.sim, experiment_config(cfg, exp, robot),
                                   d / f"eval_{cfg.sim}", cfg.workers, reuse=True)
             if data["interrupted"]:
                 raise KeyboardInterrupt

@@ -9,17 +9,22 @@ STABILITY_CMD_MPS = 0.5
 
 def stability(task) -> dict:
     """The configuration's planner on the two walker models of `planners.stability`, at 0.5 m/s from
-    0.05 m/s too fast: per step duration the per-step factor on a speed error (< 1 converges) and the
-    speed after 40 steps, m/s."""
+    0.05 m/s too fast (BRUCE's; another robot's scaled: robot/scaling.py): per step duration the
+    per-step factor on a speed error (< 1 converges) and the speed after 40 steps, m/s."""
     import torch
 
     from footfall.planners import make_planner
-    from footfall.planners.stability import step_contraction, walk
+    from footfall.planners.stability import Walker, step_contraction, walk
+    from footfall.robot.scaling import SPEED, TIME, robot_scale
+    from footfall.robot.spec import load_robot
 
-    planner = make_planner(task.planner, task.planner_config())
-    t = torch.tensor(STABILITY_STEP_DURATIONS_S)
+    robot = load_robot(task.robot)
+    scale = robot_scale(robot)
+    planner = make_planner(task.planner, task.planner_config_for(robot))
+    t = torch.tensor(scale(TIME, STABILITY_STEP_DURATIONS_S))
     out = {}
     for model in ("lipm", "kinematic"):
-        vx = walk(planner, model, t, STABILITY_CMD_MPS)
+        vx = walk(planner, model, t, scale(SPEED, STABILITY_CMD_MPS), Walker.of(robot),
+                  vx_error_mps=scale(SPEED, 0.05))
         out[model] = {"factor": step_contraction(vx).tolist(), "speed_mps": vx[:, -2:].mean(-1).tolist()}
     return out

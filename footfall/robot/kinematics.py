@@ -1,0 +1,49 @@
+"""What the model file says of the robot's legs, read with MuJoCo's kinematics of the model as both
+simulators load it (robot/model_spec.py). Loading a description needs none of it: it is read when a
+controller or a scale first asks (`RobotSpec.hip_m`).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import mujoco
+import numpy as np
+
+from footfall.errors import RobotError
+from footfall.robot.model_spec import compile_spec, model_spec
+from footfall.robot.spec import RobotSpec, Vector
+
+_ALONG_Y = 1e-6  # |axis . y| this close to 1: the joint turns about the base's y axis
+
+
+def _in_base_frame(m: mujoco.MjModel, d: mujoco.MjData, base: int, point) -> Vector:
+    rot = d.xmat[base].reshape(3, 3)
+    return tuple(float(x) for x in rot.T @ (np.asarray(point) - d.xpos[base]))
+
+
+@functools.lru_cache(maxsize=None)
+def hips_m(robot: RobotSpec) -> tuple[Vector, Vector]:
+    """(right, left): each leg's hip in the base frame at the nominal pose, the point of its hip pitch
+    joint, the leg's first joint whose axis is the base's y axis at the zero configuration (where the
+    hip's axes meet, as BRUCE's, that is their common point)."""
+    m = compile_spec(model_spec(robot), robot.model_path)
+    d = mujoco.MjData(m)
+    base = m.body(robot.base_body).id
+    mujoco.mj_kinematics(m, d)
+    pitch = []
+    for k, leg in enumerate(robot.legs):
+        for joint in leg.joints:
+            j = m.joint(joint).id
+            axis = d.xmat[base].reshape(3, 3).T @ d.xaxis[j]
+            if abs(abs(axis[1]) - 1.0) < _ALONG_Y:
+                pitch.append(j)
+                break
+        else:
+            raise RobotError(f"{robot.description_path}: legs[{k}].joints: none turns about the base's y axis at "
+                             f"the zero configuration, so the hip (a hip pitch joint's point) cannot be read")
+    for joint, angle in zip(robot.joint_names, robot.nominal_pose_rad):
+        d.qpos[m.jnt_qposadr[m.joint(joint).id]] = angle
+    mujoco.mj_kinematics(m, d)
+    right, left = (_in_base_frame(m, d, base, d.xanchor[j]) for j in pitch)
+    return right, left
