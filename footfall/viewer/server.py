@@ -74,8 +74,11 @@ class ViewServer:
                                                      side="double"))
         self._targets = {foot: scene.add_box(f"/targets/{'right' if foot == RIGHT else 'left'}", color=rgb,
                                              dimensions=(0.09, 0.04, 0.004)) for foot, rgb in TARGET_RGB.items()}
-        self._touchdowns = [scene.add_box(f"/touchdowns/{k}", color=(120, 120, 120), dimensions=(0.03, 0.03, 0.003),
-                                          visible=False) for k in range(self.walk.touchdowns.maxlen)]
+        # one set of markers per foot, coloured once (a marker re-coloured as touchdowns shift flickers)
+        self._touchdowns = {foot: [scene.add_box(f"/touchdowns/{foot}_{k}", color=rgb, dimensions=(0.04, 0.04, 0.002),
+                                                 cast_shadow=False, visible=False)
+                                   for k in range(self.walk.touchdowns.maxlen)]
+                            for foot, rgb in TARGET_RGB.items()}
 
     def _draw_ground(self) -> None:
         scene = self.server.scene
@@ -107,16 +110,16 @@ class ViewServer:
                 handle.position, handle.wxyz = p, q
             for foot, handle in self._targets.items():
                 x, y, yaw = targets[foot]
-                z = 0.0 if walk.terrain is None else float(walk.terrain.height_at(np.array([[x, y]]))[0])
-                handle.position = (x, y, z + 0.003)
+                handle.position = (x, y, self._ground_z(x, y) + 0.003)
                 handle.wxyz = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
                 handle.opacity = 1.0 if foot == swing else 0.45  # the swing foot's target is the one being tracked
-            for handle, touchdown in zip(self._touchdowns, list(walk.touchdowns) + [None] * len(self._touchdowns)):
-                handle.visible = touchdown is not None
-                if touchdown is not None:
-                    foot, x, y, z = touchdown
-                    handle.position = (x, y, z + 0.001)
-                    handle.color = tuple(int(0.6 * c + 0.4 * 255) for c in TARGET_RGB[foot])
+            for foot, markers in self._touchdowns.items():
+                down = [t[1:] for t in walk.touchdowns if t[0] == foot]
+                for handle, point in zip(markers, down + [None] * len(markers)):
+                    handle.visible = point is not None
+                    if point is not None:  # on the ground under the sole (the sole itself sinks in a little)
+                        x, y, _ = point
+                        handle.position = (x, y, self._ground_z(x, y) + 0.002)
             self._base_xy = state.base_pos[0, :2].numpy().astype(float)
             look_at = self._look_at()
             for client in self.server.get_clients().values():
@@ -125,6 +128,10 @@ class ViewServer:
                 orbit = client.camera.position - client.camera.look_at
                 client.camera.position = look_at + orbit
                 client.camera.look_at = look_at
+
+    def _ground_z(self, x: float, y: float) -> float:
+        terrain = self.walk.terrain
+        return 0.0 if terrain is None else float(terrain.height_at(np.array([[x, y]]))[0])
 
     def _look_at(self) -> np.ndarray:
         return np.append(self._base_xy, 0.7 * self.walk.policy.robot.nominal_base_height_m)
