@@ -137,8 +137,17 @@ def test_the_page_draws_the_robot_and_its_controls_drive_it(browser, server):
 def test_two_tabs_share_one_robot_and_closing_them_keeps_the_server(browser, server):
     proc, url = server
     a, b = _open(browser, url), _open(browser, url)
-    ta, tb = _readout(a)["t"], _readout(b)["t"]
-    assert abs(ta - tb) < 1.0  # one simulation, seen twice
+    pause = b.get_by_role("button", name="Pause / run")
+    pause.click()  # paused from one tab...
+    time.sleep(1.0)
+    tb = _readout(b)["t"]
+    time.sleep(1.0)
+    assert _readout(b)["t"] == tb
+    a.bring_to_front()  # ...the other tab's robot stands still at the same time: one simulation, seen twice
+    _wait_for(a, lambda r: r["t"] == tb, 10)
+    b.bring_to_front()
+    pause.click()
+    _wait_for(b, lambda r: r["t"] > tb, 10)
     a.close()
     b.close()
     time.sleep(1.0)
