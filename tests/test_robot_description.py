@@ -13,7 +13,7 @@ from footfall.controller.policy import checkpoint_robot, load_policy, policy_fro
 from footfall.errors import PolicyError, RobotError
 from footfall.evaluation.walking_bar import COMMANDS, bar_commands, run_check, walking_bar
 from footfall.policies import SHIPPED, resolve
-from footfall.robot.scaling import Scale, robot_scale
+from footfall.robot.scaling import Scale
 from footfall.robot.spec import load_robot
 from footfall.evaluation.robot_check import compare_models, mujoco_model, pybullet_model
 
@@ -135,7 +135,7 @@ def test_the_mirror_map_is_derived_from_the_description():
 
 
 def test_the_walking_bar_scales_by_froude_number():
-    assert robot_scale(BRUCE) == Scale() and bar_commands(robot_scale(BRUCE)) == COMMANDS
+    assert BRUCE.scale == Scale() and bar_commands(BRUCE.scale) == COMMANDS
     scale = Scale(4.0)  # legs four times as long: speeds and step durations twice, lengths four times
     assert [c[1:] for c in bar_commands(scale)] == [(2 * vx, 2 * vy, 2 * t_d) for _, vx, vy, t_d in COMMANDS]
     rows = [{"command": name, "fell": False, "fall_time_s": math.inf, "step_vx_mae_mps": 0.09,
@@ -145,7 +145,7 @@ def test_the_walking_bar_scales_by_froude_number():
     assert checks["footstep_error_m"]["limit"] == pytest.approx(0.08) and checks["footstep_error_m"]["passed"]
     assert checks["stand_drift_m"]["limit"] == pytest.approx(0.8) and checks["stand_drift_m"]["passed"]
     assert not walking_bar({"planner": "ls", "results": rows})[-1]["passed"]  # at BRUCE's scale: too far
-    assert robot_scale(load_robot(BIPED)).length_ratio == pytest.approx((0.48 - 0.02) / (0.42 - 0.039765))
+    assert load_robot(BIPED).scale.length_ratio == pytest.approx((0.48 - 0.02) / (0.42 - 0.039765))
 
 
 def test_an_mjcf_joint_a_urdf_cannot_hold_is_refused(tmp_path):

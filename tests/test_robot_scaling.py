@@ -17,7 +17,7 @@ from footfall.experiments import EXPERIMENTS, protocol_for
 from footfall.planners import LIPMConfig, LSConfig
 from footfall.planners.gap_aware import GapAwareConfig
 from footfall.robot.scaling import (BASE_HEIGHT, IMPULSE, LENGTH, MASS, RATE, SPEED, TIME, Scale, for_robot,
-                                    robot_scale, scaled_values)
+                                    scaled_values)
 from footfall.robot.spec import load_robot
 from footfall.task.config import TaskConfig
 
@@ -58,7 +58,7 @@ def test_each_kind_scales_by_its_power_of_the_leg_ratio_and_the_mass_ratio():
 
 def test_a_robot_with_known_ratios_gets_brucess_numbers_scaled(tmp_path):
     robot = load_robot(_biped(tmp_path, 4.0, 2.0, drop=("terminations",)))
-    scale = robot_scale(robot)
+    scale = robot.scale
     assert scale.length_ratio == pytest.approx(4.0) and scale.mass_ratio == pytest.approx(2.0)
     assert robot.leg_length_m == pytest.approx(4 * BRUCE_LEG_M) and robot.hip_m[0] == pytest.approx((0, -0.08, -0.02))
     # speeds x 2, times x 2, lengths x 4, impulses x 2 x 2, masses x 2
@@ -90,7 +90,7 @@ def test_a_robot_with_known_ratios_gets_brucess_numbers_scaled(tmp_path):
 
 
 def test_brucess_numbers_are_the_reference_ones_exactly():
-    assert robot_scale(BRUCE) == Scale()
+    assert BRUCE.scale == Scale()
     task = TaskConfig().for_robot(BRUCE)
     assert task.controller.ranges == CommandRanges((-0.3, 0.7), (-0.25, 0.25), (0.2, 0.4))
     assert task.randomization.added_base_mass_kg == (-0.2, 0.4) and task.push_curriculum.max_velocity_mps == 1.5
@@ -103,8 +103,8 @@ def test_brucess_numbers_are_the_reference_ones_exactly():
     assert protocol_for("push", BRUCE).max_impulses_ns == (7.0, 5.0)
     assert protocol_for("gaps", BRUCE).widths_m == (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
     assert protocol_for("gaps", BRUCE).footsteps == GapAwareConfig(0.05, 0.05, 0.035, 0.02, 0.30, 0.385, 0.03, 0.01)
-    assert bar_commands(robot_scale(BRUCE)) == COMMANDS
-    assert bar_limits("ls", robot_scale(BRUCE)) == {"velocity_mae_mps": 0.05, "footstep_error_m": 0.02,
+    assert bar_commands(BRUCE.scale) == COMMANDS
+    assert bar_limits("ls", BRUCE.scale) == {"velocity_mae_mps": 0.05, "footstep_error_m": 0.02,
                                                     "stand_drift_m": 0.2}
     for name in EXPERIMENTS:
         assert scaled_values(EXPERIMENTS[name].Config, BRUCE, EXPERIMENTS[name].QUICK) == EXPERIMENTS[name].QUICK
@@ -138,13 +138,13 @@ def test_the_walking_bar_stays_within_the_command_ranges_of_any_robot(tmp_path, 
     """Legs 1.36x BRUCE's and longer took a bar command beyond a range that did not scale."""
     robot = load_robot(_biped(tmp_path, legs_times, 1.0, drop=("terminations",)))
     ranges = for_robot(CommandRanges(), robot)
-    for name, vx, vy, t_d in bar_commands(robot_scale(robot)):
+    for name, vx, vy, t_d in bar_commands(robot.scale):
         for value, (lo, hi) in ((vx, ranges.vx_mps), (vy, ranges.vy_mps), (t_d, ranges.step_duration_s)):
             assert lo - 1e-12 <= value <= hi + 1e-12, (name, value, lo, hi)
 
 
 def test_the_berkeley_humanoid_takes_brucess_numbers_scaled_and_keeps_its_own(berkeley):
-    scale = robot_scale(berkeley)
+    scale = berkeley.scale
     r = scale.length_ratio
     assert r == pytest.approx((0.518 - 0.10489) / BRUCE_LEG_M, abs=1e-4)  # its hip flexion joint, read from the model
     assert berkeley.hip_m[0] == pytest.approx((0.01067, -0.07994, -0.10489), abs=1e-5)

@@ -29,10 +29,10 @@ def _check(args: argparse.Namespace) -> int:
 def _print_scale(robot) -> None:
     """The robot against BRUCE, and what it takes from BRUCE scaled (docs/robots.md)."""
     from footfall.controller.controller import CommandRanges
-    from footfall.robot.scaling import for_robot, robot_scale
+    from footfall.robot.scaling import for_robot
     from footfall.robot.spec import SCALED
 
-    scale, hip = robot_scale(robot), robot.hip_m[0]
+    scale, hip = robot.scale, robot.hip_m[0]
     print(f"  scale    legs {scale.length_ratio:.4f}x BRUCE's (hip to sole {robot.leg_length_m:.4f} m, the right hip "
           f"at ({hip[0]:.4f}, {hip[1]:.4f}, {hip[2]:.4f}) m in the base frame), mass {scale.mass_ratio:.4f}x: "
           f"speeds and times x{scale.speed_ratio:.4f}")

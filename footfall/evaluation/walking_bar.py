@@ -16,7 +16,7 @@ import numpy as np
 
 from footfall.controller.policy import Policy, load_policy
 from footfall.planners import PLANNERS
-from footfall.robot.scaling import LENGTH, SPEED, TIME, Scale, robot_scale
+from footfall.robot.scaling import LENGTH, SPEED, TIME, Scale
 from footfall.evaluation.metrics import velocity_tracking
 from footfall.evaluation.trials import RunSpec, Trial, check_trial_commands, run_trials
 from footfall.policies import resolve
@@ -42,7 +42,7 @@ def run_check(checkpoint: str | Policy, seconds: float = 20.0, settle_s: float =
     """The walking bar's trials, on the evaluation engine every experiment uses (trials.py), of a
     checkpoint (path or shipped name) or of a loaded policy. `seconds` include the settling."""
     policy = checkpoint if isinstance(checkpoint, Policy) else load_policy(resolve(checkpoint))
-    scale = robot_scale(policy.robot)
+    scale = policy.robot.scale
     commands = bar_commands(scale)
     trials = [Trial(vx, vy, t_d) for _, vx, vy, t_d in commands]
     check_trial_commands(policy, trials)

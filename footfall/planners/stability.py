@@ -24,7 +24,7 @@ import torch
 from torch import Tensor
 
 from footfall.planners.base import PlannerInput, StepPlanner
-from footfall.robot.scaling import LENGTH, robot_scale
+from footfall.robot.scaling import LENGTH
 from footfall.robot.spec import RobotSpec
 
 COM_HEIGHT_M = 0.43
@@ -44,7 +44,7 @@ class Walker:
     @classmethod
     def of(cls, robot: RobotSpec) -> Walker:
         """The robot's: its CoM height scaled from BRUCE's, its feet's width, its hips from the model."""
-        return cls(robot_scale(robot)(LENGTH, COM_HEIGHT_M), robot.steps.nominal_width_m, robot.hip_m[1][1])
+        return cls(robot.scale(LENGTH, COM_HEIGHT_M), robot.steps.nominal_width_m, robot.hip_m[1][1])
 
 
 def walk(planner: StepPlanner, model: str, step_duration_s: Tensor, cmd_vx_mps: float, walker: Walker,
@@ -109,7 +109,7 @@ def step_contraction(step_vx: Tensor) -> Tensor:
 def main() -> None:
     """`python -m footfall.planners.stability`: each LS reading on both walkers at 0.5 m/s."""
     from footfall.planners.ls import LinearStepPlanner, LSConfig
-    from footfall.robot.scaling import reference_robot
+    from footfall.robot.spec import reference_robot
 
     bruce = reference_robot()
     t = torch.tensor([0.2, 0.25, 0.3, 0.4])

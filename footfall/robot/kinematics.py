@@ -1,6 +1,7 @@
 """What the model file says of the robot's legs, read with MuJoCo's kinematics of the model as both
 simulators load it (robot/model_spec.py). Loading a description needs none of it: it is read when a
-controller or a scale first asks (`RobotSpec.hip_m`).
+controller or a scale first asks (`RobotSpec.hip_m`, which imports this module then), once for each
+description. A `robot` here is a `RobotSpec` (robot/spec.py), known by the attributes it reads.
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ import numpy as np
 
 from footfall.errors import RobotError
 from footfall.robot.model_spec import compile_spec, model_spec
-from footfall.robot.spec import RobotSpec, Vector
+
+Vector = tuple[float, float, float]
 
 _ALONG_Y = 1e-6  # |axis . y| this close to 1: the joint turns about the base's y axis
 
@@ -23,7 +25,7 @@ def _in_base_frame(m: mujoco.MjModel, d: mujoco.MjData, base: int, point) -> Vec
 
 
 @functools.lru_cache(maxsize=None)
-def hips_m(robot: RobotSpec) -> tuple[Vector, Vector]:
+def hips_m(robot) -> tuple[Vector, Vector]:
     """(right, left): each leg's hip in the base frame at the nominal pose, the point of its hip pitch
     joint, the leg's first joint whose axis is the base's y axis at the zero configuration (where the
     hip's axes meet, as BRUCE's, that is their common point)."""

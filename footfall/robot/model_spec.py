@@ -9,6 +9,9 @@ own: sim/mujoco_model.py), with
 - each joint of `locked_rad` welded at its angle: the joint deleted, its body turned about the
   joint's axis to that angle;
 - a joint that is neither driven nor locked refused: it would hang loose.
+
+A `robot` here is a `RobotSpec` (robot/spec.py), known by the attributes it reads: its model file,
+its driven joints and its locked ones.
 """
 
 from __future__ import annotations
@@ -20,7 +23,6 @@ import mujoco
 import numpy as np
 
 from footfall.errors import RobotError
-from footfall.robot.spec import RobotSpec
 
 
 def _mesh_file(spec: mujoco.MjSpec, mesh) -> Path | None:
@@ -80,7 +82,7 @@ def lock_joint(spec: mujoco.MjSpec, name: str, angle_rad: float, source: Path) -
     spec.delete(joint)
 
 
-def model_spec(robot: RobotSpec) -> mujoco.MjSpec:
+def model_spec(robot) -> mujoco.MjSpec:
     """The robot's model file as an MjSpec, ready for a simulator (module docstring)."""
     source = robot.model_path
     try:

@@ -16,6 +16,9 @@ For BRUCE r = 1 and the mass ratio 1, and each rule returns BRUCE's number exact
 A config field whose default is the robot's is declared with `scaled(BRUCE's value, KIND)` or
 `described("attribute")` (a value of the robot description, itself declared or scaled): it is None
 until `for_robot` fills it, so a value given (a flag, an argument) is never replaced.
+
+A `robot` here is a `RobotSpec` (robot/spec.py), known by the attributes it reads: the description
+takes its scale and its scaled values from this rule (`RobotSpec.scale`), not the other way round.
 """
 
 from __future__ import annotations
@@ -25,9 +28,6 @@ import functools
 import math
 import operator
 from dataclasses import dataclass
-
-from footfall.errors import RobotError
-from footfall.robot.spec import SCALED, RobotSpec, load_robot
 
 REFERENCE_ROBOT = "bruce"
 """The robot every default is of: the paper's."""
@@ -73,34 +73,14 @@ class Scale:
         raise ValueError(f"unknown kind of quantity {kind!r}; one of {', '.join(KINDS)}")
 
 
-@functools.lru_cache(maxsize=1)
-def reference_robot() -> RobotSpec:
-    return load_robot(REFERENCE_ROBOT)
-
-
 @functools.lru_cache(maxsize=None)
-def robot_scale(robot: RobotSpec) -> Scale:
-    """The robot's scale against BRUCE, from its leg length (its hip read from its model) and mass."""
-    ref = reference_robot()
-    if robot == ref:  # the same numbers as below, without building its model
+def scale_between(robot, reference) -> Scale:
+    """`robot` against `reference` (BRUCE), from their leg lengths (each hip read from its model) and masses."""
+    if robot == reference:  # the same numbers as below, without building its model
         return Scale()
-    r = robot.leg_length_m / ref.leg_length_m
-    hip_z, ref_hip_z = robot.hip_m[0][2], ref.hip_m[0][2]  # the hip's z in the base frame: minus the base above it
-    return Scale(r, robot.total_mass_kg / ref.total_mass_kg, r * ref_hip_z - hip_z)
-
-
-def description_value(robot: RobotSpec, attribute: str) -> float:
-    """A value of `spec.SCALED`: the robot description's, else BRUCE's scaled to the robot."""
-    declared = dict(robot.declared)
-    if attribute in declared:
-        return declared[attribute]
-    ref = reference_robot()
-    field, kind = SCALED[attribute]
-    reference = dict(ref.declared).get(attribute)
-    if reference is None:  # the rule scales BRUCE's: its description gives every one
-        raise RobotError(f"{ref.description_path}: {field}: missing (the reference robot's description gives "
-                         f"every value another robot may leave out)")
-    return robot_scale(robot)(kind, reference)
+    r = robot.leg_length_m / reference.leg_length_m
+    hip_z, ref_hip_z = robot.hip_m[0][2], reference.hip_m[0][2]  # the hip's z in the base frame: minus the base above it
+    return Scale(r, robot.total_mass_kg / reference.total_mass_kg, r * ref_hip_z - hip_z)
 
 
 def scaled(reference, kind: str):
@@ -115,14 +95,14 @@ def described(attribute: str):
     return dataclasses.field(default=None, metadata={"described": attribute})
 
 
-def scaled_values(config_class: type, robot: RobotSpec, values: dict) -> dict:
+def scaled_values(config_class: type, robot, values: dict) -> dict:
     """`values` for fields of `config_class` given in BRUCE's numbers, each scaled to the robot as
     its field's kind (a field without one as it is)."""
     kinds = {f.name: f.metadata["scaled"][1] for f in dataclasses.fields(config_class) if "scaled" in f.metadata}
-    return {k: robot_scale(robot)(kinds[k], v) if k in kinds else v for k, v in values.items()}
+    return {k: robot.scale(kinds[k], v) if k in kinds else v for k, v in values.items()}
 
 
-def for_robot(cfg, robot: RobotSpec):
+def for_robot(cfg, robot):
     """`cfg` (a config dataclass) with each field left None that has a robot's default filled in,
     in nested configs too; a field given keeps its value. The scale is built only when a field
     needs it."""
@@ -131,7 +111,7 @@ def for_robot(cfg, robot: RobotSpec):
         value = getattr(cfg, f.name)
         if value is None and "scaled" in f.metadata:
             reference, kind = f.metadata["scaled"]
-            changes[f.name] = robot_scale(robot)(kind, reference)
+            changes[f.name] = robot.scale(kind, reference)
         elif value is None and "described" in f.metadata:
             changes[f.name] = operator.attrgetter(f.metadata["described"])(robot)
         elif dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -144,7 +124,7 @@ def for_robot(cfg, robot: RobotSpec):
 class FromRobot:
     """A config dataclass whose fields left None are the robot's: `for_robot` fills them in."""
 
-    def for_robot(self, robot: RobotSpec):
+    def for_robot(self, robot):
         """These settings with the robot's values where none is given."""
         return for_robot(self, robot)
 

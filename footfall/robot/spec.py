@@ -3,8 +3,9 @@
 The model file holds the dynamics; the description holds the facts a model cannot: which joints
 the policy drives and in what order, their gains, the legs, the sole, the nominal pose, the mirror
 map, the joints held still, the footstep geometry, the motor constants and where the model comes from.
-What the model says (the hips: robot/kinematics.py) is read from it, not typed; the values a robot
-may leave out are BRUCE's, scaled to it (robot/scaling.py).
+What the model says (the hips: robot/kinematics.py) is read from it, not typed, when first asked;
+the values a robot may leave out are BRUCE's, scaled to it (robot/scaling.py). Both know a robot by
+the attributes they read, and import nothing of this module.
 
 Every field is checked on loading; an error names the file and the field in one line. The
 description's hash goes into every checkpoint, so a policy runs only on the robot it learnt.
@@ -12,6 +13,7 @@ description's hash goes into every checkpoint, so a policy runs only on the robo
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import tomllib
@@ -21,6 +23,7 @@ from pathlib import Path
 from footfall.errors import RobotError
 from footfall.robot.locate import find_model
 from footfall.robot.model_xml import model_names, read_model
+from footfall.robot.scaling import BASE_HEIGHT, LENGTH, REFERENCE_ROBOT, SPEED, Scale, scale_between
 
 ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
 DESCRIPTION_FILE = "robot.toml"
@@ -90,13 +93,13 @@ class Steps:
 # The values a description may leave out, where in the file each is, and what kind of quantity it
 # is: left out, it is BRUCE's scaled to the robot as that kind (robot/scaling.py).
 SCALED = {
-    "walking_base_height_m": ("walking_base_height_m", "base height"),
-    "min_base_height_m": ("terminations.min_base_height_m", "base height"),
-    "min_knee_height_m": ("terminations.min_knee_height_m", "length"),
-    "max_push_velocity_mps": ("pushes.max_velocity_mps", "speed"),
-    "l_max_m": ("steps.l_max_m", "length"),
-    "min_width_m": ("steps.min_width_m", "length"),
-    "reach_m": ("steps.reach_m", "length"),
+    "walking_base_height_m": ("walking_base_height_m", BASE_HEIGHT),
+    "min_base_height_m": ("terminations.min_base_height_m", BASE_HEIGHT),
+    "min_knee_height_m": ("terminations.min_knee_height_m", LENGTH),
+    "max_push_velocity_mps": ("pushes.max_velocity_mps", SPEED),
+    "l_max_m": ("steps.l_max_m", LENGTH),
+    "min_width_m": ("steps.min_width_m", LENGTH),
+    "reach_m": ("steps.reach_m", LENGTH),
 }
 
 
@@ -174,11 +177,23 @@ class RobotSpec:
     def knee_bodies(self) -> tuple[str, str]:
         return (self.legs[0].knee_body, self.legs[1].knee_body)
 
+    @property
+    def scale(self) -> Scale:
+        """This robot against BRUCE: what each kind of BRUCE's quantities is multiplied by (robot/scaling.py)."""
+        return scale_between(self, reference_robot())
+
     def scaled_value(self, attribute: str) -> float:
         """A `SCALED` value: the file's, else BRUCE's scaled to this robot."""
-        from footfall.robot.scaling import description_value
-
-        return description_value(self, attribute)
+        declared = dict(self.declared)
+        if attribute in declared:
+            return declared[attribute]
+        ref = reference_robot()
+        field, kind = SCALED[attribute]
+        reference = dict(ref.declared).get(attribute)
+        if reference is None:  # the rule scales BRUCE's: its description gives every one
+            raise RobotError(f"{ref.description_path}: {field}: missing (the reference robot's description gives "
+                             f"every value another robot may leave out)")
+        return self.scale(kind, reference)
 
     @property
     def walking_base_height_m(self) -> float:
@@ -248,6 +263,12 @@ def _read(name_or_path: str | Path) -> tuple[Path, dict, "_Fields"]:
 def load_robot(name_or_path: str | Path = "bruce") -> RobotSpec:
     path, raw, f = _read(name_or_path)
     return _parse(f, raw, path)
+
+
+@functools.lru_cache(maxsize=1)
+def reference_robot() -> RobotSpec:
+    """BRUCE, the robot every default is of (robot/scaling.py)."""
+    return load_robot(REFERENCE_ROBOT)
 
 
 def robot_source(name_or_path: str | Path) -> tuple[str, Source | None]:

@@ -15,7 +15,6 @@ from pathlib import Path
 from footfall.errors import UsageError
 from footfall.evaluation.walking_bar import bar_limits
 from footfall.io import read_jsonl, save_figure_atomic
-from footfall.robot.scaling import robot_scale
 
 PANELS = (
     ("mean_reward", "mean episode reward"),
@@ -62,7 +61,7 @@ def read_run(run_dir: str | Path) -> Run:
             r["samples"] += cost["samples"]
             r["wall_clock_s"] += cost["wall_clock_s"]
     planner = meta["task"]["planner"]
-    limits = bar_limits(planner, robot_scale(checkpoint_robot(meta, ckpt)))
+    limits = bar_limits(planner, checkpoint_robot(meta, ckpt).scale)
     return Run(rows, planner, {f"bar/{key}": limit for key, limit in limits.items()})
 
 

@@ -20,7 +20,7 @@ import numpy as np
 import viser
 
 from footfall.errors import FootfallError, UsageError
-from footfall.robot.scaling import IMPULSE, robot_scale
+from footfall.robot.scaling import IMPULSE
 from footfall.sim.state import LEFT, RIGHT
 from footfall.viewer.geometry import RobotPoser
 from footfall.viewer.session import LiveWalk, TerrainChoice, planner_switches, terrain_levels
@@ -166,7 +166,7 @@ class ViewServer:
                         lambda v=bool(event.target.value): walk.set_planner(**{name: v})))
         with gui.add_folder("Push"):
             max_impulse = policy.robot.max_push_impulse_ns
-            start = robot_scale(policy.robot)(IMPULSE, 5.0)  # the push experiment's smaller maximum, BRUCE's 5 N s
+            start = policy.robot.scale(IMPULSE, 5.0)  # the push experiment's smaller maximum, BRUCE's 5 N s
             self.impulse = gui.add_slider("impulse (N s)", 0.0, round(max_impulse, 1), 0.1, min(start, max_impulse))
             self.direction = gui.add_slider("direction (deg, 0 forward, 90 left)", -180, 180, 5, 90)
             push = gui.add_button("Push")

@@ -15,11 +15,11 @@ def stability(task) -> dict:
 
     from footfall.planners import make_planner
     from footfall.planners.stability import Walker, step_contraction, walk
-    from footfall.robot.scaling import SPEED, TIME, robot_scale
+    from footfall.robot.scaling import SPEED, TIME
     from footfall.robot.spec import load_robot
 
     robot = load_robot(task.robot)
-    scale = robot_scale(robot)
+    scale = robot.scale
     planner = make_planner(task.planner, task.planner_config_for(robot))
     t = torch.tensor(scale(TIME, STABILITY_STEP_DURATIONS_S))
     out = {}
