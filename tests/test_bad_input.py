@@ -212,6 +212,8 @@ CASES = [
     (["bench", "--num-envs", "4", "--ppo.num-steps-per-env", "4", "--ppo.num-mini-batches", "100"],
      "--ppo.num-mini-batches 100"),
     (["bench", "--ppo.learning-rate", "-1"], "--ppo.learning-rate"),
+    (["bench", "--robot", "nosuch"], "--robot nosuch: no such robot description"),
+    (["bench", "--planner", "nosuch"], "--planner"),
     (["bench", "--ppo.mixed-precision", "maybe"], "--ppo.mixed-precision"),
     (["bench", "--num-envs", "100000000"], "--num-envs 100000000: needs at least"),
 ]

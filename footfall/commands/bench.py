@@ -20,8 +20,13 @@ def _main(args: argparse.Namespace) -> int:
     check_batch(args.num_envs, ppo)
     if any(args.num_envs % p for p in args.procs):
         raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
-    print(f"benchmarking {args.num_envs} environments ...", flush=True)
-    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, ppo, tuple(args.procs))
+    from footfall.robot.spec import load_robot
+
+    load_robot(args.robot)  # a wrong robot is refused before anything runs
+    walker = args.walker if args.walker is not None else "ls" if args.robot == "bruce" else None
+    print(f"benchmarking {args.num_envs} environments of {args.robot} with {args.planner} ...", flush=True)
+    r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, ppo, tuple(args.procs), args.robot,
+                  args.planner, walker)
     print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
     print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
           f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")
@@ -36,19 +41,28 @@ def _main(args: argparse.Namespace) -> int:
           f"auto: {r['precision_auto']}")
     print(f"ratios: task / physics {r['task_over_physics']:.2f}, "
           f"training samples / task env steps {r['training_over_task_env_steps']:.2f}")
-    print(f"the task's own cost: physics is {r['physics_share_of_task_walking']:.3f} of a task step with the "
-          f"shipped LS policy walking, {r['physics_share_of_task_falling']:.3f} with random actions (robots falling)")
+    walking = ("" if walker is None else
+               f"{r['physics_share_of_task_walking']:.3f} of a task step with {walker} walking, ")
+    print(f"the task's own cost: physics is {walking}{r['physics_share_of_task_falling']:.3f} with random "
+          f"actions (robots falling)")
     print(json.dumps(r))
     return 0
 
 
 def add_parser(sub) -> None:
+    from footfall.planners import PLANNERS
+
     p = sub.add_parser("bench", help="measure physics, task and training throughput on this machine",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--num-envs", type=int_at_least(1), default=1024)
     p.add_argument("--steps", type=int_at_least(1), default=50, help="control steps timed per rate (default: 50)")
     p.add_argument("--iterations", type=int_at_least(1), default=3, help="PPO iterations timed (default: 3)")
     p.add_argument("--threads", type=int_at_least(0), default=0, help="physics threads, 0 = all cores")
+    p.add_argument("--robot", default="bruce", help="NAME|PATH: the robot to train (default: bruce)")
+    p.add_argument("--planner", choices=sorted(PLANNERS), default="ls", help="the task's planner (default: ls)")
+    p.add_argument("--walker", default=None,
+                   help="a policy of the robot that walks for the physics' share of a walking task step "
+                        "(default: the shipped ls for BRUCE; left out for another robot)")
     p.add_argument("--procs", type=int_at_least(1), nargs="+", default=[1, 2],
                    help="training process counts to time (default: 1 2; the first is the reference)")
     from footfall.cli_config import add_fields

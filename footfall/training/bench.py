@@ -76,7 +76,10 @@ def _training_rate(rank, task, ppo, iterations: int, out: Path) -> None:
 
 
 def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_threads: int = 0, ppo=None,
-              procs: tuple[int, ...] = (1, 2)) -> dict:
+              procs: tuple[int, ...] = (1, 2), robot: str = "bruce", planner: str = "ls",
+              walker: str | None = "ls") -> dict:
+    """The rates of the module docstring for `robot` training with `planner`; `walker` (a policy of
+    that robot) walks for the physics' share of a walking task step, left out where None."""
     from footfall.controller.policy import load_policy
     from footfall.policies import resolve
     from footfall.robot.spec import load_robot
@@ -85,7 +88,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     from footfall.task.env import WalkingEnv
     from footfall.training.ppo_config import PPOConfig
 
-    task = TaskConfig(num_envs=num_envs, num_threads=num_threads)
+    task = TaskConfig(num_envs=num_envs, num_threads=num_threads, robot=robot, planner=planner)
     robot = load_robot(task.robot)
     sim = MujocoBatch(robot, num_envs, task.controller.control_dt_s, task.physics_for(robot), num_threads)
     nominal = torch.tensor(robot.nominal_pose_rad)
@@ -97,8 +100,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     task_rate = _rate(lambda: env.step(0.3 * torch.randn(num_envs, robot.num_joints, generator=gen)), steps)
     task_sps = task_rate * num_envs * env.sim.substeps
     falling = _physics_share(env, lambda _: 0.3 * torch.randn(num_envs, robot.num_joints, generator=gen), steps)
-    walker = load_policy(resolve("ls"))
-    walking = _physics_share(WalkingEnv(task), walker.act, steps)
+    walking = None if walker is None else _physics_share(WalkingEnv(task), load_policy(resolve(walker)).act, steps)
 
     from footfall.training.distributed import SINGLE, spawn
     from footfall.training.precision import choose_precision, update_samples_per_s
@@ -119,7 +121,7 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     first = training[procs[0]]
     train_sps, update_fraction = first["samples_per_s"], first["update_fraction"]
     return {
-        "num_envs": num_envs, "threads": sim.num_threads, "substeps": sim.substeps,
+        "robot": robot.name, "planner": planner, "num_envs": num_envs, "threads": sim.num_threads, "substeps": sim.substeps,
         "physics_steps_per_s": physics_sps,
         "task_physics_steps_per_s": task_sps,
         "task_env_steps_per_s": task_rate * num_envs,
