@@ -238,7 +238,7 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
             continue
         table = sections[name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
         header = next(line for line in table.splitlines() if line.startswith("| metric |"))
-        column = next(entries.column(key, reg) for lab, key, reg, _ in entries.ENTRIES if lab == label)
+        column = next(entries.column(key, reg) for lab, key, reg, _, _ in entries.ENTRIES if lab == label)
         assert column in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
 
 

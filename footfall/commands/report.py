@@ -28,7 +28,7 @@ def _main(args: argparse.Namespace) -> int:
 
 
 def _policy_keys() -> list[str]:
-    return list(dict.fromkeys(key for _, key, _, _ in ENTRIES))
+    return list(dict.fromkeys(key for _, key, _, _, _ in ENTRIES))
 
 
 def add_parser(sub) -> None:
@@ -59,7 +59,7 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
     for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...
-        label = next(label for label, k, _, _ in ENTRIES if k == key)
+        label = next(label for label, k, _, _, _ in ENTRIES if k == key)
         p.add_argument(f"--{key.replace('_', '-')}", dest=key, default=key,
                        help=f"the {label!r} policy (default: the shipped one)")
     p.set_defaults(func=_main)

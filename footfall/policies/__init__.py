@@ -11,6 +11,8 @@ SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust")
 """The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground,
 on gap courses, and with growing pushes on rough ground (the last three beyond the paper), for
 the report's comparisons."""
+ROBOT_PAIRS: dict[str, dict[str, str]] = {}
+"""Another robot's shipped policies, {robot: {planner: policy}}: each is also in SHIPPED."""
 _DIR = Path(__file__).parent
 
 

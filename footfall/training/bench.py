@@ -121,7 +121,8 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
     first = training[procs[0]]
     train_sps, update_fraction = first["samples_per_s"], first["update_fraction"]
     return {
-        "robot": robot.name, "planner": planner, "num_envs": num_envs, "threads": sim.num_threads, "substeps": sim.substeps,
+        "robot": robot.name, "planner": planner,
+        "num_envs": num_envs, "threads": sim.num_threads, "substeps": sim.substeps,
         "physics_steps_per_s": physics_sps,
         "task_physics_steps_per_s": task_sps,
         "task_env_steps_per_s": task_rate * num_envs,

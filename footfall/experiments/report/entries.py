@@ -1,23 +1,56 @@
 """The report's entries: each a column of its tables (a policy, with LS's regulator switched on at
-test time or not, and the experiments it runs), and the folder its files go to."""
+test time or not, the experiments it runs and its robot), and the folder its files go to."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 from footfall.experiments import EXPERIMENTS
+from footfall.policies import ROBOT_PAIRS
+from footfall.robot.scaling import REFERENCE_ROBOT
 
-# (label, policy, LS regulator switched on at test time, experiments)
-ENTRIES = (
-    ("LIPM", "lipm", False, tuple(EXPERIMENTS)),
-    ("LS", "ls", False, tuple(EXPERIMENTS)),
-    ("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
-    ("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
-    ("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
-    ("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
-    ("LS trained with pushes on rough ground", "ls_robust", False, ("velocity", "steps", "push", "rough")),
+class Entry(NamedTuple):
+    """A column of the report's tables."""
+
+    label: str  # its name in the text
+    policy: str  # the shipped policy it runs by default, and its folder's name
+    regulator: bool  # LS's regulator switched on at test time
+    experiments: tuple[str, ...]
+    robot: str = REFERENCE_ROBOT
+
+
+PAPER_ENTRIES = (
+    Entry("LIPM", "lipm", False, tuple(EXPERIMENTS)),
+    Entry("LS", "ls", False, tuple(EXPERIMENTS)),
+    Entry("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
+    Entry("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
+    Entry("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
+    Entry("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
+    Entry("LS trained with pushes on rough ground", "ls_robust", False, ("velocity", "steps", "push", "rough")),
 )
+"""BRUCE's columns: the paper's pair and the LS comparisons."""
+
+ROBOT_EXPERIMENTS = ("velocity", "steps", "duration", "cot", "push")
+"""What another robot's pair runs: the paper's flat-ground experiments, in the robot's scaled protocols."""
+
+ROBOT_ENTRIES = tuple(Entry(f"{robot} {planner.upper()}", policy, False, ROBOT_EXPERIMENTS, robot)
+                      for robot, pair in ROBOT_PAIRS.items() for planner, policy in sorted(pair.items()))
+"""Each other robot's shipped pair: a section of the report per robot."""
+
+ENTRIES = PAPER_ENTRIES + ROBOT_ENTRIES
+
+
+def robots_of(entries=ENTRIES) -> tuple[str, ...]:
+    """The robots of the entries, BRUCE first."""
+    return tuple(dict.fromkeys(e.robot for e in entries))
+
+
+def of_robot(robot: str, entries=ENTRIES) -> tuple[Entry, ...]:
+    return tuple(e for e in entries if e.robot == robot)
+
+
 SIMS = ("pybullet", "mujoco")
 SIM_NAMES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 
@@ -40,7 +73,7 @@ def figure(key: str, regulator: bool, sim: str, name: str) -> str:
 def read_runs(out: Path) -> dict[tuple[str, str, str], dict]:
     """Every experiment JSON in the report folder out, finished or not, keyed (label, sim, experiment)."""
     runs = {}
-    for label, key, regulator, experiments in ENTRIES:
+    for label, key, regulator, experiments, _ in ENTRIES:
         for sim in SIMS:
             for name in experiments:
                 path = Path(out) / dir_name(key, regulator, sim) / f"{name}.json"

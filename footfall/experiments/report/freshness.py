@@ -25,7 +25,7 @@ def recorded_weights(runs: dict[tuple[str, str, str], dict]) -> dict[str, dict[s
     """Per column (entries.column), the policies its experiments ran ({policy reference: the
     sha256s recorded for it}), from the runs keyed (label, sim, experiment)."""
     out: dict[str, dict[str, set[str]]] = {}
-    for label, key, regulator, _ in ENTRIES:
+    for label, key, regulator, _, _ in ENTRIES:
         for (run_label, _, _), data in runs.items():
             if run_label == label and data.get("policy_sha256"):
                 out.setdefault(column(key, regulator), {}).setdefault(data["policy"], set()).add(data["policy_sha256"])
@@ -38,7 +38,7 @@ def stale_columns(out: str | Path, policies_dir: str | Path = SHIPPED_DIR) -> li
     [] where the report is fresh."""
     stale = []
     recorded = recorded_weights(read_runs(Path(out)))
-    for _, key, regulator, _ in ENTRIES:
+    for _, key, regulator, _, _ in ENTRIES:
         name = column(key, regulator)
         if name not in recorded:
             continue

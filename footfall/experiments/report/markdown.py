@@ -8,24 +8,26 @@ from pathlib import Path
 
 from footfall.experiments import EXPERIMENTS, gaps, protocol_for, push, rough
 from footfall.experiments.claims.markdown import claims_table
-from footfall.experiments.report.entries import ENTRIES, SIM_NAMES, SIMS, column, figure
+from footfall.experiments.report.entries import (ENTRIES, PAPER_ENTRIES, ROBOT_EXPERIMENTS, SIM_NAMES, SIMS, column,
+                                                 figure, of_robot, robots_of)
 from footfall.errors import UsageError
+from footfall.robot.scaling import REFERENCE_ROBOT
 from footfall.experiments.report.freshness import SHORT_HASH, recorded_weights
 from footfall.experiments.run import recorded_robot
 from footfall.experiments.section import Row, Section, fmt, lookup, protocol_line
 from footfall.experiments.study.markdown import answers
 
 
-def _cols(runs, name: str, sim: str) -> list[tuple[str, str]]:
+def _cols(runs, name: str, sim: str, entries=PAPER_ENTRIES) -> list[tuple[str, str]]:
     """(label, column) of every entry that ran the experiment in that simulator."""
-    return [(label, column(key, reg)) for label, key, reg, _ in ENTRIES if (label, sim, name) in runs]
+    return [(e.label, column(e.policy, e.regulator)) for e in entries if (e.label, sim, name) in runs]
 
 
-def _table(runs, name: str, rows: list[Row], sim: str) -> str:
+def _table(runs, name: str, rows: list[Row], sim: str, entries=PAPER_ENTRIES) -> str:
     """One simulator's table: a column per policy, and the paper's figures where it gives any."""
-    cols = _cols(runs, name, sim)
+    cols = _cols(runs, name, sim, entries)
     paper = EXPERIMENTS[name].PAPER
-    with_paper = any(row.paper_pair(paper) for row in rows)
+    with_paper = entries[0].robot == REFERENCE_ROBOT and any(row.paper_pair(paper) for row in rows)
     head = ["metric", *(c for _, c in cols)] + (["paper LS / LIPM"] if with_paper else [])
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for row in rows:
@@ -170,7 +172,7 @@ def _legend(runs) -> list[str]:
     ran (freshness.stale_columns tells a column whose weights footfall/policies/ no longer ships)."""
     recorded = recorded_weights(runs)
     lines = ["| column | policy | weights (sha256, first 12 hex) |", "|---|---|---|"]
-    for label, key, reg, _ in ENTRIES:
+    for label, key, reg, _, _ in ENTRIES:
         name = column(key, reg)
         what = f"{label}: the ls policy, its regulator switched on at test time" if reg else label
         refs = recorded.get(name, {})
@@ -182,7 +184,7 @@ def _legend(runs) -> list[str]:
 
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".",
                     study: dict | None = None) -> str:
-    any_run, robot = next(iter(runs.values())), _robot(runs)
+    any_run, robot = next(iter(runs.values())), _robot(runs, REFERENCE_ROBOT)
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
         "",
@@ -216,44 +218,65 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
     for name, module in EXPERIMENTS.items():
         cfg = protocol_for(name, robot, quick=quick)
         parts += _section(runs, name, module.report_section(cfg), cfg)
+    for other in robots_of()[1:]:
+        parts += _robot_section(runs, other, quick)
     return "\n".join(parts) + "\n"
 
 
-def _robot(runs):
-    """The robot the report's policies walk (its protocols are BRUCE's scaled to it)."""
-    robots = {data.get("robot", {}).get("name", "bruce") for data in runs.values()}
-    if len(robots) > 1:
-        raise UsageError(f"the report's experiments ran {len(robots)} robots ({', '.join(sorted(robots))}): "
-                         f"one report holds one robot's policies")
-    return recorded_robot(next(iter(runs.values())))
+def _robot(runs, name: str):
+    """The robot `name` as its entries' runs recorded it (None where none ran): a column holds
+    its own robot's policy, so a run of another robot is refused."""
+    labels = {e.label for e in of_robot(name)}
+    mine = [data for (label, _, _), data in runs.items() if label in labels]
+    ran = {data.get("robot", {}).get("name", REFERENCE_ROBOT) for data in mine} - {name}
+    if ran:
+        raise UsageError(f"the report's columns of {name} ran {', '.join(sorted(ran))}: each robot's columns hold "
+                         f"that robot's policies")
+    return recorded_robot(mine[0]) if mine else None
 
 
-def _section(runs, name: str, section: Section, cfg) -> list[str]:
+def _robot_section(runs, name: str, quick: bool) -> list[str]:
+    """Another robot's pair on the paper's flat-ground experiments, in both simulators."""
+    robot, entries = _robot(runs, name), of_robot(name)
+    if robot is None:
+        return []
+    r = robot.scale.length_ratio
+    lines = [f"## Another robot: {name}", "",
+             f"{' and '.join(f'`{e.policy}`' for e in entries)}, trained from scratch with `footfall train --robot "
+             f"{name}`. Every protocol is BRUCE's Froude-scaled to this robot (legs {r:.3f} times BRUCE's: speeds "
+             "and step durations by their square root, impulses by the mass ratio times it; docs/robots.md), so "
+             "the paper's BRUCE figures are not beside them.", ""]
+    for exp in ROBOT_EXPERIMENTS:
+        cfg = protocol_for(exp, robot, quick=quick)
+        lines += _section(runs, exp, EXPERIMENTS[exp].report_section(cfg), cfg, entries, "###")
+    return lines
+
+
+def _section(runs, name: str, section: Section, cfg, entries=PAPER_ENTRIES, heading: str = "##") -> list[str]:
     note = f" {section.note}" if section.note else ""
-    lines = [f"## {section.title}", "", f"Protocol: {protocol_line(cfg)}.{note}", ""]
+    lines = [f"{heading} {section.title}", "", f"Protocol: {protocol_line(cfg)}.{note}", ""]
     if section.rows:
         for sim in SIMS:
-            if _cols(runs, name, sim):
-                lines += [f"{SIM_NAMES[sim]}:", "", _table(runs, name, section.rows, sim), ""]
+            if _cols(runs, name, sim, entries):
+                lines += [f"{SIM_NAMES[sim]}:", "", _table(runs, name, section.rows, sim, entries), ""]
     if section.figures == "pair":
-        lines += _pair(runs, name, section.caption)
+        lines += _pair(runs, name, section.caption, entries)
     elif section.figures == "every":
-        for label, key, reg, _ in ENTRIES:
+        for label, key, reg, _, _ in entries:
             for sim in SIMS:
                 if (label, sim, name) in runs:
                     lines += [f"![{name}, {label}, {SIM_NAMES[sim]}]({figure(key, reg, sim, name)})", "",
                               f"*{label} in {SIM_NAMES[sim]}: {section.caption}*", ""]
     if section.figures != "every":
-        lines += [_everyfigure(runs, name, section.caption if section.figures != "pair" else ""), ""]
+        lines += [_everyfigure(runs, name, section.caption if section.figures != "pair" else "", entries), ""]
     if section.extra:
         lines += [section.extra, ""]
     return lines
 
 
-def _pair(runs, name: str, caption: str) -> list[str]:
-    """The paper's pair in PyBullet, side by side, with the caption."""
-    shown = [(label, key) for label, key, reg, exps in ENTRIES if label in ("LIPM", "LS") and not reg
-             and (label, "pybullet", name) in runs]
+def _pair(runs, name: str, caption: str, entries=PAPER_ENTRIES) -> list[str]:
+    """A robot's pair (LIPM and LS) in PyBullet, side by side, with the caption."""
+    shown = [(e.label, e.policy) for e in entries[:2] if (e.label, "pybullet", name) in runs]
     if not shown:
         return []
     images = " ".join(f"![{label}, PyBullet]({figure(key, False, 'pybullet', name)})" for label, key in shown)
@@ -261,11 +284,11 @@ def _pair(runs, name: str, caption: str) -> list[str]:
                         f"in PyBullet. {caption}*", ""]
 
 
-def _everyfigure(runs, name: str, caption: str) -> str:
+def _everyfigure(runs, name: str, caption: str, entries=PAPER_ENTRIES) -> str:
     """Links to the experiment's figure of every policy in both simulators."""
     per_sim = []
     for sim in SIMS:
-        links = [f"[{column(key, reg)}]({figure(key, reg, sim, name)})" for label, key, reg, _ in ENTRIES
+        links = [f"[{column(key, reg)}]({figure(key, reg, sim, name)})" for label, key, reg, _, _ in entries
                  if (runs.get((label, sim, name)) or {}).get("summary") is not None]
         if links:
             per_sim.append(f"{SIM_NAMES[sim]} " + ", ".join(links))

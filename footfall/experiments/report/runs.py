@@ -72,7 +72,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
     in out/study. force: write into out even if it holds a committed report."""
     out = writable_out(out, force)
     study_data = read_study(study) if study is not None else None
-    policies = {key: key for _, key, _, _ in ENTRIES} | (policies or {})
+    policies = {key: key for _, key, _, _, _ in ENTRIES} | (policies or {})
     robots = {}
     for key, ref in policies.items():  # every policy loads before the first experiment runs
         try:
@@ -81,7 +81,7 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
             raise PolicyError(f"--{key.replace('_', '-')} {ref}: {err}") from None
     t0 = time.perf_counter()
     runs: dict[tuple[str, str, str], dict] = {}
-    for label, key, regulator, experiments in ENTRIES:
+    for label, key, regulator, experiments, _ in ENTRIES:
         for sim in SIMS:
             for name in experiments:
                 cfg = protocol_for(name, robots[key], quick=quick)
@@ -114,8 +114,8 @@ def render_report(out: str | Path, study: str | Path | None = None, force: bool 
 def stored_runs(out: Path) -> dict[tuple[str, str, str], dict]:
     """Every entry's finished experiments as their JSON files in out hold them, keyed (label, sim, name)."""
     runs = {k: d for k, d in read_runs(out).items() if d.get("summary") is not None}
-    missing = [str(out / dir_name(key, regulator, sim) / f"{name}.json") for label, key, regulator, experiments
-               in ENTRIES for sim in SIMS for name in experiments if (label, sim, name) not in runs]
+    missing = [str(out / dir_name(e.policy, e.regulator, sim) / f"{name}.json") for e in ENTRIES for sim in SIMS
+               for name in e.experiments if (e.label, sim, name) not in runs]
     if missing:
         raise UsageError(f"--out {out}: {len(missing)} experiments have no finished JSON (first: {missing[0]}); "
                          "`footfall report --resume` runs them")
