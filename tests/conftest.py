@@ -15,13 +15,18 @@ SHARED_ROBOTS = Path(__file__).resolve().parent.parent.parent / "shared" / "robo
 os.environ.setdefault("FOOTFALL_ROBOT_PATH", str(SHARED_ROBOTS))
 
 
+def needs_robot(name: str):
+    """The robot `name`, its model from FOOTFALL_ROBOT_PATH or the user cache; the test skips without it."""
+    try:
+        return load_robot(name)
+    except RobotError as err:
+        pytest.skip(f"{name}'s model is not found (CI: FOOTFALL_ROBOT_PATH=../shared/robots): {err}")
+
+
 @pytest.fixture(scope="session")
 def berkeley():
-    """The Berkeley Humanoid, its model from FOOTFALL_ROBOT_PATH or the user cache."""
-    try:
-        return load_robot("berkeley_humanoid")
-    except RobotError as err:
-        pytest.skip(f"the Berkeley Humanoid's model is not found (CI: FOOTFALL_ROBOT_PATH=../shared/robots): {err}")
+    """The Berkeley Humanoid."""
+    return needs_robot("berkeley_humanoid")
 
 
 def bruce_ls(**fields) -> LSConfig:

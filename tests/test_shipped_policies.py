@@ -9,19 +9,22 @@ from footfall.controller.policy import load_policy, training_cost
 from footfall.evaluation.rollout import make_sim, rollout
 from footfall.evaluation.walking_bar import run_check, walking_bar
 from footfall.planners import PLANNERS
-from footfall.policies import SHIPPED, resolve
+from footfall.policies import BRUCE_POLICIES, ROBOT_PAIRS, SHIPPED, resolve
 from footfall.robot.spec import load_robot
 from footfall.task.config import TaskConfig
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.train import _config_changes, policy_meta
 
+from conftest import needs_robot
+
 BRUCE = load_robot("bruce")
 
-# Trained from scratch with the defaults, checked at the end of the default budget.
-BAR_HOLDERS = ("ls", "lipm")
+# Trained from scratch with the defaults, checked at the end of the default budget: (robot, planner, policy).
+BAR_HOLDERS = [("bruce", "ls", "ls"), ("bruce", "lipm", "lipm")] + [
+    (robot, planner, name) for robot, pair in ROBOT_PAIRS.items() for planner, name in pair.items()]
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", BRUCE_POLICIES)
 def test_shipped_policy_metadata_records_how_it_was_made(name):
     policy = load_policy(resolve(name))
     meta = policy.meta
@@ -36,13 +39,14 @@ def test_shipped_policy_metadata_records_how_it_was_made(name):
     assert policy.controller_config().ranges.step_duration_s == (0.2, 0.4)
 
 
-@pytest.mark.parametrize("name", BAR_HOLDERS)
-def test_the_paper_policies_are_of_todays_defaults_at_the_end_of_their_budget(name):
-    """What `footfall train --planner NAME` makes today: a change of a training default reships them.
-    The other planner's settings are recorded too but take no part."""
+@pytest.mark.parametrize("robot,planner,name", BAR_HOLDERS)
+def test_the_paper_policies_are_of_todays_defaults_at_the_end_of_their_budget(robot, planner, name):
+    """What `footfall train --robot ROBOT --planner PLANNER` makes today: a change of a training
+    default reships them. The other planner's settings are recorded too but take no part."""
+    needs_robot(robot)
     meta = load_policy(resolve(name)).meta
-    today = policy_meta(TaskConfig(planner=name), PPOConfig())
-    others = tuple(f"task.{planner}." for planner in PLANNERS if planner != name)
+    today = policy_meta(TaskConfig(planner=planner, robot=robot), PPOConfig())
+    others = tuple(f"task.{other}." for other in PLANNERS if other != planner)
     assert [key for key in _config_changes(meta, today, today) if not key.startswith(others)] == []
     assert meta["iterations"] == PPOConfig().max_iterations and "init_from" not in meta
 
@@ -50,6 +54,9 @@ def test_the_paper_policies_are_of_todays_defaults_at_the_end_of_their_budget(na
 @pytest.mark.parametrize("sim", ["mujoco", "pybullet"])
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_policy_walks_forward_without_falling(name, sim):
+    for robot, pair in ROBOT_PAIRS.items():
+        if name in pair.values():
+            needs_robot(robot)
     policy = load_policy(resolve(name))
     seconds, settle, vx = 4.0, 1.0, 0.5
     log = rollout(policy, make_sim(sim, 1, policy), torch.tensor([[vx, 0.0]]), torch.tensor([0.25]), seconds, settle)
@@ -60,9 +67,12 @@ def test_shipped_policy_walks_forward_without_falling(name, sim):
 
 
 @pytest.mark.parametrize("sim", ["mujoco", pytest.param("pybullet", marks=pytest.mark.slow)])
-@pytest.mark.parametrize("name", BAR_HOLDERS)
-def test_the_paper_policies_pass_the_walking_bar(name, sim):
-    """The contract of what ships: `footfall check NAME --require-bar`, all ten commands for 20 s."""
+@pytest.mark.parametrize("robot,planner,name", BAR_HOLDERS)
+def test_the_paper_policies_pass_the_walking_bar(robot, planner, name, sim):
+    """The contract of what ships: `footfall check NAME --require-bar`, all ten commands for 20 s
+    (another robot: its commands and limits scaled from BRUCE's)."""
+    needs_robot(robot)
     report = run_check(name, sim=sim)
+    assert report["robot"] == robot
     failed = [c["criterion"] for c in walking_bar(report) if not c["passed"]]
     assert not failed, failed

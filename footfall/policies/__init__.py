@@ -7,12 +7,13 @@ from pathlib import Path
 
 from footfall.errors import PolicyError
 
-SHIPPED = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust")
+BRUCE_POLICIES = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust")
 """The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground,
 on gap courses, and with growing pushes on rough ground (the last three beyond the paper), for
 the report's comparisons."""
 ROBOT_PAIRS: dict[str, dict[str, str]] = {}
-"""Another robot's shipped policies, {robot: {planner: policy}}: each is also in SHIPPED."""
+"""Another robot's pair, {robot: {planner: policy}}, each trained from scratch with the defaults."""
+SHIPPED = BRUCE_POLICIES + tuple(name for pair in ROBOT_PAIRS.values() for name in pair.values())
 _DIR = Path(__file__).parent
 
 
