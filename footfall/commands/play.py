@@ -12,15 +12,19 @@ from footfall.controller.policy import load_policy
 from footfall.evaluation.rollout import SIMULATORS, check_commands, make_sim, rollout
 from footfall.io import write_atomic
 from footfall.policies import SHIPPED, resolve
+from footfall.robot.scaling import SPEED, TIME
 
 MIN_SECONDS = 0.1  # a few control periods: the summary needs a settled stretch to measure
 
 
-def play(policy_name: str, sim_name: str, vx: float, vy: float, step_duration_s: float, seconds: float,
-         gif: str | None = None, fps: float = 25.0, gap_m: float | None = None, log=print) -> dict:
-    """gap_m: walk the gaps experiment's course with one trench this wide (where the experiment's
+def play(policy_name: str, sim_name: str, vx: float | None, vy: float, step_duration_s: float | None,
+         seconds: float, gif: str | None = None, fps: float = 25.0, gap_m: float | None = None, log=print) -> dict:
+    """vx, step_duration_s: None for BRUCE's 0.5 m/s and 0.25 s scaled to the policy's robot.
+    gap_m: walk the gaps experiment's course with one trench this wide (where the experiment's
     starts: 1 m ahead of the start for BRUCE), with the height map and gap-aware footsteps."""
     policy = load_policy(resolve(policy_name))
+    vx = vx if vx is not None else policy.robot.scale(SPEED, 0.5)
+    step_duration_s = step_duration_s if step_duration_s is not None else policy.robot.scale(TIME, 0.25)
     terrain = height_map = None
     if gap_m is not None:
         from footfall.experiments import gaps, protocol_for
@@ -82,9 +86,11 @@ def add_parser(sub) -> None:
     p.add_argument("--policy", default="ls",
                    help=f"a shipped policy ({', '.join(SHIPPED)}) or a checkpoint path (default: ls)")
     p.add_argument("--sim", choices=SIMULATORS, default="pybullet", help="simulator (default: pybullet)")
-    p.add_argument("--vx", type=finite, default=0.5, help="forward velocity command, m/s (default: 0.5)")
+    p.add_argument("--vx", type=finite, default=None,
+                   help="forward velocity command, m/s (default: 0.5 for BRUCE, scaled as a speed for another robot)")
     p.add_argument("--vy", type=finite, default=0.0, help="lateral velocity command, m/s (default: 0)")
-    p.add_argument("--step-duration", type=finite, default=0.25, help="step duration T_d, s (default: 0.25)")
+    p.add_argument("--step-duration", type=finite, default=None,
+                   help="step duration T_d, s (default: 0.25 for BRUCE, scaled as a time for another robot)")
     p.add_argument("--seconds", type=number_at_least(MIN_SECONDS), default=10.0,
                    help=f"how long to walk, at least {MIN_SECONDS:g} s (default: 10)")
     p.add_argument("--gif", default=None, help="write a GIF here")

@@ -13,6 +13,7 @@ import threading
 from footfall.errors import UsageError
 from footfall.evaluation.rollout import SIMULATORS
 from footfall.policies import SHIPPED
+from footfall.robot.scaling import SPEED
 from footfall.validation import int_at_least, number_at_least
 
 
@@ -40,7 +41,8 @@ def _main(args: argparse.Namespace) -> int:
     from footfall.viewer.session import LiveWalk
 
     ranges = policy.controller_config().ranges
-    walk = LiveWalk(policy, args.sim, (min(max(args.vx, ranges.vx_mps[0]), ranges.vx_mps[1]), 0.0))
+    vx = args.vx if args.vx is not None else policy.robot.scale(SPEED, 0.3)
+    walk = LiveWalk(policy, args.sim, (min(max(vx, ranges.vx_mps[0]), ranges.vx_mps[1]), 0.0))
     view = ViewServer(walk, args.host, args.port)
     if args.measure_s:
         r = measure(view, args.measure_s)
@@ -83,8 +85,9 @@ def add_parser(sub) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1, this computer "
                                                        "only; 0.0.0.0 for every network)")
     p.add_argument("--port", type=int_at_least(1), default=8080, help="port (default: 8080)")
-    p.add_argument("--vx", type=number_at_least(-10.0), default=0.3,
-                   help="forward speed to start with, m/s, within the policy's range (default: 0.3)")
+    p.add_argument("--vx", type=number_at_least(-10.0), default=None,
+                   help="forward speed to start with, m/s, within the policy's range (default: 0.3 for BRUCE, "
+                        "scaled as a speed for another robot)")
     p.add_argument("--measure-s", type=number_at_least(0.5), default=None, metavar="S",
                    help="instead of serving: run the viewer's loop unthrottled for S simulated seconds and print "
                         "the real-time factor reached")

@@ -1,4 +1,4 @@
-"""Headless pictures of BRUCE and its footstep targets, for any backend.
+"""Headless pictures of a robot and its footstep targets, for any backend.
 
 A kinematic mirror in its own PyBullet world: the robot is posed from a `RobotState` and drawn
 with PyBullet's software renderer (no display or GPU needed), right targets red and left blue as
@@ -20,14 +20,19 @@ from footfall.sim.pybullet_backend import inertial_offset, reset_base_pose
 from footfall.sim.state import LEFT, RIGHT, RobotState
 
 TARGET_RGBA = {RIGHT: (0.9, 0.1, 0.1, 0.85), LEFT: (0.1, 0.3, 0.95, 0.85)}
+# The camera in robot heights (top to bottom of the model at its zero pose), so that every robot is
+# framed as BRUCE (0.68 m) is at 1.3 m, looking at 0.25 m above the ground.
+CAMERA_DISTANCE_HEIGHTS = 1.9
+CAMERA_FOCUS_HEIGHTS = 0.37
 
 
 class Viewer:
-    def __init__(self, robot: RobotSpec, width: int = 480, height: int = 360, distance_m: float = 1.3,
+    def __init__(self, robot: RobotSpec, width: int = 480, height: int = 360, distance_m: float | None = None,
                  yaw_deg: float = 50.0, pitch_deg: float = -15.0, terrain=None):
-        """terrain: a gap course (footfall.terrain) whose trenches are drawn dark across the floor."""
+        """terrain: a gap course (footfall.terrain) whose trenches are drawn dark across the floor.
+        distance_m: the camera's, default CAMERA_DISTANCE_HEIGHTS of the robot's height."""
         self.width, self.height = width, height
-        self.distance_m, self.yaw_deg, self.pitch_deg = distance_m, yaw_deg, pitch_deg
+        self.yaw_deg, self.pitch_deg = yaw_deg, pitch_deg
         c = self._client = pb.connect(pb.DIRECT)
         ground = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[20, 20, 0.001], rgbaColor=[0.82, 0.84, 0.86, 1],
                                       physicsClientId=c)
@@ -44,6 +49,11 @@ class Viewer:
         self._robot = pb.loadURDF(self._urdf.name, [0, 0, robot.nominal_base_height_m],
                                   flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
         self._offset = inertial_offset(c, self._robot)
+        links = range(-1, pb.getNumJoints(self._robot, physicsClientId=c))
+        boxes = [pb.getAABB(self._robot, j, physicsClientId=c) for j in links]
+        robot_height_m = max(b[1][2] for b in boxes) - min(b[0][2] for b in boxes)
+        self.distance_m = distance_m if distance_m is not None else CAMERA_DISTANCE_HEIGHTS * robot_height_m
+        self.focus_height_m = CAMERA_FOCUS_HEIGHTS * robot_height_m
         names = {pb.getJointInfo(self._robot, j, physicsClientId=c)[1].decode(): j
                  for j in range(pb.getNumJoints(self._robot, physicsClientId=c))}
         self._joints = [names[n] for n in robot.joint_names]
@@ -82,7 +92,7 @@ class Viewer:
                 pb.resetBasePositionAndOrientation(body, [tx, ty, 0.002], pb.getQuaternionFromEuler([0, 0, yaw]),
                                                    physicsClientId=c)
         focus = state.base_pos[row].numpy() if look_at is None else look_at
-        view = pb.computeViewMatrixFromYawPitchRoll([float(focus[0]), float(focus[1]), 0.25], self.distance_m,
+        view = pb.computeViewMatrixFromYawPitchRoll([float(focus[0]), float(focus[1]), self.focus_height_m], self.distance_m,
                                                     self.yaw_deg, self.pitch_deg, 0, 2)
         proj = pb.computeProjectionMatrixFOV(45, self.width / self.height, 0.05, 20)
         _, _, rgb, _, _ = pb.getCameraImage(self.width, self.height, view, proj, renderer=pb.ER_TINY_RENDERER,
