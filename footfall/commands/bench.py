@@ -22,8 +22,10 @@ def _main(args: argparse.Namespace) -> int:
         raise UsageError(f"--num-envs {args.num_envs} must split evenly over --procs {' '.join(map(str, args.procs))}")
     from footfall.robot.spec import load_robot
 
-    load_robot(args.robot)  # a wrong robot is refused before anything runs
-    walker = args.walker if args.walker is not None else "ls" if args.robot == "bruce" else None
+    from footfall.policies import pair_of
+
+    robot = load_robot(args.robot)  # a wrong robot is refused before anything runs
+    walker = args.walker if args.walker is not None else pair_of(robot.name).get("ls")
     print(f"benchmarking {args.num_envs} environments of {args.robot} with {args.planner} ...", flush=True)
     r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, ppo, tuple(args.procs), args.robot,
                   args.planner, walker)
@@ -62,7 +64,7 @@ def add_parser(sub) -> None:
     p.add_argument("--planner", choices=sorted(PLANNERS), default="ls", help="the task's planner (default: ls)")
     p.add_argument("--walker", default=None,
                    help="a policy of the robot that walks for the physics' share of a walking task step "
-                        "(default: the shipped ls for BRUCE; left out for another robot)")
+                        "(default: the robot's shipped LS policy; left out where it has none)")
     p.add_argument("--procs", type=int_at_least(1), nargs="+", default=[1, 2],
                    help="training process counts to time (default: 1 2; the first is the reference)")
     from footfall.cli_config import add_fields

@@ -13,6 +13,8 @@ on gap courses, and with growing pushes on rough ground (the last three beyond t
 the report's comparisons."""
 ROBOT_PAIRS: dict[str, dict[str, str]] = {}
 """Another robot's pair, {robot: {planner: policy}}, each trained from scratch with the defaults."""
+PAPER_PAIR = {"ls": "ls", "lipm": "lipm"}
+"""BRUCE's pair, the paper's."""
 SHIPPED = BRUCE_POLICIES + tuple(name for pair in ROBOT_PAIRS.values() for name in pair.values())
 _DIR = Path(__file__).parent
 
@@ -26,3 +28,8 @@ def resolve(name_or_path: str) -> Path:
                               f"`footfall train` and pass its checkpoint")
         return path
     return Path(name_or_path)
+
+
+def pair_of(robot: str) -> dict[str, str]:
+    """The robot's shipped policies trained from scratch, {planner: policy}; {} for a robot with none."""
+    return PAPER_PAIR if robot == "bruce" else ROBOT_PAIRS.get(robot, {})
