@@ -11,6 +11,23 @@ def usable_cores() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
+def cpu_name() -> str:
+    """The CPU a timing was taken on, as a report names it: its model (from /proc/cpuinfo, else
+    platform's guess), the usable cores and torch's kernel level, e.g. "AMD EPYC, 2 cores, AVX2"."""
+    import platform
+
+    import torch
+
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), "")
+    except OSError:
+        pass
+    return f"{model or platform.processor() or 'unknown CPU'}, {usable_cores()} cores, " \
+           f"{torch.backends.cpu.get_cpu_capability()}"
+
+
 def available_memory_bytes() -> int:
     """Memory this process can get now without swapping: the kernel's MemAvailable (free pages and
     cache it can drop), or less where a cgroup (a container's limit) allows less."""

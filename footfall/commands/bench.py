@@ -29,6 +29,7 @@ def _main(args: argparse.Namespace) -> int:
     print(f"benchmarking {args.num_envs} environments of {args.robot} with {args.planner} ...", flush=True)
     r = run_bench(args.num_envs, args.steps, args.iterations, args.threads, ppo, tuple(args.procs), args.robot,
                   args.planner, walker)
+    print(f"{r['robot']}, {r['planner']}, {r['num_envs']} environments, on {r['cpu']}")
     print(f"physics only      {r['physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  ({r['threads']} threads)")
     print(f"task (env step)   {r['task_physics_steps_per_s'] / 1e3:8.1f}k physics steps/s  = "
           f"{r['task_env_steps_per_s'] / 1e3:.1f}k env steps/s x {r['substeps']} substeps")

@@ -26,6 +26,17 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def default_run_dir(task) -> str:
+    """runs/PLANNER, or runs/ROBOT_PLANNER for a robot other than the default one, so that training
+    a second robot on its defaults does not meet the first one's run."""
+    from footfall.robot.spec import load_robot
+    from footfall.task.config import TaskConfig
+
+    if task.robot == TaskConfig.robot:
+        return f"runs/{task.planner}"
+    return f"runs/{load_robot(task.robot).name}_{task.planner}"
+
+
 def check_batch(num_envs: int, ppo, share: float = 1.0) -> None:
     """Refuse an iteration's batch that PPO cannot split or this machine cannot hold (`share`: the
     part of the environments that runs here), before anything is built."""
@@ -47,7 +58,7 @@ def _main(args: argparse.Namespace) -> int:
     # and none of them with Warp on a GPU
     here = int(os.environ.get("LOCAL_WORLD_SIZE", 1)) / int(os.environ.get("WORLD_SIZE", 1))
     check_batch(task.num_envs, ppo, here if task.device == "cpu" else 0.0)
-    run_dir = check_output_dir(args.run_dir or f"runs/{task.planner}", "--run-dir")
+    run_dir = check_output_dir(args.run_dir or default_run_dir(task), "--run-dir")
     command = "footfall " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     kwargs = dict(resume=args.resume, command=command, keep_every=args.keep_every, init_from=args.init_from,
                   check_every=args.check_every, until_bar=args.until_bar)

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import torch
 
+from footfall.machine import cpu_name
 
 
 def _rate(fn, repeats: int) -> float:
@@ -137,4 +138,5 @@ def run_bench(num_envs: int = 1024, steps: int = 50, iterations: int = 3, num_th
         "update_network_samples_per_s": {"fp32": update["fp32"], "bf16": update["bf16"]},
         "precision_auto": update["auto"],
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "cpu": cpu_name(),
     }

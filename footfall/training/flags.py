@@ -16,7 +16,7 @@ def add_train_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--planner", choices=PLANNERS, default="ls", help="step planner (default: ls)")
     parser.add_argument("--iterations", type=int_at_least(1), default=None, help="PPO iterations to run (default: --ppo.max-iterations)")
-    parser.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER)")
+    parser.add_argument("--run-dir", default=None, help="where checkpoints and logs go (default: runs/PLANNER, runs/ROBOT_PLANNER with another --robot)")
     parser.add_argument("--resume", action="store_true", help="continue the checkpoint in --run-dir")
     parser.add_argument("--init-from", metavar="CHECKPOINT", default=None,
                         help="start from another run's networks (fine-tuning); its cost is kept in the metadata")

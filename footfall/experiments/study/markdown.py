@@ -92,7 +92,8 @@ def render(cfg: StudyConfig, data: dict, readme_dir: str | Path) -> str:
         f"{cfg.seeds} seeds each, {cfg.iterations} iterations each from scratch, evaluated in {cfg.sim}"
         f"{' (quick protocols)' if cfg.quick else ''}. In all it took {data['training_min']:.0f} min of training "
         "(each run's own clock; runs side by side share the cores) and "
-        f"{data['evaluation_min']:.0f} min of evaluation; every seed's numbers are in study.json.", "",
+        f"{data['evaluation_min']:.0f} min of evaluation"
+        f"{', gathered on ' + data['cpu'] if data.get('cpu') else ''}; every seed's numbers are in study.json.", "",
         "Cells: over the seeds, the estimate and its 95 % interval [low, high], by what the metric is (each "
         "table's interval column):", "",
         *[f"- {method}: {text};" for method, text in METHODS.items()],

@@ -21,7 +21,7 @@ from footfall.experiments.study.markdown import render
 from footfall.experiments.study.plots import plot
 from footfall.experiments.study.stability import stability
 from footfall.io import git_commit, read_jsonl, save_json_atomic, write_text_atomic
-from footfall.machine import usable_cores
+from footfall.machine import cpu_name, usable_cores
 from footfall.validation import check_output_dir
 
 
@@ -124,7 +124,7 @@ def collect(cfg: StudyConfig, root: Path, tasks: dict) -> dict:
     from footfall.controller.policy import read_checkpoint
 
     out = {"git_commit": git_commit(), "sim": cfg.sim, "iterations": cfg.iterations, "quick": cfg.quick,
-           "configurations": {}, "training_min": 0.0, "evaluation_min": 0.0}
+           "configurations": {}, "training_min": 0.0, "evaluation_min": 0.0, "cpu": cpu_name()}
     for name, flags in cfg.configurations.items():
         seeds = {}
         for seed in range(cfg.seeds):
