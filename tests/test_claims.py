@@ -98,11 +98,23 @@ def test_the_summary_is_five_lines_naming_each_pairs_verdicts():
 
 
 def test_a_diagnosis_is_linked_relative_to_the_readme(monkeypatch):
-    assert all((ROOT / path).is_file() for path in verdicts.DIAGNOSES.values())
+    for target in verdicts.DIAGNOSES.values():
+        path, _, section = target.partition("#")
+        text = (ROOT / path).read_text()
+        assert not section or any(line.startswith("#") and _slug(line) == section for line in text.splitlines()), target
     monkeypatch.setitem(verdicts.DIAGNOSES, "push_7", "docs/notes/2026-12-21-kl-target.md")
     row = next(line for line in claims_table(study(), ROOT / "report") if line.startswith("| push recovery at 7"))
     assert row.endswith("| [2026-12-21-kl-target](../docs/notes/2026-12-21-kl-target.md) |")
     assert claims_markdown._diagnosis("push_7", ROOT / "report" / "study").startswith("[2026-12-21-kl-target](../../")
+    monkeypatch.setitem(verdicts.DIAGNOSES, "push_7", "docs/notes/2026-12-21-kl-target.md#the-runs")
+    assert claims_markdown._diagnosis("push_7", ROOT / "report") == \
+        "[the runs](../docs/notes/2026-12-21-kl-target.md#the-runs)"
+
+
+def _slug(heading: str) -> str:
+    """A markdown heading's anchor as GitHub writes it: lower case, spaces to '-', punctuation dropped."""
+    words = heading.lstrip("#").strip().lower()
+    return "".join(c for c in words.replace(" ", "-") if c.isalnum() or c in "-_")
 
 
 def test_the_claims_come_first_in_the_study_readme_and_in_the_report(tmp_path):

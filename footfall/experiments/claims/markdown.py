@@ -14,10 +14,14 @@ _REPOSITORY = Path(__file__).resolve().parents[3]
 
 
 def _diagnosis(key: str, readme_dir: Path) -> str:
-    path = DIAGNOSES.get(key)
-    if not path:
+    """The link to a claim's diagnosis, DIAGNOSES' "docs/notes/NOTE.md" or "docs/notes/NOTE.md#section"
+    relative to readme_dir; its text is the section ("velocity-mae" -> "velocity mae") or the note."""
+    target = DIAGNOSES.get(key)
+    if not target:
         return ""
-    return f"[{Path(path).stem}]({Path(os.path.relpath(_REPOSITORY / path, Path(readme_dir).resolve())).as_posix()})"
+    path, _, section = target.partition("#")
+    link = Path(os.path.relpath(_REPOSITORY / path, Path(readme_dir).resolve())).as_posix()
+    return f"[{section.replace('-', ' ') if section else Path(path).stem}]({link}{'#' + section if section else ''})"
 
 
 def _verdict_cell(verdict) -> str:
