@@ -359,3 +359,15 @@ def test_the_readmes_walking_bar_table_is_the_committed_checks():
         assert rows[label] == [format(v, fmt) for v in values], label
     falls = [sum(c["key"].startswith("fell/") and not c["passed"] for c in check["walking_bar"]) for check in columns]
     assert rows["falls, ten commands"] == ["none" if n == 0 else str(n) for n in falls]
+
+
+def test_the_readmes_paper_answer_is_the_committed_studys_claims():
+    """Its summary is claims_summary of report/study/study.json, the study the report's claims
+    table is drawn from, line for line."""
+    import json
+    from footfall.experiments.claims.markdown import claims_summary
+    study = json.loads((ROOT / "report" / "study" / "study.json").read_text())
+    section = README.read_text().split("## The paper's answer", 1)[1].split("\n## ", 1)[0]
+    words = " ".join(section.split())  # the README wraps the lines
+    missing = [line for line in claims_summary(study) if " ".join(line.split()) not in words]
+    assert not missing, f"README.md's paper's answer lacks: {missing}"

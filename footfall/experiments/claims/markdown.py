@@ -28,10 +28,10 @@ def _verdict_cell(verdict) -> str:
     return f"**{verdict.word}**" + (f": {verdict.why}" if verdict.why else "")
 
 
-def _study_line(data: dict) -> str:
+def _study_line(data: dict, commit: bool = True) -> str:
     cfg = config_from_data(data)
-    return (f"`footfall study` at commit {data['git_commit']}: {cfg.seeds} seeds per configuration, {cfg.iterations} "
-            f"iterations each from scratch, evaluated in {cfg.sim}")
+    return (f"`footfall study`{' at commit ' + data['git_commit'] if commit else ''}: {cfg.seeds} seeds per "
+            f"configuration, {cfg.iterations} iterations each from scratch, evaluated in {cfg.sim}")
 
 
 def claims_table(data: dict, readme_dir: str | Path) -> list[str]:
@@ -75,7 +75,9 @@ def claims_summary(data: dict, table_link: str = "report/README.md") -> list[str
     """Five lines a README can quote: the study, each pair's tally of verdicts, the claims that
     neither pair can test, and where the table is (table_link, relative to that README)."""
     results, present = claims(data), {what for _, _, what in pairs_in(data)}
-    lines = [f"The paper's claims on {_study_line(data)}; a verdict only where the 95 % intervals separate:"]
+    # the commit is the table's to state: a first page tells no history
+    lines = [f"The paper's claims on {_study_line(data, commit=False)}; a verdict only where the 95 % intervals "
+             "separate:"]
     for ls, lipm, what in PAIRS:
         lines.append(f"- {what} ({ls} against {lipm}): "
                      + (_tally(results, what) if what in present else "not in this study") + ";")

@@ -69,7 +69,17 @@ CLAIMS = (
 )
 
 # claim key -> the note under docs/notes/ that diagnoses why it does not hold (linked from the table)
-DIAGNOSES: dict[str, str] = {}
+_NOTE = "docs/notes/2026-12-22-claims-diagnoses.md"
+DIAGNOSES: dict[str, str] = {
+    "velocity_mae": f"{_NOTE}#velocity-mae",
+    "velocity_std": f"{_NOTE}#velocity-standard-deviation",
+    "footstep_error": f"{_NOTE}#footstep-error",
+    "cot_mechanical": f"{_NOTE}#cost-of-transport",
+    "cot_electrical": f"{_NOTE}#cost-of-transport",
+    "push_7": f"{_NOTE}#push-recovery",
+    "push_5": f"{_NOTE}#push-recovery",
+    "rough_blind": f"{_NOTE}#blind-rough-ground",
+}
 
 
 @dataclass(frozen=True)
