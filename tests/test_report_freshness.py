@@ -52,3 +52,16 @@ def test_the_legend_names_each_columns_policy_and_weights(tmp_path):
     assert f"| ls_gaps | LS trained on gap courses (`footfall/policies/ls_gaps`) | {sha[:12]} |" in legend
     assert f"| lipm | LIPM (`runs/lipm/checkpoint.pt`) | {sha[:12]} |" in legend
     assert "| ls_rough | LS trained on rough ground (-) | - |" in legend  # not run
+
+
+def test_a_stale_report_says_so_under_its_legend():
+    from pathlib import Path
+
+    report = Path(__file__).parent.parent / "report"
+    runs = read_runs(report)
+    stale = ["ls (report 029a0d26b705, ships 88aaf59b589e)"]
+    text = markdown.render_markdown(runs, False, 60.0, report, None, stale)
+    legend_at = text.index("| column | policy | weights")
+    assert text.index("**Stale**: 1 columns ran weights", legend_at) < text.index("## Our numbers")
+    assert "ls (report 029a0d26b705, ships 88aaf59b589e)" in text
+    assert "**Stale**" not in markdown.render_markdown(runs, False, 60.0, report, None, [])

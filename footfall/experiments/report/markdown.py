@@ -183,7 +183,9 @@ def _legend(runs) -> list[str]:
 
 
 def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path = ".",
-                    study: dict | None = None) -> str:
+                    study: dict | None = None, stale: list[str] = ()) -> str:
+    """The report's README; stale: the columns whose weights footfall/policies/ no longer ships
+    (freshness.stale_columns), named under the legend so that the page says it is out of date."""
     any_run, robot = next(iter(runs.values())), _robot(runs, REFERENCE_ROBOT)
     parts = [
         "# footfall evaluation report" + (" (quick)" if quick else ""),
@@ -199,6 +201,8 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
         "worker processes gives the same numbers. The columns:",
         "",
         *_legend(runs),
+        *([f"**Stale**: {len(stale)} columns ran weights that `footfall/policies/` no longer ships: "
+           + "; ".join(stale) + ". `footfall report --force` runs them again.", ""] if stale else []),
         *_study_section(study),
         "## Our numbers beside the paper's (shipped policies)",
         "",

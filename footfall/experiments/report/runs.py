@@ -134,5 +134,6 @@ def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_d
     if study_data is not None:
         attach_study(study, out)
     experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
-    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data))
+    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data,
+                                                        stale_columns(out)))
     return out / "README.md"
