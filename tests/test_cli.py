@@ -76,7 +76,7 @@ def test_sigterm_saves_a_checkpoint_like_ctrl_c(tmp_path):
     assert read_checkpoint(run / "checkpoint.pt")["meta"]["iterations"] >= 1
 
 
-def test_a_second_robot_trains_into_its_own_run_directory():
+def test_a_second_robot_trains_into_its_own_run_directory(berkeley):
     """`footfall train --robot berkeley_humanoid` after `footfall train` meets no run of BRUCE's."""
     from footfall.commands.train import default_run_dir
     from footfall.task.config import TaskConfig

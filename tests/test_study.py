@@ -115,8 +115,9 @@ def test_the_committed_study_renders_from_its_json():
     data = json.loads((root / "study.json").read_text())
     text = render(config_from_data(data), data, root)
     assert text == (root / "README.md").read_text(), "`footfall study --out report/study --render` redraws it"
-    order = [text.index(h) for h in ("## The paper's claims", "### LS against LIPM on the defaults",
-                                     "### LS with its Raibert-type regulator", "### Every other pair", "## Training")]
+    regulator = ("### LS with its Raibert-type regulator",) if "ls_regulator" in data["configurations"] else ()
+    order = [text.index(h) for h in ("## The paper's claims", "### LS against LIPM on the defaults", *regulator,
+                                     "### Every other pair", "## Training")]
     assert order == sorted(order)
     assert "| MAE [m/s] | t on the log |" in text and "| 0.0136 / 0.0767 |" in text
     lipm = next(line for line in text.splitlines() if line.startswith("| lipm | 0.48"))
