@@ -254,7 +254,7 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
     runs = report_runs.stored_runs(root)
     text = markdown.render_markdown(runs, report_runs.ran_quick(runs),
                                     sum(d.get("wall_clock_s", 0.0) for d in runs.values()), root,
-                                    report_runs.read_study(root / "study"))
+                                    report_runs.read_study(root / "study"), report_runs.stale_columns(root))
     assert text == (root / "README.md").read_text()
     single_seed = text.split("ranks nothing on its own")[1]
     assert not any(word in single_seed for word in (" better", "worse", "improves", "agrees with"))
