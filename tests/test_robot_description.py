@@ -20,30 +20,26 @@ from footfall.evaluation.robot_check import compare_models, mujoco_model, pybull
 BIPED = Path(__file__).parent / "data" / "biped"
 BRUCE = load_robot("bruce")
 
-# Walking-bar rows (mean v_x [m/s], footstep error [m], drift [m]) over 6 s in MuJoCo, computed with
-# the code before robot descriptions existed (the parent of commit 7c2d272, which brought them), for
-# two shipped policies whose weights have not changed since.
-BEFORE = {
-    "ls_gaps": {"stand": (-0.019521875, 0.0053975, 0.07934),
-                "vx0.5": (0.43934, 0.01573125, 1.75796),
-                "left0.2": (-0.013690625, 0.011111875, 0.65612)},
-    "ls_robust": {"stand": (-0.000805625, 0.003095, 0.01033),
-                  "vx0.5": (0.5059425, 0.009850625, 2.02411),
-                  "left0.2": (-0.00088, 0.00758875, 0.69014)},
-}
+# An LS policy trained before robot descriptions existed (shipped as ls_gaps until 2026-12-22; its
+# metadata has no robot record), kept to pin that the description changed no physics: its walking-bar
+# rows (mean v_x [m/s], footstep error [m], drift [m]) over 6 s in MuJoCo, computed with the code
+# before robot descriptions existed (the parent of commit 7c2d272, which brought them).
+BEFORE_ROBOTS = Path(__file__).parent / "data" / "policies" / "ls_gaps_before_robots" / "policy.pt"
+BEFORE = {"stand": (-0.019521875, 0.0053975, 0.07934),
+          "vx0.5": (0.43934, 0.01573125, 1.75796),
+          "left0.2": (-0.013690625, 0.011111875, 0.65612)}
 
 
-@pytest.mark.parametrize("name", sorted(BEFORE))
-def test_the_shipped_policies_walk_as_before_the_robot_description(name):
-    rows = {r["command"]: r for r in run_check(name, seconds=6.0)["results"]}
-    for command, before in BEFORE[name].items():
+def test_a_policy_walks_as_before_the_robot_description():
+    rows = {r["command"]: r for r in run_check(str(BEFORE_ROBOTS), seconds=6.0)["results"]}
+    for command, before in BEFORE.items():
         r = rows[command]
         assert (r["mean_vx_mps"], r["footstep_error_mean_m"], r["drift_m"]) == pytest.approx(before, abs=1e-6)
         assert not r["fell"] and r["steps"] == 16
 
 
 def test_policies_from_before_robots_were_recorded_are_bruce():
-    policy = load_policy(resolve("ls_gaps"))
+    policy = load_policy(BEFORE_ROBOTS)
     assert "robot" not in policy.meta and policy.robot == BRUCE
 
 
