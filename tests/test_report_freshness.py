@@ -65,3 +65,17 @@ def test_a_stale_report_says_so_under_its_legend():
     assert text.index("**Stale**: 1 columns ran weights", legend_at) < text.index("## Our numbers")
     assert "ls (report 029a0d26b705, ships 88aaf59b589e)" in text
     assert "**Stale**" not in markdown.render_markdown(runs, False, 60.0, report, None, [])
+
+
+def test_the_committed_report_ran_the_weights_the_package_ships():
+    """report/ is regenerated whenever a shipped policy changes: every column it has ran the weights in
+    footfall/policies/ now, and every column of the report is there."""
+    from pathlib import Path
+
+    from footfall.experiments.report.entries import ENTRIES, column
+    from footfall.experiments.report.freshness import recorded_weights
+
+    report = Path(__file__).parent.parent / "report"
+    assert stale_columns(report) == []
+    recorded = recorded_weights(read_runs(report))
+    assert [column(e.policy, e.regulator) for e in ENTRIES if column(e.policy, e.regulator) not in recorded] == []
