@@ -371,3 +371,25 @@ def test_the_readmes_paper_answer_is_the_committed_studys_claims():
     words = " ".join(section.split())  # the README wraps the lines
     missing = [line for line in claims_summary(study) if " ".join(line.split()) not in words]
     assert not missing, f"README.md's paper's answer lacks: {missing}"
+
+
+TIME_TO_WALK_RUNS = {"LS": ("checkpoints/study/ls/seed_0", "checkpoints/time_to_walk/ls/seed_1",
+                            "checkpoints/study/ls/seed_2"),
+                     "LIPM": tuple(f"checkpoints/time_to_walk/lipm/seed_{s}" for s in range(3))}
+
+
+@pytest.mark.parametrize("planner", TIME_TO_WALK_RUNS)
+def test_the_readmes_time_to_walk_is_the_median_of_the_committed_runs(planner):
+    """The README's samples, and minutes at its benched rate, are the committed runs' first passes."""
+    import statistics
+
+    from footfall.training.curves import first_bar_pass, read_progress
+
+    samples = statistics.median(first_bar_pass(read_progress(ROOT / run))["samples"]
+                                for run in TIME_TO_WALK_RUNS[planner])
+    text = README.read_text()
+    rate = float(re.search(r"minutes at ([\d.]+)k samples/s", text).group(1)) * 1e3
+    row = re.search(rf"^\| {planner} \| ([\d.]+) M \| ([\d.]+) \|$", text, re.M)
+    assert row and float(row.group(1)) == round(samples / 1e6, 2)
+    minutes = float(row.group(2))  # at the rate as printed, to its 0.1k samples/s
+    assert samples / (rate + 50) / 60 - 0.05 <= minutes <= samples / (rate - 50) / 60 + 0.05

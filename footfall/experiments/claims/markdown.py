@@ -30,8 +30,10 @@ def _verdict_cell(verdict) -> str:
 
 def _study_line(data: dict, commit: bool = True) -> str:
     cfg = config_from_data(data)
-    return (f"`footfall study`{' at commit ' + data['git_commit'] if commit else ''}: {cfg.seeds} seeds per "
-            f"configuration, {cfg.iterations} iterations each from scratch, evaluated in {cfg.sim}")
+    # The study's commit reads as its own, apart from the report's "Generated ... at commit" line.
+    code = f", all its runs trained and evaluated with the code of {data['git_commit']}" if commit else ""
+    return (f"`footfall study`: {cfg.seeds} seeds per configuration, {cfg.iterations} iterations each from "
+            f"scratch, evaluated in {cfg.sim}{code}")
 
 
 def claims_table(data: dict, readme_dir: str | Path) -> list[str]:
