@@ -134,9 +134,11 @@ def test_the_walking_bar_scales_by_froude_number():
     assert BRUCE.scale == Scale() and bar_commands(BRUCE.scale) == COMMANDS
     scale = Scale(4.0)  # legs four times as long: speeds and step durations twice, lengths four times
     assert [c[1:] for c in bar_commands(scale)] == [(2 * vx, 2 * vy, 2 * t_d) for _, vx, vy, t_d in COMMANDS]
-    rows = [{"command": name, "fell": False, "fall_time_s": math.inf, "step_vx_mae_mps": 0.09,
-             "footstep_error_mean_m": 0.07, "drift_m": 0.7} for name, *_ in COMMANDS]
+    rows = [{"command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": t_d, "fell": False,
+             "fall_time_s": math.inf, "step_vx_mae_mps": 0.09, "footstep_error_mean_m": 0.07, "drift_m": 0.7}
+            for name, vx, vy, t_d in bar_commands(scale)]
     checks = {c["key"]: c for c in walking_bar({"planner": "ls", "results": rows, "leg_length_ratio": 4.0})}
+    assert checks["velocity_mae_mps"]["criterion"] == "step velocity MAE at 1 m/s, T_d 0.5 s [m/s]"
     assert checks["velocity_mae_mps"]["limit"] == pytest.approx(0.10) and checks["velocity_mae_mps"]["passed"]
     assert checks["footstep_error_m"]["limit"] == pytest.approx(0.08) and checks["footstep_error_m"]["passed"]
     assert checks["stand_drift_m"]["limit"] == pytest.approx(0.8) and checks["stand_drift_m"]["passed"]

@@ -99,7 +99,7 @@ def test_brucess_numbers_are_the_reference_ones_exactly():
     assert task.planners["ls"] == LSConfig(l_max_m=0.3, w_nominal_m=0.14, w_min_m=0.04, kp=(0.3, 0.3), kd=(0.1, 0.1),
                                            max_offset_m=0.08, hold_max_correction_m=0.02, regulator=False)
     assert task.planners["lipm"] == LIPMConfig(step_width_m=0.14, min_foot_distance_m=0.09, min_com_height_m=0.05,
-                                               hold_max_correction_m=0.05)
+                                               hold_lateral_gain=-0.125, hold_max_correction_m=0.05)
     assert protocol_for("push", BRUCE).max_impulses_ns == (7.0, 5.0)
     assert protocol_for("gaps", BRUCE).widths_m == (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
     assert protocol_for("gaps", BRUCE).footsteps == GapAwareConfig(0.05, 0.05, 0.035, 0.02, 0.30, 0.385, 0.03, 0.01)
@@ -162,6 +162,20 @@ def test_the_berkeley_humanoid_takes_brucess_numbers_scaled_and_keeps_its_own(be
     assert 0.45 < berkeley.walking_base_height_m < berkeley.nominal_base_height_m
     terminations = Terminations().for_robot(berkeley)
     assert terminations.min_base_height_m == berkeley.min_base_height_m < berkeley.walking_base_height_m
+    assert TaskConfig().for_robot(berkeley).planners["lipm"].hold_lateral_gain == 0.5  # declared: a gain has no size
+
+
+def test_lipms_lateral_hold_gain_is_bruces_unscaled_unless_declared_and_within_its_domain(tmp_path):
+    folder = _biped(tmp_path, 4.0, 2.0)
+    assert TaskConfig().for_robot(load_robot(folder)).planners["lipm"].hold_lateral_gain == -0.125
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text() + "\n[hold]\nlipm_lateral_gain = 0.25\n")
+    assert TaskConfig().for_robot(load_robot(folder)).planners["lipm"].hold_lateral_gain == 0.25
+    assert TaskConfig(planners={"lipm": LIPMConfig(hold_lateral_gain=0.0)}).for_robot(
+        load_robot(folder)).planners["lipm"].hold_lateral_gain == 0.0  # a flag given is kept
+    toml.write_text(toml.read_text().replace("lipm_lateral_gain = 0.25", "lipm_lateral_gain = 1.5"))
+    with pytest.raises(RobotError, match=r"hold.lipm_lateral_gain: 1.5 must be within \(-1, 1\)"):
+        load_robot(folder)
 
 
 def test_the_gap_course_and_the_gap_aware_footsteps_are_the_robots(tmp_path):

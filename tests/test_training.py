@@ -171,20 +171,28 @@ def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
 def test_walking_bar_verdicts_on_a_hand_made_report():
     from footfall.evaluation.walking_bar import COMMANDS, walking_bar
 
-    def row(name, **kw):
-        base = {"command": name, "fell": False, "fall_time_s": None, "step_vx_mae_mps": 0.01,
-                "footstep_error_mean_m": 0.01, "drift_m": 0.05}
+    from footfall.evaluation.walking_bar import bar_commands
+    from footfall.robot.scaling import Scale
+
+    def row(command, **kw):
+        name, vx, vy, step_duration_s = command
+        base = {"command": name, "vx_mps": vx, "vy_mps": vy, "step_duration_s": step_duration_s, "fell": False,
+                "fall_time_s": None, "step_vx_mae_mps": 0.01, "footstep_error_mean_m": 0.01, "drift_m": 0.05}
         return {**base, **kw}
 
-    good = {"planner": "ls", "results": [row(c[0]) for c in COMMANDS]}
+    good = {"planner": "ls", "results": [row(c) for c in COMMANDS]}
     assert all(c["passed"] for c in walking_bar(good))
-    bad = {"planner": "ls", "results": [row(c[0]) for c in COMMANDS]}
-    bad["results"][2] = row("vx0.5", step_vx_mae_mps=0.07)  # fine for LIPM (0.10), not for LS (0.05)
-    bad["results"][3] = row("vx0.6", footstep_error_mean_m=0.021)
+    bad = {"planner": "ls", "results": [row(c) for c in COMMANDS]}
+    bad["results"][2] = row(COMMANDS[2], step_vx_mae_mps=0.07)  # fine for LIPM (0.10), not for LS (0.05)
+    bad["results"][3] = row(COMMANDS[3], footstep_error_mean_m=0.021)
     failed = {c["criterion"] for c in walking_bar(bad) if not c["passed"]}
     assert failed == {"step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", "footstep error at 0.6 m/s [m]"}
     bad["planner"] = "lipm"
     assert {c["criterion"] for c in walking_bar(bad) if not c["passed"]} == {"footstep error at 0.6 m/s [m]"}
+    # Legs 1.21x BRUCE's: the speeds are 1.1x, and the criteria name the commands the robot walked.
+    scaled = {"planner": "ls", "leg_length_ratio": 1.21, "results": [row(c) for c in bar_commands(Scale(1.21))]}
+    assert {c["criterion"] for c in walking_bar(scaled)} >= {"step velocity MAE at 0.55 m/s, T_d 0.275 s [m/s]",
+                                                            "footstep error at 0.66 m/s [m]"}
 
 
 def test_export_keeps_only_what_inference_needs(trained, tmp_path):

@@ -124,9 +124,10 @@ def walking_bar(report: dict) -> list[dict]:
                        "passed": value is not None and value <= limit})
 
     limits = bar_limits(report["planner"], scale)
-    at_most("velocity_mae_mps", "step velocity MAE at 0.5 m/s, T_d 0.25 s [m/s]", rows["vx0.5"]["step_vx_mae_mps"],
-            limits["velocity_mae_mps"])
-    at_most("footstep_error_m", "footstep error at 0.6 m/s [m]", rows["vx0.6"]["footstep_error_mean_m"],
+    walk, fast = rows["vx0.5"], rows["vx0.6"]  # named by BRUCE's commands; another robot's are scaled
+    at_most("velocity_mae_mps", f"step velocity MAE at {walk['vx_mps']:.3g} m/s, T_d {walk['step_duration_s']:.3g} s "
+            "[m/s]", walk["step_vx_mae_mps"], limits["velocity_mae_mps"])
+    at_most("footstep_error_m", f"footstep error at {fast['vx_mps']:.3g} m/s [m]", fast["footstep_error_mean_m"],
             limits["footstep_error_m"])
     at_most("stand_drift_m", "drift when stepping in place [m]", rows["stand"]["drift_m"], limits["stand_drift_m"])
     return checks

@@ -45,8 +45,9 @@ class LIPMConfig(PositionHold):
     left foot's width offset on its right, and walking sideways puts it along x. True: across the
     heading, on the swing foot's own side, with b_x along the velocity."""
 
-    hold_lateral_gain: float = -0.125
-    """Across the heading the CoM swings over a narrow foot: the hold steps beyond it (hold.py)."""
+    hold_lateral_gain: float | None = described("lipm_hold_lateral_gain")
+    """The robot's: BRUCE's CoM swings over a narrow foot across the heading, so its hold steps
+    beyond the anchor (-0.125; hold.py)."""
     hold_max_correction_m: float | None = scaled(0.05, LENGTH)
     """A capture point moves 3.5x its CoM's offset at T_d = 0.25 s: a 2 cm bound left 0.15 m of drift.
     Trained with 10 cm, LIPM is no steadier: its drifting checkpoints follow half of any correction

@@ -117,6 +117,11 @@ class Source:
     def url(self, file: str) -> str:
         return "/".join(part.strip("/") for part in (self.base_url, self.commit, self.folder, file) if part)
 
+LIPM_HOLD_LATERAL_GAIN = -0.125
+"""BRUCE's: its CoM swings over a narrow foot, so LIPM's hold steps beyond the anchor
+(docs/notes/2026-12-18-lipm-lateral-hold.md). A gain carries no size, so another robot's is not
+scaled: it is measured and declared (`[hold]`, docs/robots.md)."""
+
 
 @dataclass(frozen=True)
 class RobotSpec:
@@ -140,6 +145,9 @@ class RobotSpec:
     supersedes: tuple[str, ...] = ()
     """Digests of earlier versions of the description that describe the same robot: a policy trained
     on one of them runs on this one."""
+    lipm_hold_lateral_gain: float = LIPM_HOLD_LATERAL_GAIN
+    """Across the heading, the share of the feet's error from the held position that LIPM's position
+    hold takes back per step (< 0: it steps beyond the anchor, as a pendulum needs)."""
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -325,13 +333,13 @@ _GAINS = {"kp_nm_per_rad", "kd_nms_per_rad", "armature_kgm2", "torque_limit_nm"}
 _KNOWN = {
     "": {"name", "model", "total_mass_kg", "base_body", "nominal_base_height_m", "walking_base_height_m",
          "joint_defaults", "joints", "mirror", "legs", "sole", "locked_rad", "steps", "terminations", "pushes",
-         "motors", "source", "supersedes"},
+         "motors", "source", "supersedes", "hold"},
     "joint_defaults": _GAINS, "joints": _GAINS | {"name", "limit_rad", "nominal_rad"}, "mirror": {"pairs", "negated"},
     "legs": {"side", "joints", "knee_body", "foot_body"},
     "sole": {"down_axis", "forward_axis", "quat_wxyz", "depth_m", "toe_m", "heel_m", "width_m"},
     "steps": {"l_max_m", "nominal_width_m", "min_width_m", "reach_m"},
     "terminations": {"min_base_height_m", "min_knee_height_m"}, "pushes": {"max_velocity_mps"},
-    "motors": {"torque_constant_nm_per_a", "winding_resistance_ohm"},
+    "motors": {"torque_constant_nm_per_a", "winding_resistance_ohm"}, "hold": {"lipm_lateral_gain"},
     "source": {"base_url", "commit", "folder", "files", "optional"},
 }
 _NAMED = {"locked_rad"}  # tables keyed by the model's names, not by fields
@@ -398,6 +406,10 @@ def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
     nominal_width = f.positive(f.get(raw, "steps", "steps", dict), "nominal_width_m", "steps.nominal_width_m")
     declared = _declared(f, raw, nominal, nominal_width)
     motors = f.get(raw, "motors", "motors", dict)
+    hold = f.get(raw, "hold", "hold", dict, default={})
+    lateral_gain = f.get(hold, "lipm_lateral_gain", "hold.lipm_lateral_gain", default=LIPM_HOLD_LATERAL_GAIN)
+    if not -1 < lateral_gain < 1:
+        f.fail("hold.lipm_lateral_gain", f"{lateral_gain:g} must be within (-1, 1)")
     tree, model_files = read_model(model_path)
     _check_names(f, model_path, model_names(tree), raw.get("base_body"), names, legs, list(locked))
     # the model file alone hashes as before includes were followed
@@ -412,7 +424,7 @@ def _parse(f: _Fields, raw: dict, path: Path) -> RobotSpec:
         sole=sole, nominal_width_m=nominal_width, declared=declared,
         torque_constant_nm_per_a=f.positive(motors, "torque_constant_nm_per_a", "motors.torque_constant_nm_per_a"),
         winding_resistance_ohm=f.get(motors, "winding_resistance_ohm", "motors.winding_resistance_ohm"),
-        digest=digest, supersedes=_supersedes(f, raw))
+        digest=digest, supersedes=_supersedes(f, raw), lipm_hold_lateral_gain=lateral_gain)
 
 
 def _unit(f: _Fields, v: tuple[float, ...], field: str) -> Vector:
