@@ -232,14 +232,22 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
     mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
     velocity_rows = text[positions[0]:positions[1]]
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
-    sections = dict(zip(EXPERIMENTS, (text[p:q] for p, q in zip(positions, positions[1:] + [len(text)]))))
+    robots = {robot: text.index(f"## Another robot: {robot}") for robot in entries.robots_of()[1:]}
+    ends = positions[1:] + [min(robots.values(), default=len(text))]
+    sections = {(BRUCE.name, n): text[p:q] for n, p, q in zip(EXPERIMENTS, positions, ends)}
+    for robot, start in robots.items():  # another robot's section: a subsection per experiment it runs
+        part = text[start:]
+        starts = [part.index(f"### {EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)).title}")
+                  for n in entries.ROBOT_EXPERIMENTS]
+        sections |= {(robot, n): part[p:q] for n, p, q in zip(entries.ROBOT_EXPERIMENTS, starts, starts[1:] + [None])}
     for label, sim, name in runs:  # every policy the report ran shows in that experiment's table of that simulator
         if not EXPERIMENTS[name].report_section(protocol_for(name, BRUCE)).rows:
             continue
-        table = sections[name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
+        entry = next(e for e in entries.ENTRIES if e.label == label)
+        table = sections[entry.robot, name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
         header = next(line for line in table.splitlines() if line.startswith("| metric |"))
-        column = next(entries.column(key, reg) for lab, key, reg, _, _ in entries.ENTRIES if lab == label)
-        assert column in [c.strip() for c in header.strip("|").split("|")], (label, sim, name)
+        assert entries.column(entry.policy, entry.regulator) in [c.strip() for c in header.strip("|").split("|")], (
+            label, sim, name)
 
 
 def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys):
