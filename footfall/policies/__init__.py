@@ -11,7 +11,8 @@ BRUCE_POLICIES = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robus
 """The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground,
 on gap courses, and with growing pushes on rough ground (the last three beyond the paper), for
 the report's comparisons."""
-ROBOT_PAIRS: dict[str, dict[str, str]] = {"berkeley_humanoid": {"ls": "berkeley_humanoid_ls"}}
+ROBOT_PAIRS: dict[str, dict[str, str]] = {
+    "berkeley_humanoid": {"ls": "berkeley_humanoid_ls", "lipm": "berkeley_humanoid_lipm"}}
 """Another robot's pair, {robot: {planner: policy}}, each trained from scratch with the defaults."""
 PAPER_PAIR = {"ls": "ls", "lipm": "lipm"}
 """BRUCE's pair, the paper's."""
