@@ -117,6 +117,7 @@ class Source:
     def url(self, file: str) -> str:
         return "/".join(part.strip("/") for part in (self.base_url, self.commit, self.folder, file) if part)
 
+
 LIPM_HOLD_LATERAL_GAIN = -0.125
 """BRUCE's: its CoM swings over a narrow foot, so LIPM's hold steps beyond the anchor
 (docs/notes/2026-12-18-lipm-lateral-hold.md). A gain carries no size, so another robot's is not
