@@ -37,3 +37,11 @@ def bruce_ls(**fields) -> LSConfig:
 def bruce_lipm(**fields) -> LIPMConfig:
     """A LIPM config for BRUCE: the `fields` given, the rest BRUCE's."""
     return LIPMConfig(**fields).for_robot(load_robot("bruce"))
+
+
+@pytest.fixture
+def report_robots():
+    """The robots of the committed report's columns: rendering it reads each one's model."""
+    from footfall.policies import ROBOT_PAIRS
+
+    return [needs_robot(robot) for robot in ROBOT_PAIRS]

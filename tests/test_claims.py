@@ -117,7 +117,7 @@ def _slug(heading: str) -> str:
     return "".join(c for c in words.replace(" ", "-") if c.isalnum() or c in "-_")
 
 
-def test_the_claims_come_first_in_the_study_readme_and_in_the_report(tmp_path):
+def test_the_claims_come_first_in_the_study_readme_and_in_the_report(tmp_path, report_robots):
     from footfall.experiments.report import entries, markdown as report_markdown
     from footfall.experiments.study.config import config_from_data
     from footfall.experiments.study.markdown import render

@@ -212,7 +212,7 @@ def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
     assert np.isfinite(log.final_xy).all() and torch.isfinite(sim.state().base_pos).all()  # reset home
 
 
-def test_the_report_is_a_loop_over_the_experiments_sections():
+def test_the_report_is_a_loop_over_the_experiments_sections(report_robots):
     """Rendered from the committed report's own JSON: one section per experiment, in the
     experiments' order, a cell that is the JSON's number, and every policy it ran as a column of
     that experiment's table."""
@@ -250,7 +250,7 @@ def test_the_report_is_a_loop_over_the_experiments_sections():
             label, sim, name)
 
 
-def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys):
+def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys, report_robots):
     """report/README.md is what its JSON files render to (`footfall report --out report --render
     --force`), and `footfall report` refuses to write into it without --force."""
     from pathlib import Path

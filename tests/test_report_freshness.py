@@ -54,7 +54,7 @@ def test_the_legend_names_each_columns_policy_and_weights(tmp_path):
     assert "| ls_rough | LS trained on rough ground (-) | - |" in legend  # not run
 
 
-def test_a_stale_report_says_so_under_its_legend():
+def test_a_stale_report_says_so_under_its_legend(report_robots):
     from pathlib import Path
 
     report = Path(__file__).parent.parent / "report"
