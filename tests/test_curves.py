@@ -42,6 +42,13 @@ def test_the_lipm_figure_draws_lipms_bar_limit_and_not_lss(tmp_path):
     assert "\n" not in text and "velocity MAE LIPM 0.1 m/s" in text and "samples [M]" in text
 
 
+def test_another_robots_limits_are_its_scaled_ones_to_three_figures(tmp_path, berkeley):
+    ls = _run(tmp_path, "bh_ls", "berkeley_humanoid/ls_seed_1")
+    scaled = BAR_VELOCITY_MAE_MPS["ls"] * berkeley.scale.speed_ratio
+    assert _limits(draw_curves({"bh_ls": ls})) == [pytest.approx(scaled)]
+    assert f"velocity MAE LS {scaled:.3g} m/s" in caption({"bh_ls": ls}) and f"{scaled:.3g}" == "0.0521"
+
+
 def test_the_x_axis_is_samples_or_minutes_at_the_benched_rate(tmp_path):
     lipm = _run(tmp_path, "lipm_s0", "lipm")
     fig = draw_curves({"lipm_s0": lipm}, samples_per_s=8100.0)

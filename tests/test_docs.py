@@ -378,18 +378,48 @@ TIME_TO_WALK_RUNS = {"LS": ("checkpoints/study/ls/seed_0", "checkpoints/time_to_
                      "LIPM": tuple(f"checkpoints/time_to_walk/lipm/seed_{s}" for s in range(3))}
 
 
+def _first_passes(runs) -> list[float]:
+    """Each committed run's samples at its first walking-bar pass."""
+    from footfall.training.curves import first_bar_pass, read_progress
+
+    return [first_bar_pass(read_progress(ROOT / run))["samples"] for run in runs]
+
+
+def _assert_minutes_at_rate(samples: float, minutes: float, rate_ksps: float):
+    """minutes are samples at the rate as printed, to its 0.1k samples/s and to the minute's 0.1."""
+    rate = rate_ksps * 1e3
+    assert samples / (rate + 50) / 60 - 0.05 <= minutes <= samples / (rate - 50) / 60 + 0.05
+
+
 @pytest.mark.parametrize("planner", TIME_TO_WALK_RUNS)
 def test_the_readmes_time_to_walk_is_the_median_of_the_committed_runs(planner):
     """The README's samples, and minutes at its benched rate, are the committed runs' first passes."""
     import statistics
 
-    from footfall.training.curves import first_bar_pass, read_progress
-
-    samples = statistics.median(first_bar_pass(read_progress(ROOT / run))["samples"]
-                                for run in TIME_TO_WALK_RUNS[planner])
+    samples = statistics.median(_first_passes(TIME_TO_WALK_RUNS[planner]))
     text = README.read_text()
-    rate = float(re.search(r"minutes at ([\d.]+)k samples/s", text).group(1)) * 1e3
+    rate = float(re.search(r"minutes at ([\d.]+)k samples/s", text).group(1))
     row = re.search(rf"^\| {planner} \| ([\d.]+) M \| ([\d.]+) \|$", text, re.M)
     assert row and float(row.group(1)) == round(samples / 1e6, 2)
-    minutes = float(row.group(2))  # at the rate as printed, to its 0.1k samples/s
-    assert samples / (rate + 50) / 60 - 0.05 <= minutes <= samples / (rate - 50) / 60 + 0.05
+    _assert_minutes_at_rate(samples, float(row.group(2)), rate)
+
+
+BERKELEY_HUMANOID_RUNS = {planner: tuple(f"checkpoints/berkeley_humanoid/{planner.lower()}_seed_{s}" for s in range(3))
+                          for planner in ("LS", "LIPM")}
+
+
+@pytest.mark.parametrize("planner", BERKELEY_HUMANOID_RUNS)
+def test_the_readmes_berkeley_humanoid_time_to_walk_is_the_median_of_its_committed_runs(planner, berkeley):
+    """The Another robot section's median and range of seeds 0-2, and its minutes at the robot's
+    benched rate, are the committed runs' first passes (read against the robot's scaled bar)."""
+    import statistics
+
+    passes = _first_passes(BERKELEY_HUMANOID_RUNS[planner])
+    section = README.read_text().split("## Another robot", 1)[1].split("\n## ", 1)[0]
+    words = " ".join(section.split())  # the README wraps the lines
+    rate = float(re.search(r"at the ([\d.]+)k samples/s of `footfall bench --robot berkeley_humanoid", words).group(1))
+    said = re.search(rf"{planner}: ([\d.]+) M samples \(seeds 0-2: ([\d.]+)-([\d.]+) M\), ([\d.]+) min", words)
+    assert said, f"README.md's Another robot gives no median of {planner}'s three seeds"
+    median = statistics.median(passes)
+    assert [float(x) for x in said.groups()[:3]] == [round(x / 1e6, 2) for x in (median, min(passes), max(passes))]
+    _assert_minutes_at_rate(median, float(said.group(4)), rate)

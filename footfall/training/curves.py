@@ -21,7 +21,7 @@ PANELS = (
     ("mean_episode_length_s", "mean episode length [s]"),
     ("metrics/velocity_error_mps", "velocity error [m/s]"),
     ("metrics/footstep_error_m", "footstep error [m]"),
-    ("bar/velocity_mae_mps", "walking bar: v MAE at 0.5 m/s [m/s]"),
+    ("bar/velocity_mae_mps", "walking bar: velocity MAE [m/s]"),  # at the robot's bar speed
     ("bar/footstep_error_m", "walking bar: footstep error [m]"),
     ("bar/stand_drift_m", "walking bar: drift in place [m]"),
 )
@@ -119,7 +119,7 @@ def draw_curves(runs: dict[str, Run], samples_per_s: float | None = None):
     lines = limit_lines(runs)
     for ax, (key, title) in zip(axes, PANELS):
         drawn = [ax.axhline(limit, color="0.6", lw=0.8, ls=("-", "--")[k % 2],
-                            label=f"bar limit ({', '.join(planners)}): {limit:g}")
+                            label=f"bar limit ({', '.join(planners)}): {limit:.3g}")
                  for k, (limit, planners) in enumerate(sorted(lines.get(key, {}).items()))]
         if drawn:
             ax.legend(handles=drawn, fontsize=7, loc="upper right")
@@ -142,7 +142,7 @@ def plot_curves(runs: dict[str, Run], out: str | Path, samples_per_s: float | No
 def caption(runs: dict[str, Run], samples_per_s: float | None = None) -> str:
     """The figure's one-line caption, for the README it goes into."""
     xlabel, _ = x_axis(samples_per_s)
-    limits = "; ".join(f"{', '.join(planners)} {limit:g}" for key, by_limit in limit_lines(runs).items()
+    limits = "; ".join(f"{', '.join(planners)} {limit:.3g}" for key, by_limit in limit_lines(runs).items()
                        if key == "bar/velocity_mae_mps" for limit, planners in sorted(by_limit.items()))
     return (f"Training curves of {', '.join(runs)} against {xlabel}: dotted, each run's first walking-bar pass; "
             f"grey, the walking bar's limits" + (f" (velocity MAE {limits} m/s)" if limits else "") + ".")
