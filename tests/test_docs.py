@@ -417,8 +417,9 @@ def test_the_readmes_berkeley_humanoid_time_to_walk_is_the_median_of_its_committ
     passes = _first_passes(BERKELEY_HUMANOID_RUNS[planner])
     section = README.read_text().split("## Another robot", 1)[1].split("\n## ", 1)[0]
     words = " ".join(section.split())  # the README wraps the lines
+    assert "median (range) of seeds 0-2" in words
     rate = float(re.search(r"at the ([\d.]+)k samples/s of `footfall bench --robot berkeley_humanoid", words).group(1))
-    said = re.search(rf"{planner}: ([\d.]+) M samples \(seeds 0-2: ([\d.]+)-([\d.]+) M\), ([\d.]+) min", words)
+    said = re.search(rf"{planner} ([\d.]+) M samples \(([\d.]+)-([\d.]+) M\), ([\d.]+) min", words)
     assert said, f"README.md's Another robot gives no median of {planner}'s three seeds"
     median = statistics.median(passes)
     assert [float(x) for x in said.groups()[:3]] == [round(x / 1e6, 2) for x in (median, min(passes), max(passes))]
