@@ -158,11 +158,11 @@ def _study_section(study: dict | None) -> list[str]:
     seeds = len(next(iter(configs.values()))["seeds"])
     return ["## Seeds and intervals (`footfall study`)", "",
             f"{', '.join(configs)}: {seeds} seeds each, {study['iterations']} iterations from scratch, "
-            f"evaluated in {study['sim']}, at commit {study['git_commit']}. Every metric with its 95 % interval over "
-            "the seeds (Wilson for proportions, Student's t on the log for positive quantities), the answers to "
-            "the paper's questions and every other pair: [study/README.md](study/README.md); every seed's "
-            "numbers: [study/study.json](study/study.json). A direction is stated only where two intervals "
-            "separate:", "",
+            f"evaluated in {study['sim']}, all trained and evaluated with the code of {study['git_commit']}. "
+            "Every metric with its 95 % interval over the seeds (Wilson for proportions, Student's t on the log "
+            "for positive quantities), the answers to the paper's questions and every other pair: "
+            "[study/README.md](study/README.md); every seed's numbers: [study/study.json](study/study.json). A "
+            "direction is stated only where two intervals separate:", "",
             *answers(study), "",
             single_seed, ""]
 
