@@ -169,9 +169,7 @@ def test_a_save_removes_the_temporary_files_of_killed_saves(trained):
 
 
 def test_walking_bar_verdicts_on_a_hand_made_report():
-    from footfall.evaluation.walking_bar import COMMANDS, walking_bar
-
-    from footfall.evaluation.walking_bar import bar_commands
+    from footfall.evaluation.walking_bar import COMMANDS, bar_commands, walking_bar
     from footfall.robot.scaling import Scale
 
     def row(command, **kw):
