@@ -4,15 +4,15 @@ BRUCE's numbers), the trials it needs, the summary metrics, its figure and its r
 `run.py` runs one, `report/` all of them; the walking bar (evaluation/walking_bar.py) uses the same
 engine and metrics."""
 
-from footfall.experiments import cot, duration, gaps, plan, push, rough, steps, stones, tiles, turn, velocity
+from footfall.experiments import cot, duration, gaps, goal, plan, push, rough, steps, stones, tiles, turn, velocity
 from footfall.robot.scaling import for_robot, scaled_values
 from footfall.robot.spec import RobotSpec
 
 EXPERIMENTS = {m.NAME: m for m in (velocity, steps, duration, cot, push, rough, gaps, tiles)}
 """The paper's, each a section of the report."""
-EVALUATIONS = {**EXPERIMENTS, **{m.NAME: m for m in (plan, stones, turn)}}
+EVALUATIONS = {**EXPERIMENTS, **{m.NAME: m for m in (plan, stones, turn, goal)}}
 """What `footfall eval` runs: the paper's experiments and, beyond the paper, walking a footstep plan,
-stepping stones on a plan and turning at commanded yaw rates (not in the report or the study)."""
+stepping stones on a plan, turning at commanded yaw rates and walking to a goal (not in the study)."""
 
 
 def protocol_for(name: str, robot: RobotSpec, cfg=None, quick: bool = False):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -75,6 +77,9 @@ class RewardParams(FromRobot):
     """The contact-schedule reward scales with 3 exp(-(d / scale) / sigma) of the stance foot's
     distance d to its target. The baseline's 1 m leaves 0.67 of the reward for a 10 cm miss; at
     0.25 m (BRUCE's steps are a quarter of the MIT Humanoid's) 0.20."""
+    heading_error_scale_rad: float = math.pi / 2
+    """base_heading rewards exp(-(|e| / scale) / sigma) of the heading error e (the baseline's pi / 2:
+    0.47 of the reward left at a 0.3 rad lag)."""
     smoothness_period_s: float = 0.1
     """Both action-smoothness terms divide the squared set-point differences by this period squared:
     the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
@@ -217,6 +222,11 @@ class TaskConfig:
     planned for it: step lengths, widths and headings that change step by step within the planner's
     reach, as a footstep plan's do (the footstep-plan policy trains on them). 0 keeps each command
     for command_resample_s, and draws nothing."""
+    heading_jump_rad: float = 0.0
+    """With turning trained and commands drawn at touchdowns, each such draw also turns the heading
+    command by U(-j, j) rad: the robot is then told to face a heading it does not face, as a plan's
+    last footsteps and a goal's heading tell it, and learns to turn to it at a zero yaw rate. 0 draws
+    nothing."""
     zero_yaw_rate_prob: float = 0.25
     """With turning trained (`--controller.ranges.yaw-rate-radps`), the share of commands with no
     turn; the rest draw a yaw rate, also at a zero linear command (turning in place)."""
@@ -250,7 +260,8 @@ class TaskConfig:
 
     DOMAINS: ClassVar = {
         "num_envs": (at_least(1),), "episode_length_s": (POSITIVE,), "command_resample_s": (POSITIVE,),
-        "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "zero_yaw_rate_prob": (FRACTION,), "step_command_resample_prob": (FRACTION,), "num_threads": (NON_NEGATIVE,),
+        "zero_command_prob": (FRACTION,), "forward_only_prob": (FRACTION,), "zero_yaw_rate_prob": (FRACTION,), "step_command_resample_prob": (FRACTION,),
+        "heading_jump_rad": (within(0.0, math.pi),), "num_threads": (NON_NEGATIVE,),
     }
     HELP: ClassVar = {"robot": "NAME|PATH: a shipped robot (bruce) or a robot.toml or its folder (docs/robots.md)"}
 
@@ -314,6 +325,10 @@ class TaskConfig:
         if task.controller.ranges.turning and self.planner == "lipm":
             raise ConfigError("--controller.ranges.yaw-rate-radps", self.controller.ranges.yaw_rate_radps,
                               "must be 0 0 with --planner lipm (LIPM plans no turns, as in the paper)")
+        if self.heading_jump_rad > 0 and not (task.controller.ranges.turning and self.step_command_resample_prob > 0):
+            raise ConfigError("--heading-jump-rad", self.heading_jump_rad,
+                              "turns the heading at the commands drawn at touchdowns: it needs "
+                              "--controller.ranges.yaw-rate-radps and --step-command-resample-prob above 0")
         if self.backend not in ("mujoco", "warp"):
             raise ConfigError("--backend", self.backend, "must be mujoco or warp")
         if not (self.device == "cpu" or self.device == "cuda" or

@@ -241,6 +241,9 @@ class WalkingEnv:
         ids = torch.nonzero(touchdown & (draw < self.cfg.step_command_resample_prob)).squeeze(-1)
         if len(ids):
             self._sample_commands(ids)
+            if self.cfg.heading_jump_rad > 0:
+                j = self.cfg.heading_jump_rad
+                self.ctrl.heading[ids] += self._uniform((-j, j), len(ids))
             self.ctrl.replan(ids, state)
 
     def _reset(self, ids: Tensor) -> None:

@@ -109,7 +109,7 @@ def base_tilting(r: RewardInputs) -> Tensor:
 def base_heading(r: RewardInputs) -> Tensor:
     # We command a heading (zero yaw rate) instead of facing the velocity direction as the baseline.
     err = wrap_angle(r.ctrl.heading - yaw_of(r.state.base_quat)).abs()
-    return _neg_exp(err, math.pi / 2)
+    return _neg_exp(err, r.params.heading_error_scale_rad)
 
 
 def velocity_tracking(r: RewardInputs) -> Tensor:

@@ -5,7 +5,8 @@ Ctrl-C), `progress.jsonl` (one line of figures per iteration, for plots) and `tb
 
 `init_from` starts a new run from another run's networks and optimiser (fine-tuning, e.g. a LIPM
 policy from a walking LS policy). Its counters start at zero and the parent's are kept in
-`meta["init_from"]`, so a policy's full training cost stays on record.
+`meta["init_from"]`, so a policy's full training cost stays on record; a command the parent was
+never given starts with its own normaliser statistics (training/fine_tune.py).
 
 Time-to-walk is measured by the trainer itself: every `check_every` iterations the current policy
 walks the walking bar (`footfall check`'s commands and criteria) and its figures go to the progress
@@ -45,6 +46,7 @@ from footfall.robot.spec import load_robot
 from footfall.task.config import TaskConfig
 from footfall.task.env import WalkingEnv
 from footfall.training.distributed import SINGLE, Rank, broadcast_flag, threads_per_process
+from footfall.training.fine_tune import fit_normaliser_to_new_commands
 from footfall.training.ppo_config import PPOConfig
 from footfall.training.run_files import CHECKPOINT, is_lean
 from footfall.training.precision import choose_precision
@@ -220,12 +222,13 @@ class Trainer:
             if "init_from" in loaded["meta"]:
                 self.meta["init_from"] = loaded["meta"]["init_from"]
         if parent is not None:
+            widened = fit_normaliser_to_new_commands(parent, task)
             self.alg.load(parent, None, True)
             pm = parent["meta"]
             self.meta["init_from"] = {"path": str(init_from), "planner": PolicyMeta.read(pm).planner,
                                       "command": pm.get("command", ""),
                                       **{k: pm[k] for k in ("iterations", "samples", "wall_clock_s")},
-                                      "init_from": pm.get("init_from")}
+                                      "init_from": pm.get("init_from"), "new_commands": widened}
         if start is not None and "walking_bar" in start["meta"]:
             self._walks()  # a resumed run, or a fine-tune of a gait that walks, refines it from here
         if rank.world_size > 1:
