@@ -101,14 +101,27 @@ def test_the_claims_table_has_a_row_per_claim_with_the_papers_figures_and_both_p
     assert "verdict, as the paper runs them" not in "\n".join(claims_table(without_paper_pair, tmp_path))
 
 
-def test_the_summary_is_five_lines_naming_each_pairs_verdicts():
+def test_the_summary_is_six_lines_naming_each_pairs_verdicts():
     lines = claims_summary(study())
-    assert len(lines) == 5
+    assert len(lines) == 6
     assert lines[1].startswith("- as the paper runs them (ls_paper against lipm_paper): of 10 claims, holds on 2 "
                                "(velocity MAE, velocity std), reversed on 1 (push at 7 N s), undecided at 3 seeds on 1 "
                                "(push at 5 N s), does not hold on 1 (step-duration range), not comparable on 5 (")
     assert "equivalent on 1 (push at 5 N s)" in lines[2]
     assert "gap width (the paper gives no LIPM figure)" in lines[3]
+
+
+def test_the_paper_figures_lie_in_or_out_of_each_configurations_own_interval():
+    """ls_paper's velocity std 0.0110 [0.0087, 0.0138] excludes the paper's 0.0141; its velocity MAE's
+    interval holds the paper's; a claim the paper states as a multiple (rough ground) takes no part."""
+    line = claims_markdown.paper_figures_line(study())
+    ls, lipm = line.split("; for LIPM")
+    assert "for LS (ls_paper) on 2 of 5 (velocity MAE, push at 5 N s)" in ls
+    assert "velocity std (0.0110 [0.0087, 0.0138] against 0.0141)" in ls
+    assert "(lipm_paper) on 3 of 5 (velocity MAE, step-duration range, push at 5 N s)" in lipm
+    assert "rough" not in line
+    assert claims_summary(study())[4] == ("- our absolute figures: " + claims_markdown.paper_figures_line(
+        study(), values=False)[0].lower() + claims_markdown.paper_figures_line(study(), values=False)[1:-1] + ";")
 
 
 def test_a_diagnosis_is_linked_relative_to_the_readme(monkeypatch):

@@ -8,7 +8,7 @@ import pytest
 from footfall.robot.spec import load_robot
 from footfall.experiments import cot, duration, gaps, push, rough, steps, tiles, velocity
 from footfall.evaluation import trials as trials_module
-from footfall.experiments import EXPERIMENTS, protocol_for
+from footfall.experiments import BEYOND_PAPER, EVALUATIONS, EXPERIMENTS, goal, protocol_for, stones, turn
 from footfall.experiments.run import run_experiment
 from footfall.evaluation.metrics import (cost_of_transport, impulses_in_disk, joint_energy,
                                           success_rate, velocity_tracking)
@@ -212,6 +212,59 @@ def test_a_simulation_that_goes_non_finite_is_a_failed_trial_in_pybullet():
     assert np.isfinite(log.final_xy).all() and torch.isfinite(sim.state().base_pos).all()  # reset home
 
 
+BEYOND_HEADING = "## Beyond the paper: footsteps as the command"
+
+
+def _title(name: str) -> str:
+    return EVALUATIONS[name].report_section(protocol_for(name, BRUCE)).title
+
+
+def _report_sections(text: str) -> dict[tuple[str, str], str]:
+    """The README's text of each (robot, experiment): BRUCE's sections of the paper's experiments in
+    their order, then those beyond the paper under their heading (where any ran), then each other
+    robot's subsections."""
+    from footfall.experiments.report import entries
+
+    robots = {robot: text.index(f"## Another robot: {robot}") for robot in entries.robots_of()[1:]}
+    end = min(robots.values(), default=len(text))
+    positions = [text.index(f"\n## {_title(n)}\n") for n in EXPERIMENTS]
+    assert positions == sorted(positions)
+    beyond = text.find(BEYOND_HEADING)
+    sections = {(BRUCE.name, n): text[p:q] for n, p, q in
+                zip(EXPERIMENTS, positions, positions[1:] + [beyond if beyond >= 0 else end])}
+    if beyond >= 0:
+        starts = [text.index(f"\n### {_title(n)}\n", beyond) for n in BEYOND_PAPER]
+        assert positions[-1] < beyond < starts[0] and starts == sorted(starts) and starts[-1] < end
+        sections |= {(BRUCE.name, n): text[p:q] for n, p, q in zip(BEYOND_PAPER, starts, starts[1:] + [end])}
+    for robot, start in robots.items():  # another robot's section: a subsection per experiment it runs
+        part = text[start:]
+        starts = [part.index(f"### {_title(n)}") for n in entries.ROBOT_EXPERIMENTS]
+        sections |= {(robot, n): part[p:q] for n, p, q in zip(entries.ROBOT_EXPERIMENTS, starts, starts[1:] + [None])}
+    return sections
+
+
+def _assert_every_run_is_a_column(runs: dict, text: str) -> None:
+    """Every policy the report ran shows in that experiment's table of that simulator."""
+    from footfall.experiments.report import entries
+
+    sections = _report_sections(text)
+    for label, sim, name in runs:
+        if not EVALUATIONS[name].report_section(protocol_for(name, BRUCE)).rows:
+            continue
+        entry = next(e for e in entries.ENTRIES if e.label == label)
+        assert entries.column(entry.policy, entry.regulator) in _header(sections[entry.robot, name], sim), (
+            label, sim, name)
+
+
+def _header(section: str, sim: str) -> list[str]:
+    """The columns of a section's table of that simulator."""
+    from footfall.experiments.report.entries import SIM_NAMES
+
+    table = section.split(f"\n{SIM_NAMES[sim]}:\n")[1]
+    return [c.strip() for c in next(line for line in table.splitlines() if line.startswith("| metric |")).strip(
+        "|").split("|")]
+
+
 def test_the_report_is_a_loop_over_the_experiments_sections(report_robots):
     """Rendered from the committed report's own JSON: one section per experiment, in the
     experiments' order, a cell that is the JSON's number, and every policy it ran as a column of
@@ -225,29 +278,12 @@ def test_the_report_is_a_loop_over_the_experiments_sections(report_robots):
     runs = entries.read_runs(root)
     assert runs, "the committed report's JSON files"
     text = markdown.render_markdown(runs, False, 60.0, root)
-    titles = [EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)).title for n in EXPERIMENTS]
-    assert all(isinstance(EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)), Section) for n in EXPERIMENTS)
-    positions = [text.index(f"## {t}") for t in titles]
-    assert positions == sorted(positions)
+    assert all(isinstance(EVALUATIONS[n].report_section(protocol_for(n, BRUCE)), Section)
+               for n in (*EXPERIMENTS, *BEYOND_PAPER))
+    velocity_rows = _report_sections(text)[BRUCE.name, "velocity"]
     mae = runs[("LS", "pybullet", "velocity")]["summary"]["mae_mps"]
-    velocity_rows = text[positions[0]:positions[1]]
     assert "| MAE [m/s] | " in velocity_rows and f"{mae:.4f}" in velocity_rows.split("| MAE [m/s] |")[1].split("\n")[0]
-    robots = {robot: text.index(f"## Another robot: {robot}") for robot in entries.robots_of()[1:]}
-    ends = positions[1:] + [min(robots.values(), default=len(text))]
-    sections = {(BRUCE.name, n): text[p:q] for n, p, q in zip(EXPERIMENTS, positions, ends)}
-    for robot, start in robots.items():  # another robot's section: a subsection per experiment it runs
-        part = text[start:]
-        starts = [part.index(f"### {EXPERIMENTS[n].report_section(protocol_for(n, BRUCE)).title}")
-                  for n in entries.ROBOT_EXPERIMENTS]
-        sections |= {(robot, n): part[p:q] for n, p, q in zip(entries.ROBOT_EXPERIMENTS, starts, starts[1:] + [None])}
-    for label, sim, name in runs:  # every policy the report ran shows in that experiment's table of that simulator
-        if not EXPERIMENTS[name].report_section(protocol_for(name, BRUCE)).rows:
-            continue
-        entry = next(e for e in entries.ENTRIES if e.label == label)
-        table = sections[entry.robot, name].split(f"\n{entries.SIM_NAMES[sim]}:\n")[1]
-        header = next(line for line in table.splitlines() if line.startswith("| metric |"))
-        assert entries.column(entry.policy, entry.regulator) in [c.strip() for c in header.strip("|").split("|")], (
-            label, sim, name)
+    _assert_every_run_is_a_column(runs, text)
 
 
 def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys, report_robots):
@@ -269,6 +305,149 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
     assert report_runs.committed_report(root)
     assert main(["report", "--out", str(root), "--render"]) == 2
     assert "holds a committed report" in capsys.readouterr().err
+
+
+PLANS = "LS trained on footstep plans"
+
+
+def _beyond_paper_summary(name: str, cfg, skill: float, trained: tuple[float, float]) -> dict:
+    """A made-up summary of an experiment beyond the paper, from its own summarize where that needs
+    no simulator: a policy that turns `skill` of the commanded yaw rate (falling at the fastest where
+    skill < 0.6), stops 1 - skill m off each goal, and passes stones with gaps up to 10 skill cm."""
+    if name == "turn":
+        t = np.arange(int(cfg.seconds / 0.02) + 1) * 0.02
+        results = {turn._key(o): [{"fell": skill < 0.6 and abs(o) >= 1.0, "fall_time_s": 1.0, "dt_s": 0.02,
+                                   "base_yaw_rad": np.angle(np.exp(1j * skill * o * t)).tolist()}
+                                  for _ in cfg.speeds_mps] for o in cfg.omegas_radps}
+        return turn.summarize(cfg, results, BRUCE, {"yaw_rate_radps": trained})
+    if name == "goal":
+        e = 1.0 - skill
+        results = {goal._key(g): [{"fell": False, "fall_time_s": None, "touchdown_yaw_rad": [[g[2], g[2]]] * 2,
+                                   "touchdowns": [[foot, g[0] + e, g[1], g[0], g[1]] for foot in (0, 1)]}]
+                   for g in goal.goals(cfg)}
+        return goal.summarize(cfg, results, BRUCE)
+    cells = [{"gap_m": g, "size_m": z, "trials": cfg.trials, "success_rate": float(g <= 0.1 * skill), "fell": 0,
+              "centre_error_mean_m": 0.02} for z in cfg.sizes_m for g in cfg.gaps_m]  # stones.summarize's
+    return {"per_cell": cells, "success_rate": float(np.mean([c["success_rate"] for c in cells])),
+            "widest_gap_by_size": [{"size_m": z, "widest_gap_m": stones.widest_passed(cells, z, 0.5)}
+                                   for z in cfg.sizes_m]}
+
+
+def _report_with_beyond_paper(out) -> dict:
+    """A finished report folder: copies of the committed report's JSON files, ls_plans' velocity and
+    steps as copies of ls's, and made-up runs of the experiments beyond the paper for ls and
+    ls_plans in both simulators. Returns their summaries, keyed (label, sim, experiment)."""
+    import dataclasses
+    import shutil
+    from pathlib import Path
+
+    from footfall.experiments.report.entries import SIMS, dir_name
+    from footfall.experiments.report.freshness import SHIPPED_DIR, file_sha256
+
+    root = Path(__file__).parent.parent / "report"
+    for path in root.glob("*/*.json"):
+        (out / path.parent.name).mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, out / path.parent.name / path.name)
+    made = {}
+    for sim in SIMS:
+        ls = {name: json.loads((root / dir_name("ls", False, sim) / f"{name}.json").read_text())
+              for name in ("velocity", "steps")}
+        (out / dir_name("ls_plans", False, sim)).mkdir(exist_ok=True)
+        for name, data in ls.items():
+            (out / dir_name("ls_plans", False, sim) / f"{name}.json").write_text(json.dumps(
+                {**data, "policy": "ls_plans", "policy_sha256": file_sha256(SHIPPED_DIR / "ls_plans" / "policy.pt")}))
+        for label, policy, skill, trained in (("LS", "ls", 0.5, (0.0, 0.0)), (PLANS, "ls_plans", 0.9, (-1.5, 1.5))):
+            skill += 0.05 * (sim == "mujoco")
+            for name in BEYOND_PAPER:
+                cfg = protocol_for(name, BRUCE)
+                made[(label, sim, name)] = _beyond_paper_summary(name, cfg, skill, trained)
+                data = {**{k: ls["velocity"][k] for k in ("robot", "git_commit", "policy_meta", "control_dt_s")},
+                        "experiment": name, "policy": policy, "sim": sim, "interrupted": False, "wall_clock_s": 1.0,
+                        "policy_sha256": file_sha256(SHIPPED_DIR / policy / "policy.pt"),
+                        "protocol": dataclasses.asdict(cfg), "summary": made[(label, sim, name)]}
+                if name == "turn":
+                    data["trained_ranges"] = {"yaw_rate_radps": trained}
+                (out / dir_name(policy, False, sim) / f"{name}.json").write_text(json.dumps(data))
+    return made
+
+
+def test_the_report_shows_the_experiments_beyond_the_paper_for_ls_and_ls_plans(tmp_path, report_robots):
+    """After the paper's experiments, under their heading: a section each for ls and ls_plans in both
+    simulators, side by side in the figures, without a paper column (the paper has no figures);
+    the paper's claims and our numbers beside the paper's read as they did without them."""
+    from footfall.experiments.report import markdown, runs as report_runs
+
+    made = _report_with_beyond_paper(tmp_path)
+    runs = report_runs.stored_runs(tmp_path)
+    text = markdown.render_markdown(runs, report_runs.ran_quick(runs), 60.0, tmp_path)
+    _assert_every_run_is_a_column(runs, text)
+    sections = _report_sections(text)
+    lead = text.split(BEYOND_HEADING)[1].split("\n### ")[0]
+    assert "`ls` never trained on turns or plans" in lead and "yaw rates -1.5 to 1.5 rad/s" in lead
+    for name in BEYOND_PAPER:
+        section = sections[BRUCE.name, name]
+        assert all(_header(section, sim) == ["metric", "ls", "ls_plans"] for sim in ("pybullet", "mujoco")), name
+        assert f"![LS, PyBullet](ls_pybullet/{name}.png) ![{PLANS}, PyBullet](ls_plans_pybullet/{name}.png)" in section
+    v = protocol_for("turn", BRUCE).speeds_mps[-1]
+    metric = f"mean yaw-rate error at {v:g} m/s [rad/s]"
+    row = next(line for line in sections[BRUCE.name, "turn"].split("\nMuJoCo:\n")[1].splitlines()
+               if line.startswith(f"| {metric} |"))
+    errors = [next(r for r in made[(label, "mujoco", "turn")]["per_speed"] if r["speed_mps"] == v)["mean_error_radps"]
+              for label in ("LS", PLANS)]
+    assert errors[0] != errors[1] and row == f"| {metric} | {errors[0]:.3f} | {errors[1]:.3f} |"
+    without = {k: d for k, d in runs.items() if k[0] != PLANS and k[2] not in BEYOND_PAPER}
+    before = markdown.render_markdown(without, report_runs.ran_quick(without), 60.0, tmp_path)
+
+    def papers_part(t):
+        return t.split("## This report")[0], t.split("## Our numbers")[1].split(f"\n## {_title('velocity')}\n")[0]
+    assert BEYOND_HEADING not in before and papers_part(text) == papers_part(before)
+
+
+def test_an_experiment_beyond_the_paper_without_its_finished_json_is_named(tmp_path):
+    import re
+
+    from footfall.errors import UsageError
+    from footfall.experiments.report.runs import stored_runs
+
+    _report_with_beyond_paper(tmp_path)
+    (tmp_path / "ls_plans_mujoco" / "goal.json").unlink()
+    unfinished = tmp_path / "ls_pybullet" / "turn.json"
+    unfinished.write_text(json.dumps({**json.loads(unfinished.read_text()), "summary": None}))
+    with pytest.raises(UsageError, match=re.escape(f"2 experiments have no finished JSON (first: {unfinished})")):
+        stored_runs(tmp_path)
+
+
+def test_a_report_of_quick_protocols_beyond_the_paper_ran_quick():
+    import dataclasses
+
+    from footfall.experiments.report.runs import ran_quick
+
+    def run(name, quick):
+        return {"protocol": json.loads(json.dumps(dataclasses.asdict(protocol_for(name, BRUCE, quick=quick))))}
+    assert ran_quick({("LS", "pybullet", name): run(name, True) for name in ("velocity", *BEYOND_PAPER)})
+    assert not ran_quick({("LS", "pybullet", "velocity"): run("velocity", True),
+                          ("LS", "mujoco", "turn"): run("turn", False)})
+
+
+def test_the_report_runs_the_experiments_beyond_the_paper_for_ls_and_ls_plans(tmp_path, monkeypatch, report_robots):
+    """`footfall report` runs stones, turn and goal with their protocols for ls and ls_plans in both
+    simulators, into their columns' folders, and for no other column."""
+    from pathlib import Path
+
+    from footfall.experiments.report import runs as report_runs
+
+    ran = []
+
+    def run_experiment(name, policy, sim, cfg, out_dir, *args, **kwargs):
+        ran.append((name, policy, sim, cfg, Path(out_dir).name))
+        return {"interrupted": False}
+    monkeypatch.setattr(report_runs, "run_experiment", run_experiment)
+    monkeypatch.setattr(report_runs, "_write", lambda out, *args: out / "README.md")
+    report_runs.run_report(tmp_path, quick=True, log=lambda *args: None)
+    beyond = [(name, policy, sim, folder) for name, policy, sim, _, folder in ran if name in BEYOND_PAPER]
+    assert beyond == [(name, policy, sim, f"{policy}_{sim}") for policy in ("ls", "ls_plans")
+                      for sim in ("pybullet", "mujoco") for name in BEYOND_PAPER]
+    assert all(cfg == protocol_for(name, BRUCE, quick=True) for name, _, _, cfg, _ in ran if name in BEYOND_PAPER)
 
 
 def test_the_electrical_cost_grows_linearly_with_the_assumed_winding_resistance():

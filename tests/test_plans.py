@@ -226,21 +226,44 @@ def test_the_commands_reproduce_each_footstep_through_the_ls_reading(plan, turni
     commanded zero velocity."""
     check_feasible(plan, BRUCE, RANGES)
     start = (0.3, -0.2, -0.4)
-    planner = PlanPlanner(plan, BRUCE, 1, turning=turning)
+    planner = PlanPlanner(plan, BRUCE, 1, yaw_rate_radps=(-1.5, 1.5) if turning else None)
     ls = LinearStepPlanner(LSConfig(regulator=False, hold_position=False).for_robot(BRUCE))
     stance = planner.plan(_inputs(True, 0, [0], [_world(start, (0.0, -0.07, 0.0))[:2]], torch.tensor([start[2]])))
-    vel, t_d, heading, _ = planner.commands(torch.tensor([0]), torch.tensor([0]))
+    vel, t_d, heading, _ = planner.commands(torch.tensor([0]), torch.tensor([0]), stance[:, :2], stance[:, 2])
     assert vel.abs().max() == 0 and float(t_d) == pytest.approx(plan.step_duration_s)
     for k in range(1, len(plan.footsteps) + 1):
         swing_left = k % 2 == 0
-        commands = planner.commands(torch.tensor([0]), torch.tensor([k]))
+        # the stance foot and the base where the plan put them
+        commands = planner.commands(torch.tensor([0]), torch.tensor([k]), stance[:, :2], stance[:, 2])
         assert float(commands[1]) == pytest.approx(plan.swing_duration_s(k - 1))
         target = planner.plan(_inputs(swing_left, k, [0], [(0.0, 0.0)], torch.zeros(1)))
         by_ls = ls.plan(_inputs(swing_left, k, [0], stance[:, :2].tolist(), None, commands))
         np.testing.assert_allclose(by_ls.numpy(), target.numpy(), atol=2e-6)
         stance = target
-    vel, _, _, _ = planner.commands(torch.tensor([0]), torch.tensor([len(plan.footsteps) + 1]))
+    vel, _, _, _ = planner.commands(torch.tensor([0]), torch.tensor([len(plan.footsteps) + 1]), stance[:, :2],
+                                    stance[:, 2])
     assert vel.abs().max() == 0
+
+
+def test_the_commands_start_from_where_the_stance_foot_landed_and_catch_up_a_lagging_turn():
+    """A stance foot 3 cm short of its footstep: the next swing's v_x is 0.03 / T_d larger, as LS
+    plans from the stance foot; a base 0.1 rad behind the stance footstep's heading: the yaw rate
+    turns it to the next footstep's heading by touchdown, within the trained range."""
+    plan = plan_builder.turn_in_place(BRUCE, math.pi / 2, footsteps=10)  # 10 deg a footstep: 0.7 rad/s
+    planner = PlanPlanner(plan, BRUCE, 1, yaw_rate_radps=(-1.5, 1.5))
+    planner.plan(_inputs(True, 0, [0], [(0.0, -0.07)], torch.zeros(1)))  # the start frame
+    first = planner.plan(_inputs(False, 1, [0], [(0.0, 0.0)], torch.zeros(1)))  # footsteps[0], the right foot
+    ids, k = torch.tensor([0]), torch.tensor([2])  # the swing onto footsteps[1], the right foot in stance
+    planned = planner.commands(ids, k, first[:, :2], first[:, 2])
+    heading_frame = torch.tensor([[math.cos(first[0, 2]), math.sin(first[0, 2])]], dtype=torch.float64)
+    short = planner.commands(ids, k, first[:, :2] - 0.03 * heading_frame, first[:, 2])
+    # footsteps[1]'s heading frame is turned by a step more, hence the cosine
+    turn = plan.footsteps[1].yaw_rad - plan.footsteps[0].yaw_rad
+    assert float(short[0][0, 0] - planned[0][0, 0]) == pytest.approx(0.03 * math.cos(turn) / 0.25, abs=1e-6)
+    lagging = planner.commands(ids, k, first[:, :2], first[:, 2] - 0.1)
+    assert float(lagging[2]) == pytest.approx(float(first[0, 2]) - 0.1, abs=1e-6)  # from the base's heading
+    assert float(lagging[3]) == pytest.approx(float(planned[3]) + 0.1 / 0.25, abs=1e-5)
+    assert float(planner.commands(ids, k, first[:, :2], first[:, 2] - 1.0)[3]) == pytest.approx(1.5)  # the range's
 
 
 def test_the_commands_are_the_ls_reading_of_a_regular_straight_plan():

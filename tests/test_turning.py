@@ -185,3 +185,59 @@ def test_a_policy_trained_to_turn_loads_with_its_yaw_rate_range(tmp_path):
     check_commands(policy, torch.zeros(1, 2), torch.tensor([0.25]), torch.tensor([1.2]))
     with pytest.raises(Exception, match="outside the trained range"):
         check_commands(policy, torch.zeros(1, 2), torch.tensor([0.25]), torch.tensor([1.6]))
+
+
+def test_a_heading_jump_turns_the_heading_command_within_j_at_the_draws_at_touchdowns_only():
+    """--heading-jump-rad: the robot is told to face a heading it does not face, and the swing that
+    starts is planned in that heading's frame."""
+    from footfall.task.env import WalkingEnv
+
+    turning = ControllerConfig(ranges=CommandRanges(yaw_rate_radps=(-1.0, 1.0)))
+    env = WalkingEnv(TaskConfig(planner="ls", controller=turning, num_envs=16, num_threads=1, seed=5,
+                                step_command_resample_prob=1.0, heading_jump_rad=0.4, start_at_command=False))
+    ctrl, jumps = env.ctrl, []
+    for _ in range(20):
+        before, rate = ctrl.heading.clone(), ctrl.yaw_rate.clone()
+        _, _, done, _ = env.step(torch.zeros(16, BRUCE.num_joints))
+        # what the heading does besides integrating the yaw rate it had
+        step = torch.remainder(ctrl.heading - before - rate * ctrl.cfg.control_dt_s + math.pi, 2 * math.pi) - math.pi
+        jumps += step[~done].abs().tolist()
+    jumped = [j for j in jumps if j > 1e-5]
+    assert jumped and max(jumped) <= 0.4 + 1.1 * ctrl.cfg.control_dt_s  # and the new yaw rate's first period
+    assert len(jumped) >= 16
+
+
+def test_a_heading_jump_needs_turning_and_draws_at_touchdowns():
+    turning = ControllerConfig(ranges=CommandRanges(yaw_rate_radps=(-1.0, 1.0)))
+    with pytest.raises(ConfigError, match="--heading-jump-rad"):
+        TaskConfig(planner="ls", controller=turning, heading_jump_rad=0.3).validate()
+    with pytest.raises(ConfigError, match="--heading-jump-rad"):
+        TaskConfig(planner="ls", step_command_resample_prob=0.3, heading_jump_rad=0.3).validate()
+    TaskConfig(planner="ls", controller=turning, step_command_resample_prob=0.3, heading_jump_rad=0.3).validate()
+
+
+def test_a_fine_tune_onto_turning_starts_the_yaw_rate_input_at_the_new_commands_spread():
+    """A parent never commanded a yaw rate: its normaliser's std there is the noise's (0.1 / sqrt(3));
+    the fine-tune's starts at a uniform draw's over the new range, and nothing else changes."""
+    from footfall.controller.observations import obs_dim, terms
+    from footfall.training.fine_tune import fit_normaliser_to_new_commands
+    from footfall.training.train import policy_meta
+    from footfall.training.ppo_config import PPOConfig
+
+    n = obs_dim(BRUCE.num_joints)
+    stats = {"obs_normalizer._mean": torch.zeros(1, n), "obs_normalizer._var": torch.full((1, n), 0.0033),
+             "obs_normalizer._std": torch.full((1, n), 0.0577)}
+    parent = {"meta": policy_meta(TaskConfig(planner="ls"), PPOConfig()),
+              "actor_state_dict": {k: v.clone() for k, v in stats.items()},
+              "critic_state_dict": {k: v.clone() for k, v in stats.items()}}
+    turning = TaskConfig(planner="ls", controller=ControllerConfig(ranges=CommandRanges(yaw_rate_radps=(-1.5, 1.5))))
+    assert fit_normaliser_to_new_commands(parent, turning) == ["yaw_rate_radps"]
+    names = [t.name for t in terms(BRUCE.num_joints) for _ in range(t.dim)]
+    yaw = [i for i, name in enumerate(names) if name == "velocity_command"][2]
+    for key in ("actor_state_dict", "critic_state_dict"):
+        std = parent[key]["obs_normalizer._std"][0]
+        assert std[yaw].item() == pytest.approx(3.0 / math.sqrt(12))
+        assert parent[key]["obs_normalizer._var"][0, yaw].item() == pytest.approx(0.75)
+        assert torch.equal(torch.cat([std[:yaw], std[yaw + 1:]]), torch.full((n - 1,), 0.0577))
+    # a run that does not turn: untouched
+    assert fit_normaliser_to_new_commands(parent, TaskConfig(planner="ls")) == []

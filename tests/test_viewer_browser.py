@@ -1,7 +1,7 @@
 """`footfall view` in a real browser: headless Chromium driven by Playwright draws the robot, moves
-the speed slider, pushes the robot, walks it to a goal clicked on the ground over the plan's drawn
-footprints, shows the turn control as the policy was trained, refuses a bad plan file, shares the
-robot between tabs, and Ctrl-C ends the server.
+the speed slider, pushes the robot, walks a policy trained to turn to a goal clicked on the ground
+off its axis over the plan's drawn footprints, shows the turn control as the policy was trained,
+refuses a bad plan file, shares the robot between tabs, and Ctrl-C ends the server.
 
 Needs Playwright (the `test` extra) and a Chromium (Debian's `chromium`, or FOOTFALL_CHROMIUM);
 without them it skips with the reason. CI installs both.
@@ -53,18 +53,32 @@ def browser():
         b.close()
 
 
-@pytest.fixture(scope="module")
-def server():
+def _serve(policy: str, vx: float):
     port = _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "footfall.cli", "view", "--policy", "ls", "--port", str(port),
-                             "--vx", "0.2"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "footfall.cli", "view", "--policy", policy, "--port", str(port),
+                             "--vx", str(vx)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     line = proc.stdout.readline()  # the URL, once the server listens
     if f"127.0.0.1:{port}" not in line:
         proc.kill()
         pytest.fail(f"footfall view did not start: {line}{proc.stdout.read()}")
-    yield proc, f"http://127.0.0.1:{port}"
+    return proc, f"http://127.0.0.1:{port}"
+
+
+@pytest.fixture(scope="module")
+def server():
+    proc, url = _serve("ls", 0.2)
+    yield proc, url
     if proc.poll() is None:
         proc.kill()
+
+
+@pytest.fixture
+def turning_server():
+    """A policy trained to turn (ls_plans), standing: it walks a goal off its axis."""
+    proc, url = _serve("ls_plans", 0.0)
+    yield proc, url
+    proc.kill()
+    proc.wait(10)
 
 
 def _readout(page) -> dict:
@@ -151,6 +165,58 @@ def test_the_page_draws_the_robot_and_its_controls_drive_it(browser, server):
     _wait_for(page, lambda r: r["t"] > t, 5)  # still walking (its real-time factor: footfall view --measure-s)
     if os.environ.get("FOOTFALL_VIEW_SCREENSHOT"):  # the README's picture
         page.screenshot(path=os.environ["FOOTFALL_VIEW_SCREENSHOT"])
+    page.close()
+
+
+def _ground_pixel(page, ahead_m: float, left_m: float = 0.0) -> tuple[float, float]:
+    """Where the ground ahead_m in front of the robot and left_m to its left is on the page: the
+    camera follows the robot at the server's offset, so the point stays at one pixel while it walks."""
+    box = page.locator("canvas").first.bounding_box()
+    forward = -CAMERA_OFFSET_M / np.linalg.norm(CAMERA_OFFSET_M)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    ray = np.array([ahead_m, left_m, -LOOK_AT_HEIGHT * load_robot("bruce").nominal_base_height_m]) - CAMERA_OFFSET_M
+    focal = box["height"] / 2 / np.tan(CAMERA_FOV_RAD / 2)
+    depth = ray @ forward
+    return (box["x"] + box["width"] / 2 + focal * (ray @ right) / depth,
+            box["y"] + box["height"] / 2 - focal * (ray @ up) / depth)
+
+
+def _footprint_pixels(page) -> int:
+    """Pixels of the 3D view left of the control panel tinted by a see-through footprint: the
+    targets' red or blue over the light ground, far paler than the solid targets and touchdowns."""
+    panel = page.locator(".mantine-Paper-root").first.bounding_box()
+    shot = _canvas_rgb(page)[:, :int(panel["x"])]
+    r, g, b = shot[..., 0], shot[..., 1], shot[..., 2]
+    pink = (r > 180) & (r - g > 35) & (r - g < 110) & (abs(g - b) < 25)
+    pale_blue = (b > 180) & (b - r > 35) & (b - r < 110) & (b - g > 20)
+    return int((pink | pale_blue).sum())
+
+
+def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footprints(browser, turning_server):
+    """The click's ray meets the ground 0.7 m ahead and 0.35 m to the left: the plan turns to face
+    the spot, walks to it and steps in place on its last footprints, which a velocity command then
+    takes away. It walks at a third of real time, so that the page's readout, which lags where the
+    browser renders in software, sees it go."""
+    proc, url = turning_server
+    page = _open(browser, url)
+    falls = _readout(page)["falls"]
+    rtf, rtf_box = _slider(page, "real-time factor")
+    rtf_box.fill("0.3")  # one action: every key press is a round trip to a busy browser
+    assert float(rtf.get_attribute("aria-valuenow")) == pytest.approx(0.3)
+    page.mouse.click(*_ground_pixel(page, 0.7, 0.35))
+    seen = _wait_for(page, lambda r: r["plan_done"] and r["plan_away"] < 0.05, 90)
+    # it set off from about as far from the spot as the click was, and got there standing
+    assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
+    assert _readout(page)["falls"] == falls
+    with_prints = _footprint_pixels(page)
+    forward, _ = _slider(page, "forward speed")
+    forward.focus()
+    page.keyboard.press("ArrowRight")  # any velocity command ends the plan
+    _wait_for(page, lambda r: "plan_away" not in r, 10)
+    time.sleep(1.0)  # the scene follows the readout
+    assert with_prints > _footprint_pixels(page) + 400
     page.close()
 
 

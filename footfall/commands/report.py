@@ -35,9 +35,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser("report", help="run every experiment for both policies in both simulators; write a README",
                        description="Runs every experiment (velocity, steps, duration, cot, push, tiles, rough, gaps) "
                                    "for the LIPM and LS policies in PyBullet and MuJoCo (and the LS comparisons), "
-                                   "and writes OUT/README.md. A folder holding a committed report (its README.md "
-                                   "tracked by git, such as the repository's report/) is refused unless --force: "
-                                   "its JSON files are the data the committed README is drawn from.",
+                                   "and beyond the paper stones, turn and goal for LS and the policy trained on "
+                                   "footstep plans, and writes OUT/README.md. A folder holding a committed report "
+                                   "(its README.md tracked by git, such as the repository's report/) is refused "
+                                   "unless --force: its JSON files are the data the committed README is drawn from.",
                        epilog="Examples: `footfall report --quick --out report-quick` (a first look); "
                               "`footfall report --study study` (with a finished study's intervals); "
                               "`footfall report --out report --render --force` (the committed report's README "

@@ -26,7 +26,7 @@ from torch import Tensor
 from footfall.planners import PlannerInput, StepPlanner
 from footfall.planners.gap_aware import GapAwareConfig, GapAwarePlanner
 from footfall.planners.hold import update_anchor
-from footfall.geometry import from_heading_frame, quat_rotate
+from footfall.geometry import from_heading_frame, quat_rotate, wrap_angle
 from footfall.robot.scaling import RATE, SPEED, TIME, FromRobot, scaled
 from footfall.robot.spec import RobotSpec
 from footfall.sim.state import LEFT, RIGHT, RobotState
@@ -210,6 +210,12 @@ class FootstepController:
     def joint_targets(self, actions: Tensor) -> Tensor:
         """PD set-points (N, J) rad: nominal pose + scaled actions (clipped by `ControlLoop`)."""
         return self.nominal_pose + self.cfg.action_scale_rad * actions
+
+    def stance_target_yaw_error(self, state: RobotState) -> Tensor:
+        """(N,) |yaw| rad of the stance foot's heading less its target's."""
+        rows = torch.arange(self.num_envs, device=self.device)
+        stance = self.stance_foot
+        return wrap_angle(state.foot_yaw[rows, stance] - self.targets[rows, stance, 2]).abs()
 
     def stance_target_distance(self, state: RobotState) -> Tensor:
         """(N,) 3-D distance from the stance foot's sole to its target on the ground (z = 0)."""

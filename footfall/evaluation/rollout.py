@@ -20,7 +20,7 @@ from footfall.errors import CommandError
 from footfall.evaluation.metrics import joint_energy
 from footfall.planners import StepPlanner, make_planner
 from footfall.planners.gap_aware import GapAwareConfig
-from footfall.planners.plan import FootstepPlan, PlanPlanner, check_feasible, start_commands
+from footfall.planners.plan import FootstepPlan, PlanPlanner, check_feasible, command_swing, start_commands
 from footfall.geometry import to_heading_frame, yaw_of
 from footfall.sim.backends import make_backend
 from footfall.terrain import Terrain
@@ -124,8 +124,8 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
     next swing's commands are the plan's.
     """
     n = vel.shape[0]
-    planner = (PlanPlanner(plan, policy.robot, n, turning=policy.controller_config().ranges.turning)
-               if plan is not None else None)
+    ranges = policy.controller_config().ranges
+    planner = PlanPlanner(plan, policy.robot, n, yaw_rate_radps=ranges.yaw_rate_radps) if plan is not None else None
     ctrl = make_controller(policy, n, sim, height_map, planner_overrides=planner_overrides, footsteps=footsteps,
                            planner=planner)
     loop = ControlLoop(sim, ctrl, terminations)
@@ -144,8 +144,7 @@ def rollout(policy: Policy, sim, vel: Tensor, step_duration_s: Tensor, seconds: 
         out = loop.step(policy.act(loop.observe()), active=torch.from_numpy(~log.fell))
         state, events = out.state, out.events
         if planner is not None and events.touchdown.any():  # the plan's commands for the swing that starts
-            ids = torch.nonzero(events.touchdown).squeeze(-1)
-            ctrl.set_command(ids, *planner.commands(ids, ctrl.steps_taken[ids]))
+            command_swing(planner, ctrl, torch.nonzero(events.touchdown).squeeze(-1), state)
         failed = out.sim_failed.numpy() & ~log.fell
         log.sim_failed |= failed
         down = out.fell.numpy() | failed

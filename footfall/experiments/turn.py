@@ -9,10 +9,11 @@ fraction of the commanded range (the largest omega less the smallest). The simul
 deterministic, so each (speed, omega) is one trial.
 
 The experiment probes beyond the trained range on purpose: a policy trained without turning (every
-shipped one, `--controller.ranges.yaw-rate-radps 0 0`) runs at every yaw rate, each marked trained
-or not, and the JSON records the policy's ranges (`trained_ranges`), so that a policy trained to
-turn can be set beside it. `--beyond-trained-range false` refuses the untrained yaw rates instead,
-as every other command is refused. LIPM plans no turns: a LIPM policy is refused.
+shipped one but `ls_plans`, `--controller.ranges.yaw-rate-radps 0 0`) runs at every yaw rate, each
+marked trained or not, and the JSON records the policy's ranges (`trained_ranges`), so that a
+policy trained to turn can be set beside it (the report: `ls` beside `ls_plans`).
+`--beyond-trained-range false` refuses the untrained yaw rates instead, as every other command is
+refused. LIPM plans no turns: a LIPM policy is refused.
 
 Defaults for BRUCE: -1 to 1 rad/s in 9 steps (at T_d = 0.25 s, 1 rad/s turns a footstep by 0.25
 rad, well inside the hip yaw's +-1.57 rad), at 0 and 0.2 m/s; 1 s of settling and 5 s measured,
@@ -177,6 +178,7 @@ def report_section(cfg: Config) -> Section:
                     trials=lambda s: len(cfg.omegas_radps))]
     return Section("Turning at a commanded yaw rate", [row for v in cfg.speeds_mps for row in speed_rows(v)],
                    note="The mean yaw rate after settling, from the base's yaw, against the command; the yaw rates "
-                        "may lie beyond the policy's trained range (shipped policies: none trained).",
+                        "may lie beyond the policy's trained range (shaded in its figure where it has one; `ls_plans` "
+                        "is the shipped policy trained to turn).",
                    caption="Left: measured against commanded yaw rate per speed, falls marked; right: the yaw turned "
                            "over time at the fastest speed against omega t.")

@@ -42,7 +42,7 @@ import torch
 from torch import Tensor
 
 from footfall.errors import PlanError
-from footfall.geometry import from_heading_frame
+from footfall.geometry import from_heading_frame, to_heading_frame, yaw_of
 from footfall.io import write_text_atomic
 
 from .base import PlannerInput, StepPlanner
@@ -283,11 +283,13 @@ class PlanPlanner(StepPlanner):
     reading = "a footstep plan's footsteps in order"
 
     def __init__(self, plan: FootstepPlan, robot, num_envs: int, device: str | torch.device = "cpu",
-                 turning: bool = False):
-        """turning: command each turn as a yaw rate over its swing, for a policy trained to turn
-        (its ranges' yaw rate); otherwise the heading command is the footstep's from its liftoff."""
+                 yaw_rate_radps: tuple[float, float] | None = None):
+        """yaw_rate_radps: the trained yaw-rate range of a policy trained to turn; each turn is then
+        commanded as a yaw rate within it (`commands`). None: the heading command is the footstep's
+        from its liftoff."""
         check_feasible(plan, robot)
-        self.footstep_plan, self.turning = plan, turning
+        self.footstep_plan = plan
+        self.yaw_rate_radps = yaw_rate_radps if yaw_rate_radps and any(yaw_rate_radps) else None
         self.half_width_m = robot.nominal_width_m / 2
         start_left = (0.0, self.half_width_m, 0.0)
         steps = [(f.x_m, f.y_m, f.yaw_rad) for f in plan.footsteps]
@@ -296,8 +298,14 @@ class PlanPlanner(StepPlanner):
         self._footholds = torch.tensor([start_left, *steps], **f64)  # swing k's, start frame
         self._final = torch.tensor([last["right"], last.get("left", start_left)], **f64)  # [RIGHT, LEFT]
         self._commands = torch.tensor(swing_commands(plan, robot.nominal_width_m), **f64)
+        # the side of swing k's footstep (+1 left, -1 right): swing 0 the left foot in place
+        self._side = torch.tensor([1.0] + [1.0 if f.foot == "left" else -1.0 for f in plan.footsteps], **f64)
         self.origin_xy = torch.zeros(num_envs, 2, **f64)  # each robot's start frame, world
         self.start_yaw = torch.zeros(num_envs, **f64)
+
+    @property
+    def turning(self) -> bool:
+        return self.yaw_rate_radps is not None
 
     def plan(self, inp: PlannerInput) -> Tensor:
         ids, k = inp.env_ids, inp.steps_taken
@@ -317,12 +325,39 @@ class PlanPlanner(StepPlanner):
         xy = self.origin_xy[ids] + from_heading_frame(local[:, :2].contiguous(), yaw0)
         return torch.cat([xy, (yaw0 + local[:, 2]).unsqueeze(-1)], -1).to(inp.stance_foot_pos.dtype)
 
-    def commands(self, env_ids: Tensor, steps_taken: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
-        """The commands of each robot's current swing, its steps_taken (M,) the touchdowns so far:
-        (v_x, v_y) (M, 2) m/s in the footstep's heading frame, T_d (M,) s, the heading (M,) rad,
-        world, now and the yaw rate (M,) rad/s, as FootstepController.set_command takes them. Turning,
-        the heading starts at the stance foot's and reaches the footstep's at touchdown."""
-        row = self._commands[steps_taken.clamp(max=len(self._commands) - 1)]
-        yaw_rate = row[:, 4] if self.turning else torch.zeros_like(row[:, 4])
-        heading = self.start_yaw[env_ids] + row[:, 3] - yaw_rate * row[:, 2]
-        return row[:, :2].float(), row[:, 2].float(), heading.float(), yaw_rate.float()
+    def commands(self, env_ids: Tensor, steps_taken: Tensor, stance_xy: Tensor,
+                 base_yaw: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+        """The commands of each robot's swing that starts now, its steps_taken (M,) the touchdowns so
+        far, from where the robot is: the stance foot's sole point (M, 2) m and the base's yaw (M,)
+        rad, world. (v_x, v_y) (M, 2) m/s is the LS reading (module docstring) of the footstep from
+        the stance foot where it landed, in the footstep's heading frame, as LS plans from the
+        stance foot in training (zero while stepping in place); T_d (M,) s; the heading (M,) rad,
+        world, now, and the yaw rate (M,) rad/s, as FootstepController.set_command takes them.
+        Turning, the heading starts at the base's and turns to the footstep's by touchdown, at a yaw
+        rate within the trained range: a turn the robot lagged on is caught up; without turning it
+        is the footstep's from liftoff."""
+        count = len(self.footstep_plan.footsteps)
+        k = steps_taken.clamp(max=len(self._commands) - 1)
+        row = self._commands[k]
+        t_d, yaw = row[:, 2], self.start_yaw[env_ids] + row[:, 3]
+        target = self.origin_xy[env_ids] + from_heading_frame(self._footholds[steps_taken.clamp(max=count), :2],
+                                                              self.start_yaw[env_ids])
+        step = to_heading_frame(target - stance_xy.to(torch.float64), yaw)
+        vel = (step - torch.stack([torch.zeros_like(t_d), self._side[k.clamp(max=count)] * 2 * self.half_width_m],
+                                  -1)) / t_d.unsqueeze(-1)
+        walking = (steps_taken >= 1) & (steps_taken <= count)
+        vel = torch.where(walking.unsqueeze(-1), vel, torch.zeros_like(vel))
+        if self.turning:
+            base_yaw = base_yaw.to(torch.float64)
+            lo, hi = self.yaw_rate_radps
+            yaw_rate = (torch.remainder(yaw - base_yaw + math.pi, 2 * math.pi) - math.pi) / t_d
+            return vel.float(), t_d.float(), base_yaw.float(), yaw_rate.clamp(lo, hi).float()
+        return vel.float(), t_d.float(), yaw.float(), torch.zeros_like(t_d).float()
+
+
+def command_swing(planner, ctrl, ids: Tensor, state) -> None:
+    """At a touchdown of robots ids, the plan's commands for the swing that starts (`PlanPlanner.commands`,
+    or a planner that forwards to it), set on the controller `ctrl` from the robot state `state`."""
+    stance = ctrl.stance_foot[ids]
+    ctrl.set_command(ids, *planner.commands(ids, ctrl.steps_taken[ids], state.foot_pos[ids, stance, :2],
+                                            yaw_of(state.base_quat[ids])))

@@ -7,10 +7,10 @@ from pathlib import Path
 
 from footfall.errors import PolicyError
 
-BRUCE_POLICIES = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust")
+BRUCE_POLICIES = ("ls", "lipm", "ls_regulator", "ls_rough", "ls_gaps", "ls_robust", "ls_plans")
 """The paper's pair; LS fine-tuned with its Raibert-type regulator switched on, on rough ground,
-on gap courses, and with growing pushes on rough ground (the last three beyond the paper), for
-the report's comparisons."""
+on gap courses, with growing pushes on rough ground, and on footstep plans with turning (the last
+four beyond the paper), for the report's comparisons."""
 ROBOT_PAIRS: dict[str, dict[str, str]] = {
     "berkeley_humanoid": {"ls": "berkeley_humanoid_ls", "lipm": "berkeley_humanoid_lipm"}}
 """Another robot's pair, {robot: {planner: policy}}, each trained from scratch with the defaults."""

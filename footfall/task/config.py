@@ -80,6 +80,10 @@ class RewardParams(FromRobot):
     heading_error_scale_rad: float = math.pi / 2
     """base_heading rewards exp(-(|e| / scale) / sigma) of the heading error e (the baseline's pi / 2:
     0.47 of the reward left at a 0.3 rad lag)."""
+    footstep_yaw_m_per_rad: float = 0.0
+    """contact_schedule's d adds this many metres per radian of the stance foot's heading error to
+    its target's: a footstep is then its place and its heading, as a plan gives it. 0 (the
+    baseline's): the place alone."""
     smoothness_period_s: float = 0.1
     """Both action-smoothness terms divide the squared set-point differences by this period squared:
     the baseline's code divides by (dt * decimation)^2 = (0.1 s)^2 (its dt is the policy period)."""
@@ -94,7 +98,8 @@ class RewardParams(FromRobot):
     contact_phase_smoothing: float = 0.2
     """contact_schedule: width of the smoothed square wave sin / sqrt(sin^2 + w^2) of the phase."""
 
-    DOMAINS: ClassVar = {"*": (POSITIVE,), "torque_soft_limit": (within(0.0, 1.0),),
+    DOMAINS: ClassVar = {"*": (POSITIVE,), "footstep_yaw_m_per_rad": (NON_NEGATIVE,),
+                         "torque_soft_limit": (within(0.0, 1.0),),
                          "joint_soft_limit": (within(0.0, 1.0),)}
 
 

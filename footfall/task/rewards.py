@@ -127,7 +127,10 @@ def contact_schedule(r: RewardInputs) -> Tensor:
     contact = r.state.foot_contact.float()
     s = torch.sin(2 * math.pi * r.ctrl.phase)
     smooth_square = s / torch.sqrt(s ** 2 + r.params.contact_phase_smoothing ** 2)  # > 0 in right stance
-    near = r.params.contact_peak * _neg_exp(r.ctrl.stance_target_distance(r.state), r.params.footstep_error_scale_m)
+    distance = r.ctrl.stance_target_distance(r.state)
+    if r.params.footstep_yaw_m_per_rad > 0:  # off by default: the baseline's distance alone
+        distance = distance + r.params.footstep_yaw_m_per_rad * r.ctrl.stance_target_yaw_error(r.state)
+    near = r.params.contact_peak * _neg_exp(distance, r.params.footstep_error_scale_m)
     return (contact[:, RIGHT] - contact[:, LEFT]) * smooth_square * near
 
 

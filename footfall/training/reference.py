@@ -56,7 +56,8 @@ REWARD_FORMULAS = {
     "base_roll_pitch_velocity": lambda p: "-(omega_x^2 + omega_y^2), base frame",
     "base_height": lambda p: f"exp(-(z_target - z)^2 / sigma), z_target {p.base_height_target_m:g} m",
     "base_tilting": lambda p: f"exp(-(abs(g_xy) / {p.tilt_scale:g})^2 / sigma)",
-    "base_heading": lambda p: "exp(-(abs(heading_cmd - yaw) / (pi / 2)) / sigma)",
+    "base_heading": lambda p: (f"exp(-(abs(heading_cmd - yaw) / {p.heading_error_scale_rad:.4g} rad) / sigma)"
+                               + (" (pi / 2)" if abs(p.heading_error_scale_rad - 1.5708) < 1e-4 else "")),
     "velocity_tracking": lambda p: (f"sum over x, y of exp(-(e / ({p.velocity_error_scale_mps:g} m/s + "
                                     f"abs(v_cmd)))^2 / sigma), world frame"),
     "hip_joint_regularization": lambda p: "mean over the mirror-negated joints (hip yaw, roll) of exp(-q^2 / sigma)",
@@ -123,8 +124,10 @@ def markdown(robot_name: str = "bruce") -> str:
         "footstep's heading advances omega T_d (planners/ls.py), and the heading reward tracks the integrated",
         "heading. With `--step-command-resample-prob P`, at that share of touchdowns the command is drawn anew",
         "and the swing that starts is planned for it: footsteps whose length, width and heading change step by",
-        "step, as a footstep plan's do (docs/plans.md). Evaluation refuses commands outside the ranges a policy",
-        "was trained for.",
+        "step, as a footstep plan's do (docs/plans.md); `--heading-jump-rad J` turns the heading command by",
+        "U(-J, J) at each such draw, so that the robot learns to turn to a heading it does not face (a plan's last",
+        "footsteps, a goal's heading). Together they are the plan sampler the footstep-plan policy `ls_plans` trains",
+        "on (docs/plans.md). Evaluation refuses commands outside the ranges a policy was trained for.",
         "",
         "| command | range | flag |",
         "|---|---|---|",
@@ -135,6 +138,7 @@ def markdown(robot_name: str = "bruce") -> str:
         f"| no turn, with a yaw-rate range | {_g(task.zero_yaw_rate_prob)} of the commands | `--zero-yaw-rate-prob` |",
         f"| command drawn anew at a touchdown | {_g(task.step_command_resample_prob)} of the touchdowns | "
         f"`--step-command-resample-prob` |",
+        f"| heading turned at such a draw, U(-J, J) | J = {_g(task.heading_jump_rad)} rad | `--heading-jump-rad` |",
         f"| zero command (step in place) | {_g(task.zero_command_prob)} of the commands | `--zero-command-prob` |",
         f"| v_y = 0 | {_g(task.forward_only_prob)} of the rest | `--forward-only-prob` |",
         f"| episodes start moving at the command | {str(task.start_at_command).lower()} | `--start-at-command` |",

@@ -33,7 +33,7 @@ from footfall.geometry import from_heading_frame, to_heading_frame
 from footfall.planners import PlannerInput, StepPlanner, make_planner
 from footfall.planners import plan_builder
 from footfall.planners.gap_aware import GapAwarePlanner
-from footfall.planners.plan import FootstepPlan, PlanPlanner, check_feasible, plan_from_json
+from footfall.planners.plan import FootstepPlan, PlanPlanner, check_feasible, command_swing, plan_from_json
 from footfall.robot.spec import RobotSpec
 from footfall.sim.state import LEFT, RIGHT, RobotState
 from footfall.terrain import Terrain
@@ -135,9 +135,10 @@ class MidWalkPlan(StepPlanner):
             self.footprints = self._world_footsteps()
         return target
 
-    def commands(self, env_ids: torch.Tensor, steps_taken: torch.Tensor):
-        """PlanPlanner.commands of the swing under way, counted from the plan's swing 0."""
-        return self.planner.commands(env_ids, steps_taken - self.first_step)
+    def commands(self, env_ids: torch.Tensor, steps_taken: torch.Tensor, stance_xy: torch.Tensor,
+                 base_yaw: torch.Tensor):
+        """PlanPlanner.commands of the swing that starts, counted from the plan's swing 0."""
+        return self.planner.commands(env_ids, steps_taken - self.first_step, stance_xy, base_yaw)
 
     def _start(self, inp: PlannerInput) -> None:
         robot, ranges = self.policy.robot, self.policy.controller_config().ranges
@@ -149,7 +150,7 @@ class MidWalkPlan(StepPlanner):
         except PlanError as err:  # the robot walks on under its velocity command
             self.error = str(err)
             return
-        self.planner = PlanPlanner(plan, robot, 1, turning=ranges.turning)
+        self.planner = PlanPlanner(plan, robot, 1, yaw_rate_radps=ranges.yaw_rate_radps)
         self.first_step = int(inp.steps_taken[0])
 
     def _world_footsteps(self) -> list[tuple[int, float, float, float]]:
@@ -332,8 +333,7 @@ class LiveWalk:
             self.touchdowns.append((foot, *(float(v) for v in out.state.foot_pos[0, foot])))
             plan = self.plan_walk
             if plan is not None and plan.planner is not None:  # as the rollout walks a plan
-                ids = torch.arange(1)
-                self.loop.ctrl.set_command(ids, *plan.commands(ids, self.loop.ctrl.steps_taken[ids]))
+                command_swing(plan, self.loop.ctrl, torch.arange(1), out.state)
             elif plan is not None and plan.error is not None:
                 self.plan_error = plan.error
                 self.set_command(*self.vel_mps, self.step_duration_s, self.yaw_rate_radps)

@@ -80,7 +80,8 @@ def claims_table(data: dict, readme_dir: str | Path) -> list[str]:
             pair = result.pairs[what]
             cells += [pair.ls, pair.lipm, pair.test, _verdict_cell(pair.verdict)]
         lines.append("| " + " | ".join(cells + [_diagnosis(result.claim.key, readme_dir)]) + " |")
-    return lines + [""]
+    figures = paper_figures_line(data)
+    return lines + [""] + ([figures, ""] if figures else [])
 
 
 def at_budget(data: dict, iterations: int) -> dict:
@@ -119,6 +120,30 @@ def claims_by_budget(data: dict) -> list[str]:
     return lines + [""]
 
 
+def paper_figures_line(data: dict, what: str = PAIRS[0][2], values: bool = True) -> str:
+    """One sentence per planner of a pair (default the paper's): the claims on which the paper's own
+    figure lies in our 95 % interval over the seeds, and those on which it does not (with values:
+    ours beside the paper's). "" where the study lacks the pair."""
+    pair_names = {w: (a, b) for a, b, w in pairs_in(data)}
+    if what not in pair_names:
+        return ""
+    results, parts = claims(data), []
+    for k, (planner, name) in enumerate(zip(("LS", "LIPM"), pair_names[what])):
+        inside, outside = [], []
+        for r in results:
+            pair = r.pairs[what]
+            if pair.paper_inside[k] is None:
+                continue
+            if pair.paper_inside[k]:
+                inside.append(r.claim.name)
+            else:
+                ours, paper = (pair.ls, r.paper_ls) if k == 0 else (pair.lipm, r.paper_lipm)
+                outside.append(f"{r.claim.name} ({ours} against {paper})" if values else r.claim.name)
+        parts.append(f"{planner} ({name}) on {len(inside)} of {len(inside) + len(outside)} "
+                     f"({', '.join(inside) or 'none'})" + (f", not on {', '.join(outside)}" if outside else ""))
+    return (f"The paper's own figure lies in our 95 % interval, {what}, for " + "; for ".join(parts) + ".")
+
+
 def _tally(results: list[ClaimResult], what: str) -> str:
     verdicts = [(r.pairs[what].verdict, r.claim.name) for r in results]
     parts = []
@@ -129,8 +154,9 @@ def _tally(results: list[ClaimResult], what: str) -> str:
 
 
 def claims_summary(data: dict, table_link: str = "report/README.md") -> list[str]:
-    """Five lines a README can quote: the study, each pair's tally of verdicts, the claims that
-    neither pair can test, and where the table is (table_link, relative to that README)."""
+    """Six lines a README can quote: the study, each pair's tally of verdicts, the claims that neither
+    pair can test, where our absolute figures meet the paper's, and where the table is (table_link,
+    relative to that README)."""
     results, present = claims(data), {what for _, _, what in pairs_in(data)}
     # the commit is the table's to state: a first page tells no history
     lines = [f"The paper's claims on {_study_line(data, commit=False)}; each verdict from Welch's t of LS against "
@@ -146,6 +172,9 @@ def claims_summary(data: dict, table_link: str = "report/README.md") -> list[str
             f"{r.claim.name} ({next(iter(r.pairs.values())).verdict.why})" for r in untestable) + ";")
     else:
         lines.append("- every claim is put to at least one pair;")
+    figures = paper_figures_line(data, values=False)
+    if figures:
+        lines.append(f"- our absolute figures: {figures[0].lower()}{figures[1:-1]};")
     lines.append(f"- the table, with each pair's intervals and tests and a diagnosis for each claim the study does "
                  f"not bear out: [{table_link}]({table_link}).")
     return lines

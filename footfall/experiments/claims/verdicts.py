@@ -130,6 +130,9 @@ class PairResult:
     test: str
     """LS against LIPM: the ratio or difference, its 95 % interval, p and Holm-adjusted p; "-" untested."""
     verdict: Verdict
+    paper_inside: tuple[bool | None, bool | None] = (None, None)
+    """For LS and for LIPM: whether the paper's own figure lies in our configuration's 95 % interval
+    over the seeds; None where the paper gives no figure of its own or we have no interval."""
 
 
 @dataclass(frozen=True)
@@ -266,8 +269,21 @@ def _pair(found: list[tuple], ls: str, lipm: str) -> list[PairResult]:
         verdicts[i] = decide(test, adjusted[i], effect(row, figures, lipm_rates), _seeds(row, per, names),
                              family=len(tests))
     return [PairResult(row.cell(section.per_config[ls]), row.cell(section.per_config[lipm]),
-                       f"{tests[i]}, Holm {p_text(adjusted[i])}" if i in tests else "-", verdicts[i])
-            for i, (_, section, row, _, _) in enumerate(found)]
+                       f"{tests[i]}, Holm {p_text(adjusted[i])}" if i in tests else "-", verdicts[i],
+                       _inside(row, figures, section.per_config, names))
+            for i, (_, section, row, figures, _) in enumerate(found)]
+
+
+def _inside(row: Row, figures: Figures | None, per: dict[str, list[dict]],
+            names: tuple[str, str]) -> tuple[bool | None, bool | None]:
+    """Whether each planner's paper figure lies in its configuration's interval (PairResult.paper_inside)."""
+    if figures is None or figures.lipm is None:  # none, or LS's only as a multiple of LIPM's
+        return None, None
+    out = []
+    for value, name in zip((figures.ls, figures.lipm), names):
+        interval = None if value is None else row.interval(per[name])
+        out.append(None if interval is None else bool(interval.low - 1e-9 <= value <= interval.high + 1e-9))
+    return out[0], out[1]
 
 
 def claims(data: dict) -> list[ClaimResult]:

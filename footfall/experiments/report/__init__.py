@@ -8,9 +8,11 @@ tables per experiment
 beside the paper's figures for LIPM and LS), the figures with captions, and our numbers beside the
 paper's. The LS policy is also run with its Raibert-type regulator switched on, since the paper
 credits LS's velocity tracking to it, and the LS policies trained with the regulator, on rough
-ground, on gap courses and with pushes. `render_report` writes the README again from the JSON
-files alone. A folder holding a committed report is only written with force: its JSON files are
-the data the committed README is drawn from.
+ground, on gap courses, with pushes and on footstep plans. After the paper's experiments, those
+beyond it (experiments.BEYOND_PAPER: stones, turn, goal) for LS and the policy trained on footstep
+plans with turning, in both simulators. `render_report` writes the README again from the JSON files
+alone. A folder holding a committed report is only written with force: its JSON files are the data
+the committed README is drawn from.
 
 Modules by job: `entries` (the report's columns and where their files go), `runs` (running the
 experiments, reading them back, writing the folder), `markdown` (the README), `plots` (the figure

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import NamedTuple
 
-from footfall.experiments import EXPERIMENTS
+from footfall.experiments import BEYOND_PAPER, EXPERIMENTS
 from footfall.policies import ROBOT_PAIRS
 from footfall.robot.scaling import REFERENCE_ROBOT
 
@@ -21,16 +21,21 @@ class Entry(NamedTuple):
     robot: str = REFERENCE_ROBOT
 
 
+# LIPM runs none of BEYOND_PAPER: it plans no turns, and `turn` refuses a LIPM policy. `turn` keeps its
+# defaults, -1 to 1 rad/s, as `footfall eval turn` runs them: inside ls_plans' trained -1.5 to 1.5 (shaded
+# in its figure), all but 0 beyond ls's; the edges of ls_plans' range are not probed
 PAPER_ENTRIES = (
     Entry("LIPM", "lipm", False, tuple(EXPERIMENTS)),
-    Entry("LS", "ls", False, tuple(EXPERIMENTS)),
+    Entry("LS", "ls", False, tuple(EXPERIMENTS) + BEYOND_PAPER),
     Entry("LS + regulator", "ls", True, ("velocity", "steps", "duration")),
     Entry("LS trained with regulator", "ls_regulator", False, ("velocity", "steps", "duration")),
     Entry("LS trained on rough ground", "ls_rough", False, ("velocity", "rough")),
     Entry("LS trained on gap courses", "ls_gaps", False, ("velocity", "gaps")),
     Entry("LS trained with pushes on rough ground", "ls_robust", False, ("velocity", "steps", "push", "rough")),
+    Entry("LS trained on footstep plans", "ls_plans", False, ("velocity", "steps") + BEYOND_PAPER),
 )
-"""BRUCE's columns: the paper's pair and the LS comparisons."""
+"""BRUCE's columns: the paper's pair, the LS comparisons, and LS and the policy fine-tuned on
+footstep plans with turning on the experiments beyond the paper."""
 
 ROBOT_EXPERIMENTS = ("velocity", "steps", "duration", "cot", "push")
 """What another robot's pair runs: the paper's flat-ground experiments, in the robot's scaled protocols."""

@@ -1,12 +1,13 @@
 """The report's README: the paper's claims first (from a study, where one is given), the columns
-with their policies and weights, the study's answers, our numbers beside the paper's, and one
-section per experiment with a table per simulator and the figures with their captions."""
+with their policies and weights, the study's answers, our numbers beside the paper's, one section
+per experiment with a table per simulator and the figures with their captions, then the experiments
+beyond the paper and another robot's."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from footfall.experiments import EXPERIMENTS, gaps, protocol_for, push, rough
+from footfall.experiments import BEYOND_PAPER, EVALUATIONS, EXPERIMENTS, gaps, protocol_for, push, rough
 from footfall.experiments.claims.markdown import claims_table
 from footfall.experiments.report.entries import (ENTRIES, PAPER_ENTRIES, ROBOT_EXPERIMENTS, SIM_NAMES, SIMS, column,
                                                  figure, of_robot, robots_of)
@@ -26,7 +27,7 @@ def _cols(runs, name: str, sim: str, entries=PAPER_ENTRIES) -> list[tuple[str, s
 def _table(runs, name: str, rows: list[Row], sim: str, entries=PAPER_ENTRIES) -> str:
     """One simulator's table: a column per policy, and the paper's figures where it gives any."""
     cols = _cols(runs, name, sim, entries)
-    paper = EXPERIMENTS[name].PAPER
+    paper = EVALUATIONS[name].PAPER
     with_paper = entries[0].robot == REFERENCE_ROBOT and any(row.paper_pair(paper) for row in rows)
     head = ["metric", *(c for _, c in cols)] + (["paper LS / LIPM"] if with_paper else [])
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
@@ -222,6 +223,7 @@ def render_markdown(runs: dict, quick: bool, seconds: float, out_dir: str | Path
     for name, module in EXPERIMENTS.items():
         cfg = protocol_for(name, robot, quick=quick)
         parts += _section(runs, name, module.report_section(cfg), cfg)
+    parts += _beyond_paper(runs, robot, quick)
     for other in robots_of()[1:]:
         parts += _robot_section(runs, other, quick)
     return "\n".join(parts) + "\n"
@@ -244,6 +246,33 @@ def _robot(runs, name: str):
         raise UsageError(f"the report's columns of {name} ran {', '.join(sorted(ran))}: each robot's columns hold "
                          f"that robot's policies")
     return recorded_robot(mine[0]) if mine else None
+
+
+PLANS = "LS trained on footstep plans"
+"""The column fine-tuned for what plans ask, beside LS in the experiments beyond the paper."""
+
+
+def _beyond_paper(runs, robot, quick: bool) -> list[str]:
+    """The experiments of BEYOND_PAPER, each for BRUCE's columns that run it, in both simulators;
+    nothing where none ran (a report from before them)."""
+    if not any(name in BEYOND_PAPER for _, _, name in runs):
+        return []
+    turn = next((d for (label, _, name), d in runs.items() if (label, name) == (PLANS, "turn")), {})
+    yaw = (turn.get("trained_ranges") or {}).get("yaw_rate_radps")
+    lines = ["## Beyond the paper: footsteps as the command", "",
+             "The paper commands a velocity; a footstep plan (docs/plans.md) commands each footstep, "
+             "the policy's commands drawn anew at every touchdown. These experiments ask what walking on "
+             "plans takes: stepping stones, a footstep on each stone and no height map; turning at a commanded yaw "
+             "rate, as a plan's turns ask; and walking to a spot and stopping there. `ls` never trained on turns or "
+             "plans (its yaw rate held at 0, its commands for seconds at a time): it walks them as far as they look "
+             "like its training, and `turn` runs it beyond its trained range on purpose. `ls_plans` is `ls` "
+             "fine-tuned with turning" + (f" (yaw rates {yaw[0]:g} to {yaw[1]:g} rad/s)" if yaw else "")
+             + " and commands drawn anew at touchdowns. One seed each, as the rest of this report.", ""]
+    for name in BEYOND_PAPER:
+        cfg = protocol_for(name, robot, quick=quick)
+        lines += _section(runs, name, EVALUATIONS[name].report_section(cfg), cfg,
+                          tuple(e for e in PAPER_ENTRIES if name in e.experiments), "###")
+    return lines
 
 
 def _robot_section(runs, name: str, quick: bool) -> list[str]:
@@ -286,7 +315,8 @@ def _section(runs, name: str, section: Section, cfg, entries=PAPER_ENTRIES, head
 
 
 def _pair(runs, name: str, caption: str, entries=PAPER_ENTRIES) -> list[str]:
-    """A robot's pair (LIPM and LS) in PyBullet, side by side, with the caption."""
+    """The first two entries in PyBullet, side by side, with the caption: a robot's pair (LIPM and
+    LS), or LS and the policy trained on plans beyond the paper."""
     shown = [(e.label, e.policy) for e in entries[:2] if (e.label, "pybullet", name) in runs]
     if not shown:
         return []

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from footfall.controller.policy import load_policy
 from footfall.errors import PolicyError, UsageError
-from footfall.experiments import EXPERIMENTS, protocol_for
+from footfall.experiments import EVALUATIONS, protocol_for
 from footfall.experiments.report.entries import ENTRIES, SIMS, dir_name, read_runs
 from footfall.experiments.report.freshness import stale_columns
 from footfall.experiments.report.markdown import render_markdown
@@ -126,7 +126,7 @@ def ran_quick(runs: dict) -> bool:
     """Whether the runs' protocols are the experiments' QUICK ones (where QUICK changes anything)."""
     def protocol(name, data):
         return json.loads(json.dumps(dataclasses.asdict(protocol_for(name, recorded_robot(data), quick=True))))
-    return all(d["protocol"] == protocol(name, d) for (_, _, name), d in runs.items() if EXPERIMENTS[name].QUICK)
+    return all(d["protocol"] == protocol(name, d) for (_, _, name), d in runs.items() if EVALUATIONS[name].QUICK)
 
 
 def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_data: dict | None) -> Path:
