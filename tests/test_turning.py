@@ -241,3 +241,17 @@ def test_a_fine_tune_onto_turning_starts_the_yaw_rate_input_at_the_new_commands_
         assert torch.equal(torch.cat([std[:yaw], std[yaw + 1:]]), torch.full((n - 1,), 0.0577))
     # a run that does not turn: untouched
     assert fit_normaliser_to_new_commands(parent, TaskConfig(planner="ls")) == []
+
+
+def test_a_random_start_heading_starts_the_base_and_the_heading_command_facing_one_way():
+    from footfall.geometry import yaw_of
+    from footfall.task.env import WalkingEnv
+
+    turning = ControllerConfig(ranges=CommandRanges(yaw_rate_radps=(-1.0, 1.0)))
+    env = WalkingEnv(TaskConfig(planner="ls", controller=turning, num_envs=64, num_threads=1, seed=3,
+                                random_start_heading=True))
+    base = yaw_of(env.sim.state().base_quat)
+    assert torch.allclose(env.ctrl.heading, base, atol=1e-5)
+    assert base.min() < -2.5 and base.max() > 2.5  # every way round, not only x
+    with pytest.raises(ConfigError, match="--random-start-heading"):
+        TaskConfig(planner="ls", random_start_heading=True).validate()

@@ -13,13 +13,15 @@ alternate, right first. A footstep's `step_duration_s` is the duration of the sw
 with the left foot swinging (FootstepController.reset), so swing 0 steps the left foot in place (the
 plan's step_duration_s long), swing k >= 1 lands on footsteps[k - 1], and after the last footstep each
 foot steps in place on its last foothold. The commands the policy observes follow the plan swing by
-swing (`PlanPlanner.commands`, which the rollout sets at each touchdown): the swing's step duration,
-the footstep's heading, and the velocity from which the LS planner (ls.py; regulator and position
-hold off) plans that footstep, in the footstep's heading frame
+swing (`PlanPlanner.commands`, which `command_swing` sets at each touchdown): the swing's step
+duration, the footstep's heading (a policy trained to turn: a yaw rate from the base's heading to
+the footstep's), and the velocity from which the LS planner (ls.py; regulator and position hold off)
+plans that footstep from the stance foot where it landed, in the footstep's heading frame
 
     v = (R(-yaw) (target - stance) - (0, s w_nominal)) / T_d,   s = +1 for a left footstep, -1 for a right one;
 
-zero while it steps in place.
+zero while it steps in place. `swing_commands` gives the same reading from the plan's own footsteps
+(the stance foot where the plan puts it): what `check_feasible` holds to the trained ranges.
 
 `check_feasible` refuses a plan the robot cannot walk in one line naming the footstep by its 0-based
 index in the file, `footsteps[i]`. Each footstep is measured in the frame of the one before it, the

@@ -232,6 +232,10 @@ class TaskConfig:
     command by U(-j, j) rad: the robot is then told to face a heading it does not face, as a plan's
     last footsteps and a goal's heading tell it, and learns to turn to it at a zero yaw rate. 0 draws
     nothing."""
+    random_start_heading: bool = False
+    """With turning trained, start each episode facing a heading drawn uniformly in [-pi, pi) (the
+    heading command the same): the observation's world-frame velocities are then seen at every
+    heading, as a plan that turns a robot round walks them. False: every episode starts facing x."""
     zero_yaw_rate_prob: float = 0.25
     """With turning trained (`--controller.ranges.yaw-rate-radps`), the share of commands with no
     turn; the rest draw a yaw rate, also at a zero linear command (turning in place)."""
@@ -330,6 +334,8 @@ class TaskConfig:
         if task.controller.ranges.turning and self.planner == "lipm":
             raise ConfigError("--controller.ranges.yaw-rate-radps", self.controller.ranges.yaw_rate_radps,
                               "must be 0 0 with --planner lipm (LIPM plans no turns, as in the paper)")
+        if self.random_start_heading and not task.controller.ranges.turning:
+            raise ConfigError("--random-start-heading", "true", "needs turning: --controller.ranges.yaw-rate-radps")
         if self.heading_jump_rad > 0 and not (task.controller.ranges.turning and self.step_command_resample_prob > 0):
             raise ConfigError("--heading-jump-rad", self.heading_jump_rad,
                               "turns the heading at the commands drawn at touchdowns: it needs "

@@ -20,6 +20,8 @@ stepped, reset or rewarded, never done, out of the means) and named once in `ext
 
 from __future__ import annotations
 
+import math
+
 import torch
 from tensordict import TensorDict
 from torch import Tensor
@@ -257,6 +259,10 @@ class WalkingEnv:
         base[:, 1] = self.terrain_level[ids].float() * self.cfg.terrain.lane_width_m  # the lane's start pad
         self._episode_start_xy[ids] = base[:, :2]
         quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).repeat(m, 1)
+        start_yaw = None
+        if self.cfg.random_start_heading:  # a turn about z: (cos(yaw / 2), 0, 0, sin(yaw / 2))
+            start_yaw = self._uniform((-math.pi, math.pi), m)
+            quat[:, 0], quat[:, 3] = torch.cos(start_yaw / 2), torch.sin(start_yaw / 2)
         self.sim.set_state(ids, base, quat, joints)
         self.sim.set_actuator_scales(ids, self._uniform(rnd.kp_scale, m, self.robot.num_joints),
                                      self._uniform(rnd.kd_scale, m, self.robot.num_joints),
@@ -264,8 +270,8 @@ class WalkingEnv:
         self.episode_length_buf[ids] = 0
         self._episode_velocity_reward[ids] = 0.0
         self.actions[ids] = self.prev_actions[ids] = self.prev_prev_actions[ids] = 0.0
-        if self.cfg.controller.ranges.turning:
-            self.ctrl.heading[ids] = 0.0  # the robot restarts facing x, as its base does
+        if self.cfg.controller.ranges.turning:  # the robot restarts facing its base's heading
+            self.ctrl.heading[ids] = 0.0 if start_yaw is None else start_yaw
         self._sample_commands(ids)
         if self.cfg.start_at_command:
             self.sim.add_base_velocity(ids, from_heading_frame(self.ctrl.cmd_vel[ids], self.ctrl.heading[ids]))
