@@ -1,5 +1,7 @@
 """The policies shipped inside the package walk, in the training simulator and sim-to-sim."""
 
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -74,5 +76,40 @@ def test_the_paper_policies_pass_the_walking_bar(robot, planner, name, sim):
     needs_robot(robot)
     report = run_check(name, sim=sim)
     assert report["robot"] == robot
+    failed = [c["criterion"] for c in walking_bar(report) if not c["passed"]]
+    assert not failed, failed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("plan_name", ["stones", "arc90", "turn180"])
+def test_the_plan_policy_walks_each_bar_plan_in_pybullet_within_the_bar(plan_name):
+    """ls_plans' bar, sim-to-sim: no fall, each footstep's touchdown within 6 cm of its target, 2.5 cm
+    on average (`footfall eval plan --policy ls_plans --plan NAME --sim pybullet` reports the same)."""
+    from footfall.evaluation.rollout import walk_plan
+    from footfall.planners.plan import load_plan
+
+    policy, plan = load_policy(resolve("ls_plans")), load_plan(plan_name)
+    log = walk_plan(policy, make_sim("pybullet", 1, policy), plan, stop_s=0.5)
+    assert not log.fell[0]
+    td = np.array(log.touchdowns[0][1:len(plan.footsteps) + 1])
+    error = np.hypot(td[:, 1] - td[:, 3], td[:, 2] - td[:, 4])
+    assert len(td) == len(plan.footsteps) and error.mean() <= 0.025 and error.max() <= 0.06, error.round(3)
+
+
+@pytest.mark.slow
+def test_the_plan_policy_walks_to_a_goal_behind_it_and_stops_within_3_cm_and_0_1_rad(tmp_path):
+    """A half turn on the spot, then 1 m: the hardest of `footfall eval goal`'s default goals."""
+    from footfall.experiments import goal
+    from footfall.experiments.run import run_experiment
+
+    cfg = goal.Config(goals_x_m=(-1.0,), goals_y_m=(0.0,), goals_yaw_rad=(math.pi,))
+    s = run_experiment("goal", "ls_plans", "pybullet", cfg, tmp_path, show_progress=False)["summary"]
+    assert s["falls"] == 0 and s["position_error_max_m"] <= 0.03 and s["heading_error_max_rad"] <= 0.1, s
+
+
+@pytest.mark.parametrize("sim", ["mujoco", pytest.param("pybullet", marks=pytest.mark.slow)])
+def test_the_plan_policy_keeps_the_walking_bar(sim):
+    """Trained on plans and turns, ls_plans still walks LS's own footsteps: `footfall check ls_plans --require-bar`."""
+    report = run_check("ls_plans", sim=sim)
     failed = [c["criterion"] for c in walking_bar(report) if not c["passed"]]
     assert not failed, failed

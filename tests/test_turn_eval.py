@@ -67,9 +67,9 @@ def test_the_summary_gives_each_yaw_rates_error_and_the_mean_as_a_fraction_of_th
     (["--omegas-radps", "0.5", "0.5"], "--omegas-radps: each value once"),
     (["--seconds", "0"], "--seconds 0.0: must be >= 0.1"),
     (["--speeds-mps", "1.5"], "v_x = 1.5 is outside the trained range [-0.3, 0.7]"),
-    (["--beyond-trained-range", "false"], "yaw rate = -1 is outside the trained range [0, 0] (it was trained "
+    (["--beyond-trained-range", "false"], "yaw rate = -1.5 is outside the trained range [0, 0] (it was trained "
                                           "without turning)"),
-    (["--policy", "lipm"], "yaw rate = -1: LIPM plans no turns; turning needs an LS policy"),
+    (["--policy", "lipm"], "yaw rate = -1.5: LIPM plans no turns; turning needs an LS policy"),
 ])
 def test_bad_protocols_are_one_line_exit_2_and_write_nothing(flags, message, tmp_path, capsys):
     assert main(["eval", "turn", "--sim", "mujoco", "--out", str(tmp_path / "out"), *flags]) == 2

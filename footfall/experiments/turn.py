@@ -15,8 +15,9 @@ policy trained to turn can be set beside it (the report: `ls` beside `ls_plans`)
 `--beyond-trained-range false` refuses the untrained yaw rates instead, as every other command is
 refused. LIPM plans no turns: a LIPM policy is refused.
 
-Defaults for BRUCE: -1 to 1 rad/s in 9 steps (at T_d = 0.25 s, 1 rad/s turns a footstep by 0.25
-rad, well inside the hip yaw's +-1.57 rad), at 0 and 0.2 m/s; 1 s of settling and 5 s measured,
+Defaults for BRUCE: -1.5 to 1.5 rad/s in 7 steps, the range `ls_plans` was trained on (at T_d =
+0.25 s, 1.5 rad/s turns a footstep by 0.375 rad, well inside the hip yaw's +-1.57 rad), at 0 and
+0.2 m/s; 1 s of settling and 5 s measured,
 both whole strides, so the window ends where it began in the gait cycle. Rates and speeds scale
 with the robot (robot/scaling.py).
 """
@@ -43,7 +44,7 @@ BEYOND_TRAINED_RANGE = True  # run.py records the policy's trained ranges and ha
 
 @dataclass
 class Config:
-    omegas_radps: tuple[float, ...] | None = scaled((-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0), RATE)
+    omegas_radps: tuple[float, ...] | None = scaled((-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5), RATE)
     speeds_mps: tuple[float, ...] | None = scaled((0.0, 0.2), SPEED)
     step_duration_s: float | None = scaled(0.25, TIME)
     seconds: float = 5.0

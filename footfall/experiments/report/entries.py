@@ -21,9 +21,8 @@ class Entry(NamedTuple):
     robot: str = REFERENCE_ROBOT
 
 
-# LIPM runs none of BEYOND_PAPER: it plans no turns, and `turn` refuses a LIPM policy. `turn` keeps its
-# defaults, -1 to 1 rad/s, as `footfall eval turn` runs them: inside ls_plans' trained -1.5 to 1.5 (shaded
-# in its figure), all but 0 beyond ls's; the edges of ls_plans' range are not probed
+# LIPM runs none of BEYOND_PAPER: it plans no turns, and `turn` refuses a LIPM policy. `turn` runs its
+# defaults, ls_plans' trained -1.5 to 1.5 rad/s (shaded in its figure), all but 0 beyond ls's
 PAPER_ENTRIES = (
     Entry("LIPM", "lipm", False, tuple(EXPERIMENTS)),
     Entry("LS", "ls", False, tuple(EXPERIMENTS) + BEYOND_PAPER),

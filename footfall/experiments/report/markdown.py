@@ -265,9 +265,10 @@ def _beyond_paper(runs, robot, quick: bool) -> list[str]:
              "plans takes: stepping stones, a footstep on each stone and no height map; turning at a commanded yaw "
              "rate, as a plan's turns ask; and walking to a spot and stopping there. `ls` never trained on turns or "
              "plans (its yaw rate held at 0, its commands for seconds at a time): it walks them as far as they look "
-             "like its training, and `turn` runs it beyond its trained range on purpose. `ls_plans` is `ls` "
-             "fine-tuned with turning" + (f" (yaw rates {yaw[0]:g} to {yaw[1]:g} rad/s)" if yaw else "")
-             + " and commands drawn anew at touchdowns. One seed each, as the rest of this report.", ""]
+             "like its training, and `turn` runs it beyond its trained range on purpose. `ls_plans` is LS trained "
+             "with turning" + (f" (yaw rates {yaw[0]:g} to {yaw[1]:g} rad/s)" if yaw else "")
+             + " and on commands drawn anew at touchdowns (docs/plans.md). One seed each, as the rest of this "
+             "report.", ""]
     for name in BEYOND_PAPER:
         cfg = protocol_for(name, robot, quick=quick)
         lines += _section(runs, name, EVALUATIONS[name].report_section(cfg), cfg,
