@@ -202,6 +202,15 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     proc, url = turning_server
     page = _open(browser, url)
     falls = _readout(page)["falls"]
+    turn, _ = _slider(page, "turn rate")  # over the trained range, and the keys step it
+    assert (turn.get_attribute("aria-disabled") != "true" and float(turn.get_attribute("aria-valuemin")) == -1.5
+            and float(turn.get_attribute("aria-valuemax")) == 1.5)
+    for _ in range(3):
+        page.keyboard.press("J")  # left, 0.05 rad/s a press
+    _wait_for(page, lambda r: r.get("turn") == pytest.approx(0.15), 20)
+    for _ in range(3):
+        page.keyboard.press("L")
+    _wait_for(page, lambda r: r.get("turn") == pytest.approx(0.0, abs=1e-9), 20)
     rtf, rtf_box = _slider(page, "real-time factor")
     rtf_box.fill("0.3")  # one action: every key press is a round trip to a busy browser
     assert float(rtf.get_attribute("aria-valuenow")) == pytest.approx(0.3)
