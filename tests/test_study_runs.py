@@ -24,6 +24,7 @@ def test_seeds_train_seed_by_seed_and_a_finished_run_keeps_its_policy_alone(tmp_
     run = out / "a" / "seed_3"
     ckpt = torch.load(run / "checkpoint.pt", weights_only=True)
     assert set(ckpt) == {"format", "meta", "actor_state_dict"}  # no critic, no optimiser
+    assert ckpt["meta"]["ppo"]["mixed_precision"] == "false"  # every seed's update in fp32, whatever the CPU
     assert (run / "progress.jsonl.gz").is_file() and not (run / "progress.jsonl").exists()
     velocity = json.loads((run / "eval_pybullet" / "velocity.json").read_text())
     assert velocity["policy_sha256"] == hashlib.sha256((run / "checkpoint.pt").read_bytes()).hexdigest()

@@ -94,7 +94,8 @@ def parse_definition(text: str) -> tuple[str, str]:
 
 
 # Flags the study sets itself for every run.
-_STUDY_FLAGS = ("--seed", "--iterations", "--run-dir", "--num-threads", "--resume", "--init-from", "--procs")
+_STUDY_FLAGS = ("--seed", "--iterations", "--run-dir", "--num-threads", "--resume", "--init-from", "--procs",
+                "--ppo.mixed-precision")
 
 
 def check_definition(name: str, flags: str):

@@ -124,9 +124,11 @@ def train_all(cfg: StudyConfig, root: Path, budget: int, log=print) -> None:
             while pending and len(running) < cfg.parallel:
                 name, seed, d, done = pending.pop(0)
                 d.mkdir(parents=True, exist_ok=True)
+                # fp32 whatever CPU a session lands on: a seed trained with a bf16 update would differ in
+                # more than its seed ("auto" is fp32 on an AVX2 CPU, where every committed seed was trained)
                 cmd = [sys.executable, "-m", "footfall.cli", "train", *shlex.split(cfg.configurations[name]),
                        "--seed", str(seed), "--iterations", str(budget - done), "--run-dir", str(d),
-                       "--num-threads", str(threads)] + (["--resume"] if done else [])
+                       "--num-threads", str(threads), "--ppo.mixed-precision", "false"] + (["--resume"] if done else [])
                 env = dict(os.environ, OMP_NUM_THREADS=str(threads))
                 with open(d / "train.log", "a") as out:
                     proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env)
