@@ -44,7 +44,7 @@ import torch
 from torch import Tensor
 
 from footfall.errors import PlanError
-from footfall.geometry import from_heading_frame, to_heading_frame, yaw_of
+from footfall.geometry import from_heading_frame, to_heading_frame, wrap_angle, yaw_of
 from footfall.io import write_text_atomic
 
 from .base import PlannerInput, StepPlanner
@@ -352,7 +352,7 @@ class PlanPlanner(StepPlanner):
         if self.turning:
             base_yaw = base_yaw.to(torch.float64)
             lo, hi = self.yaw_rate_radps
-            yaw_rate = (torch.remainder(yaw - base_yaw + math.pi, 2 * math.pi) - math.pi) / t_d
+            yaw_rate = wrap_angle(yaw - base_yaw) / t_d
             return vel.float(), t_d.float(), base_yaw.float(), yaw_rate.clamp(lo, hi).float()
         return vel.float(), t_d.float(), yaw.float(), torch.zeros_like(t_d).float()
 
