@@ -196,9 +196,9 @@ def _footprint_pixels(page) -> int:
 
 def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footprints(browser, turning_server):
     """The click's ray meets the ground 0.7 m ahead and 0.35 m to the left: the plan, drawn as
-    footprints ahead of the robot first, turns to face the spot, walks to it and steps in place on
-    its last footprints, which a velocity command then takes away. It walks at a third of real
-    time, so that the page's readout, which lags where the browser renders in software, sees it go."""
+    footprints, turns to face the spot, walks to it and steps in place on its last footprints, which
+    a velocity command then takes away. It walks at a third of real time, so that the page's readout,
+    which lags where the browser renders in software, sees it go."""
     proc, url = turning_server
     page = _open(browser, url)
     falls = _readout(page)["falls"]
@@ -216,9 +216,12 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     assert float(rtf.get_attribute("aria-valuenow")) == pytest.approx(0.3)
     page.mouse.click(*_ground_pixel(page, 0.7, 0.35))
     seen = _wait_for(page, lambda r: "plan_away" in r, 30)
-    time.sleep(1.0)  # the scene follows the readout: the plan's footprints ahead of the robot, in view
-    with_prints = _footprint_pixels(page)
     seen += _wait_for(page, lambda r: r["plan_done"] and r["plan_away"] < 0.05, 90)
+    # The footprints stay until a velocity command; counted with the robot stepping in place, so that
+    # the count does not hang on how far a software renderer let it walk (test_viewer.py pins that
+    # they are drawn when the plan starts).
+    time.sleep(1.0)  # the scene follows the readout
+    with_prints = _footprint_pixels(page)
     # it set off from about as far from the spot as the click was, and got there standing
     assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
     assert _readout(page)["falls"] == falls
@@ -228,7 +231,7 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     _wait_for(page, lambda r: "plan_away" not in r, 10)
     time.sleep(1.0)  # the scene follows the readout
     without = _footprint_pixels(page)
-    assert with_prints > without + 400
+    assert with_prints > without + 1000  # eight footprints behind the robot, about 2000 pixels
     page.close()
 
 
