@@ -232,11 +232,8 @@ def test_holm_adjusts_over_the_claims_a_pair_tests_and_seeds_may_differ():
     assert results["push_5"].verdict.heading == "undecided at 4 and 3 seeds"
 
 
-def test_a_study_at_several_budgets_gives_each_claims_verdict_at_each():
-    """At 500 iterations the defaults are the paper pair's mirror image (velocity MAE reversed); given
-    the paper pair's seeds at 1500, the defaults' verdict there follows them (holds)."""
-    from footfall.experiments.claims.markdown import at_budget, claims_by_budget
-
+def _at_two_budgets() -> dict:
+    """At 500 iterations study(); at 1500 the defaults take the paper pair's seeds."""
     early, late = study(), study()
     data = {**late, "iterations": 1500, "budgets": [500, 1500]}
     pairs = (("ls_paper", "ls_paper"), ("lipm_paper", "lipm_paper"), ("ls", "ls_paper"), ("lipm", "lipm_paper"))
@@ -244,6 +241,15 @@ def test_a_study_at_several_budgets_gives_each_claims_verdict_at_each():
         for s, record in data["configurations"][name]["seeds"].items():
             record["at_iterations"] = {"500": early["configurations"][name]["seeds"][s]["summaries"]}
             record["summaries"] = late["configurations"][like]["seeds"][s]["summaries"]
+    return data
+
+
+def test_a_study_at_several_budgets_gives_each_claims_verdict_at_each():
+    """At 500 iterations the defaults are the paper pair's mirror image (velocity MAE reversed); given
+    the paper pair's seeds at 1500, the defaults' verdict there follows them (holds)."""
+    from footfall.experiments.claims.markdown import at_budget, claims_by_budget
+
+    data = _at_two_budgets()
     assert _verdicts(at_budget(data, 500), "the defaults")["velocity_mae"] == "reversed"
     assert _verdicts(at_budget(data, 1500), "the defaults")["velocity_mae"] == "holds"
     lines = claims_by_budget(data)
@@ -253,4 +259,31 @@ def test_a_study_at_several_budgets_gives_each_claims_verdict_at_each():
     row = next(line for line in lines if line.startswith("| velocity MAE")).split(" | ")
     assert "**holds**" in row[1] and "**holds**" in row[2]  # the paper pair, 500 and 1500
     assert "**reversed**" in row[3] and "**holds**" in row[4]  # the defaults, 500 and 1500
+    defaults = next(line for line in lines if line.startswith("From 500 to 1500 iterations, the defaults"))
+    assert defaults.startswith("From 500 to 1500 iterations, the defaults: the paper's direction appears on velocity "
+                               "MAE, velocity std; no longer holds at 1500 on step-duration range; reversed at 1500 "
+                               "on push at 7 N s; reversed at 500, not at 1500, on velocity MAE, velocity std.")
+    paper = next(line for line in lines if line.startswith("From 500 to 1500 iterations, as the paper runs them"))
+    assert "appears on no claim; holds at 500 and at 1500 on velocity MAE" in paper
     assert claims_by_budget(study()) == []  # one budget: no such section
+
+
+def test_the_report_gives_the_claims_at_each_budget_after_the_claims_table(tmp_path, report_robots, capsys):
+    """`footfall report --budget-study DIR`: the section follows the claims table and links the study's
+    own README; a study evaluated at one budget is refused in one line."""
+    from footfall.cli import main
+    from footfall.experiments.report import entries, markdown as report_markdown, runs as report_runs
+
+    report = report_markdown.render_markdown(entries.read_runs(ROOT / "report"), False, 60.0, ROOT / "report",
+                                             study(), budget_study=_at_two_budgets())
+    assert (report.index("## The paper's claims") < report.index("## The claims at each budget")
+            < report.index("## This report"))
+    assert "every seed's numbers: [study_long/README.md](study_long/README.md)" in report
+    assert "From 500 to 1500 iterations, the defaults: the paper's direction appears on velocity MAE" in report
+    one = tmp_path / "one"
+    one.mkdir()
+    (one / "study.json").write_text(json.dumps(study()))
+    with pytest.raises(report_runs.UsageError, match="evaluated at one budget"):
+        report_runs.read_study(one, report_runs.BUDGET_FLAG)
+    assert main(["report", "--out", str(tmp_path / "out"), "--render", "--budget-study", str(one)]) == 2
+    assert "--budget-study" in capsys.readouterr().err and not (tmp_path / "out").exists()

@@ -14,12 +14,13 @@ from footfall.validation import int_at_least
 def _main(args: argparse.Namespace) -> int:
     policies = {key: getattr(args, key) for key in _policy_keys()}
     if args.render:
-        print(json.dumps({"report": str(render_report(args.out, args.study, args.force))}))
+        path = render_report(args.out, args.study, args.force, budget_study=args.budget_study)
+        print(json.dumps({"report": str(path)}))
         return 0
     try:
         with sole_writer(args.out, "--out"):
             path = run_report(args.out, args.quick, args.workers, policies=policies, resume=args.resume,
-                              study=args.study, force=args.force)
+                              study=args.study, force=args.force, budget_study=args.budget_study)
     except KeyboardInterrupt:
         print("interrupted: experiments finished so far are in their JSON files; --resume goes on from them")
         return 130
@@ -41,6 +42,8 @@ def add_parser(sub) -> None:
                                    "unless --force: its JSON files are the data the committed README is drawn from.",
                        epilog="Examples: `footfall report --quick --out report-quick` (a first look); "
                               "`footfall report --study study` (with a finished study's intervals); "
+                              "`footfall report --study study --budget-study study_long` (and the claims at each "
+                              "budget of a study evaluated at several); "
                               "`footfall report --out report --render --force` (the committed report's README "
                               "again from its JSON files).")
     p.add_argument("--out", default="report-local",
@@ -57,6 +60,9 @@ def add_parser(sub) -> None:
                    help="a finished `footfall study --out DIR`: the table of the paper's claims opens the report, "
                         "and the study's estimates over seeds with 95 %% intervals and its answers to the paper's "
                         "questions join it (in OUT/study)")
+    p.add_argument("--budget-study", default=None, metavar="DIR",
+                   help="a finished `footfall study --evaluate-at ...` (the runs evaluated at several budgets): each "
+                        "claim's test and verdict at every budget follow the claims table (in OUT/study_long)")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
     for key in _policy_keys():  # one flag per policy of the report: --ls, --lipm, --ls-rough, ...

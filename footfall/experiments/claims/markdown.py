@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from footfall.experiments.claims.verdicts import (ALPHA, DIAGNOSES, NOT_COMPARABLE, PAIRS, RATE_MARGIN, RATIO_MARGIN,
-                                                  WORDS, ClaimResult, claims, pairs_in)
+from footfall.experiments.claims.verdicts import (ALPHA, DIAGNOSES, HOLDS, NOT_COMPARABLE, PAIRS, RATE_MARGIN,
+                                                  RATIO_MARGIN, REVERSED, WORDS, ClaimResult, claims, pairs_in)
 from footfall.experiments.study.config import config_from_data
 
 _REPOSITORY = Path(__file__).resolve().parents[3]
@@ -94,9 +94,11 @@ def at_budget(data: dict, iterations: int) -> dict:
     return {**data, "iterations": iterations, "budgets": [iterations], "configurations": configurations}
 
 
-def claims_by_budget(data: dict) -> list[str]:
+def claims_by_budget(data: dict, readme_link: str = "") -> list[str]:
     """The section "The claims at each budget" of a study evaluated at several budgets: per claim and
-    pair, the test of LS against LIPM and its verdict at each budget (each budget its own Holm family)."""
+    pair, the test of LS against LIPM and its verdict at each budget (each budget its own Holm family),
+    and a sentence per pair on whether the paper's directions appear with training; readme_link: where
+    the study's own README is, for a page that quotes the section."""
     budgets = data.get("budgets") or [data["iterations"]]
     if len(budgets) < 2:
         return []
@@ -106,9 +108,9 @@ def claims_by_budget(data: dict) -> list[str]:
     results = {b: claims(at_budget(data, b)) for b in budgets}
     head = ["claim"] + [f"{ls} against {lipm}, {b} iterations" for ls, lipm, _ in pairs for b in budgets]
     lines = ["## The claims at each budget", "",
-             f"The same claims, tests and verdicts as above, at each budget the runs were evaluated at "
-             f"({', '.join(map(str, budgets))} iterations; the same {config_from_data(data).seeds} seeds per "
-             "configuration at every budget):", "",
+             f"The same claims, tests and verdicts as above, put to {_study_line(data)}, at each budget the runs "
+             f"were evaluated at ({', '.join(map(str, budgets))} iterations, the same seeds at every budget)"
+             + (f"; every seed's numbers: {readme_link}" if readme_link else "") + ":", "",
              "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for i, result in enumerate(results[budgets[0]]):
         cells = [result.claim.name]
@@ -117,7 +119,28 @@ def claims_by_budget(data: dict) -> list[str]:
                 pair = results[b][i].pairs[what]
                 cells.append(("" if pair.test == "-" else pair.test + ": ") + _verdict_cell(pair.verdict))
         lines.append("| " + " | ".join(cells) + " |")
-    return lines + [""]
+    return lines + [""] + [training_line(results, what, budgets) for _, _, what in pairs] + [""]
+
+
+def training_line(results: dict[int, list[ClaimResult]], what: str, budgets: list[int]) -> str:
+    """One sentence for a pair: whether the paper's directions appear with training, from the verdicts at
+    the first and the last budget."""
+    first, last = budgets[0], budgets[-1]
+
+    def named(keep) -> str:
+        return ", ".join(a.claim.name for a, b in zip(results[first], results[last])
+                         if keep(a.pairs[what].verdict.word, b.pairs[what].verdict.word))
+
+    appear = named(lambda a, b: b == HOLDS and a != HOLDS)
+    parts = [f"the paper's direction appears on {appear or 'no claim'}"]
+    for text, keep in ((f"holds at {first} and at {last} on", lambda a, b: a == b == HOLDS),
+                       (f"no longer holds at {last} on", lambda a, b: a == HOLDS and b not in (HOLDS, REVERSED)),
+                       (f"reversed at {last} on", lambda a, b: b == REVERSED),
+                       (f"reversed at {first}, not at {last}, on", lambda a, b: a == REVERSED != b)):
+        claims_named = named(keep)
+        if claims_named:
+            parts.append(f"{text} {claims_named}")
+    return f"From {first} to {last} iterations, {what}: " + "; ".join(parts) + "."
 
 
 def paper_figures_line(data: dict, what: str = PAIRS[0][2], values: bool = True) -> str:

@@ -45,33 +45,56 @@ def writable_out(out: str | Path, force: bool) -> Path:
     return out
 
 
-def read_study(study: str | Path) -> dict:
+def read_study(study: str | Path, flag: str = "--study") -> dict:
     path = Path(study) / "study.json"
     if not path.is_file():
-        raise UsageError(f"--study {study}: no study.json there; `footfall study --out {study}` writes it "
+        raise UsageError(f"{flag} {study}: no study.json there; `footfall study --out {study}` writes it "
                          "once every seed is trained and evaluated")
-    return json.loads(path.read_text())
+    data = json.loads(path.read_text())
+    if flag == BUDGET_FLAG and len(data.get("budgets") or ()) < 2:
+        raise UsageError(f"{flag} {study}: evaluated at one budget; a study with --evaluate-at gives the claims at "
+                         "several")
+    return data
 
 
-def attach_study(study: str | Path, out: Path) -> None:
-    """OUT/study: the study's study.json, with its README.md and study.png drawn from it here."""
-    target = out / "study"
+BUDGET_FLAG = "--budget-study"
+STUDY_FOLDERS = {"--study": "study", BUDGET_FLAG: "study_long"}
+"""Where in OUT each study's study.json, README.md and study.png go."""
+
+
+def attach_study(study: str | Path, out: Path, folder: str = "study") -> None:
+    """OUT/FOLDER: the study's study.json, with its README.md and study.png drawn from it here."""
+    target = out / folder
     target.mkdir(exist_ok=True)
     if (Path(study) / "study.json").resolve() != (target / "study.json").resolve():
         shutil.copyfile(Path(study) / "study.json", target / "study.json")
     write_tables(target)
 
 
+def _studies(out: Path, given: dict[str, str | Path | None], default: bool) -> dict[str, tuple[Path, dict]]:
+    """flag -> (folder, study.json's content) for the studies given, or (default) those already in OUT."""
+    found = {}
+    for flag, folder in STUDY_FOLDERS.items():
+        study = given.get(flag)
+        if study is None and default and (out / folder / "study.json").is_file():
+            study = out / folder
+        if study is not None:
+            found[flag] = (Path(study), read_study(study, flag))
+    return found
+
+
 def run_report(out: str | Path, quick: bool = False, workers: int | None = None, log=print,
                policies: dict[str, str] | None = None, resume: bool = False,
-               study: str | Path | None = None, force: bool = False) -> Path:
+               study: str | Path | None = None, force: bool = False,
+               budget_study: str | Path | None = None) -> Path:
     """policies maps an entry's key ('lipm', 'ls', 'ls_rough', ...) to a policy reference (default:
     the shipped ones). resume keeps the finished experiments already in out (same protocol, policy
     file and planner), so a report cut short goes on where it stopped. study: a finished `footfall
     study` directory, whose tables (estimates over seeds with intervals) and answers join the report
-    in out/study. force: write into out even if it holds a committed report."""
+    in out/study; budget_study: one evaluated at several budgets (--evaluate-at), whose claims at each
+    join it too (out/study_long). force: write into out even if it holds a committed report."""
     out = writable_out(out, force)
-    study_data = read_study(study) if study is not None else None
+    studies = _studies(out, {"--study": study, BUDGET_FLAG: budget_study}, default=False)
     policies = {key: key for _, key, _, _, _ in ENTRIES} | (policies or {})
     robots = {}
     for key, ref in policies.items():  # every policy loads before the first experiment runs
@@ -91,19 +114,20 @@ def run_report(out: str | Path, quick: bool = False, workers: int | None = None,
                 if data["interrupted"]:
                     raise KeyboardInterrupt
                 runs[(label, sim, name)] = data
-    path = _write(out, runs, quick, study, study_data)
+    path = _write(out, runs, quick, studies)
     log(f"wrote {path} in {time.perf_counter() - t0:.0f} s")
     return path
 
 
-def render_report(out: str | Path, study: str | Path | None = None, force: bool = False, log=print) -> Path:
-    """OUT/README.md and rough_comparison.png again from the experiments' JSON files in out (and
-    the study's study.json: study, or out/study where it has one): nothing runs."""
+def render_report(out: str | Path, study: str | Path | None = None, force: bool = False, log=print,
+                  budget_study: str | Path | None = None) -> Path:
+    """OUT/README.md and rough_comparison.png again from the experiments' JSON files in out (and the
+    studies' study.json: study and budget_study, or out/study and out/study_long where it has them):
+    nothing runs."""
     out = writable_out(out, force)
+    studies = _studies(out, {"--study": study, BUDGET_FLAG: budget_study}, default=True)
     runs = stored_runs(out)
-    if study is None and (out / "study" / "study.json").is_file():
-        study = out / "study"
-    path = _write(out, runs, ran_quick(runs), study, read_study(study) if study is not None else None)
+    path = _write(out, runs, ran_quick(runs), studies)
     log(f"wrote {path}")
     stale = stale_columns(out)
     if stale:
@@ -129,11 +153,12 @@ def ran_quick(runs: dict) -> bool:
     return all(d["protocol"] == protocol(name, d) for (_, _, name), d in runs.items() if EVALUATIONS[name].QUICK)
 
 
-def _write(out: Path, runs: dict, quick: bool, study: str | Path | None, study_data: dict | None) -> Path:
+def _write(out: Path, runs: dict, quick: bool, studies: dict[str, tuple[Path, dict]]) -> Path:
     plot_rough_comparison(runs, out / "rough_comparison.png")
-    if study_data is not None:
-        attach_study(study, out)
+    for flag, (path, _) in studies.items():
+        attach_study(path, out, STUDY_FOLDERS[flag])
     experiment_s = sum(d.get("wall_clock_s", 0.0) for d in runs.values())  # resumed ones included
-    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, study_data,
-                                                        stale_columns(out)))
+    data = {flag: d for flag, (_, d) in studies.items()}
+    write_text_atomic(out / "README.md", render_markdown(runs, quick, experiment_s, out, data.get("--study"),
+                                                        stale_columns(out), data.get(BUDGET_FLAG)))
     return out / "README.md"
