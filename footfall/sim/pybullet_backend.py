@@ -27,6 +27,18 @@ def _to_wxyz(q_xyzw) -> list[float]:
     return [q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]]
 
 
+def _positions_and_velocities(joint_states) -> tuple[np.ndarray, np.ndarray]:
+    """getJointStates' positions and velocities, (J,) each."""
+    both = np.array([s[:2] for s in joint_states])
+    return both[:, 0], both[:, 1]
+
+
+def _cross(a, b) -> np.ndarray:
+    """np.cross of two 3-vectors, the same products in the same order, without its axis handling
+    (a tenth of a state read)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def inertial_offset(client: int, body: int):
     """Pose of the base's inertial frame in its link frame. PyBullet's base pose is that of its
     principal inertia frame, not the URDF link frame we report."""
@@ -139,8 +151,8 @@ class PyBulletSim:
         base = np.array(base)
         rot = np.array(pb.getMatrixFromQuaternion(quat_xyzw)).reshape(3, 3)
         v_com, omega = (np.array(x) for x in pb.getBaseVelocity(r, physicsClientId=c))
-        v_base = v_com + np.cross(omega, base - np.array(com))
-        joints = pb.getJointStates(r, self._joints, physicsClientId=c)
+        v_base = v_com + _cross(omega, base - np.array(com))
+        q, qd = _positions_and_velocities(pb.getJointStates(r, self._joints, physicsClientId=c))
         links = pb.getLinkStates(r, list(range(self._num_links)), computeForwardKinematics=True, physicsClientId=c)
         link_com = np.array([com] + [link[0] for link in links])
         feet, yaws = [], []
@@ -152,8 +164,7 @@ class PyBulletSim:
         force = [sum(pt[9] for pt in pb.getContactPoints(r, linkIndexA=f, physicsClientId=c)) for f in self._feet]
         return {
             "base_pos": base, "base_quat": _to_wxyz(quat_xyzw), "base_lin_vel": v_base,
-            "base_ang_vel": rot.T @ omega, "joint_pos": [j[0] for j in joints], "joint_vel": [j[1] for j in joints],
-            "joint_torque": self._pd_torque(i, np.array([j[0] for j in joints]), np.array([j[1] for j in joints])),
+            "base_ang_vel": rot.T @ omega, "joint_pos": q, "joint_vel": qd, "joint_torque": self._pd_torque(i, q, qd),
             "foot_pos": feet, "foot_yaw": yaws, "foot_force_z": force,
             "com_pos": (self._masses[i][:, None] * link_com).sum(0) / self._masses[i].sum(),
             "knee_height": [links[k][4][2] for k in self._knees],
@@ -173,18 +184,20 @@ class PyBulletSim:
         reset to the home pose, as MuJoCo resets its own."""
         self._q_des[:] = joint_targets.detach().numpy().astype(np.float64)
         stepped = np.ones(self.num_envs, bool) if active is None else active.numpy().astype(bool)
+        pushed = self._force.any(1)
+        joints = self._joints
         for i, (c, r) in enumerate(zip(self._clients, self._robots)):
             if not stepped[i]:
                 continue
+            force = list(self._force[i])
+            # most of an evaluation's time outside Bullet is this loop: nothing in it that a control step fixes
             for _ in range(self.substeps):
-                js = pb.getJointStates(r, self._joints, physicsClientId=c)
-                q = np.array([j[0] for j in js])
-                qd = np.array([j[1] for j in js])
+                q, qd = _positions_and_velocities(pb.getJointStates(r, joints, physicsClientId=c))
                 tau = self._pd_torque(i, q, qd)
-                pb.setJointMotorControlArray(r, self._joints, pb.TORQUE_CONTROL, forces=list(tau), physicsClientId=c)
-                if self._force[i].any():
+                pb.setJointMotorControlArray(r, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+                if pushed[i]:
                     com = pb.getBasePositionAndOrientation(r, physicsClientId=c)[0]
-                    pb.applyExternalForce(r, -1, list(self._force[i]), com, pb.WORLD_FRAME, physicsClientId=c)
+                    pb.applyExternalForce(r, -1, force, com, pb.WORLD_FRAME, physicsClientId=c)
                 pb.stepSimulation(physicsClientId=c)
         self._state = None
         state = self.state()
@@ -204,7 +217,8 @@ class PyBulletSim:
         """World i's clipped PD torque at joint state (q, qd): what it applies from there, and what
         `state()` reports (MuJoCo's actuator force is the same law at the same state)."""
         tau = self.kp[i] * (self._q_des[i] - q) - self.kd[i] * qd
-        return np.clip(tau, -self._torque_limit_nm, self._torque_limit_nm)
+        # np.clip's values, without its dispatch: a tenth of a substep on a 10-joint robot
+        return np.minimum(np.maximum(tau, -self._torque_limit_nm), self._torque_limit_nm)
 
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
