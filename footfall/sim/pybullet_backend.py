@@ -27,10 +27,9 @@ def _to_wxyz(q_xyzw) -> list[float]:
     return [q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]]
 
 
-def _positions_and_velocities(joint_states) -> tuple[np.ndarray, np.ndarray]:
-    """getJointStates' positions and velocities, (J,) each."""
-    both = np.array([s[:2] for s in joint_states])
-    return both[:, 0], both[:, 1]
+def _positions_and_velocities(joint_states) -> tuple[list[float], list[float]]:
+    """getJointStates' positions and velocities, J each."""
+    return [s[0] for s in joint_states], [s[1] for s in joint_states]
 
 
 def _cross(a, b) -> np.ndarray:
@@ -93,7 +92,7 @@ class PyBulletSim:
         self.robot = robot
         self._nominal_kp = np.asarray(kp_nm_per_rad or robot.kp_nm_per_rad, dtype=np.float64)
         self._nominal_kd = np.asarray(kd_nms_per_rad or robot.kd_nms_per_rad, dtype=np.float64)
-        self._torque_limit_nm = np.asarray(robot.torque_limit_nm)
+        self._torque_limits = [float(x) for x in robot.torque_limit_nm]
         self._sole_point_m = np.array(robot.sole.point_m)
         self._sole_forward = np.array(robot.sole.forward)  # in the foot frame
         self.kp = np.tile(self._nominal_kp, (num_envs, 1))  # (N, J) per robot, randomisable
@@ -194,7 +193,7 @@ class PyBulletSim:
             for _ in range(self.substeps):
                 q, qd = _positions_and_velocities(pb.getJointStates(r, joints, physicsClientId=c))
                 tau = self._pd_torque(i, q, qd)
-                pb.setJointMotorControlArray(r, joints, pb.TORQUE_CONTROL, forces=tau.tolist(), physicsClientId=c)
+                pb.setJointMotorControlArray(r, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=c)
                 if pushed[i]:
                     com = pb.getBasePositionAndOrientation(r, physicsClientId=c)[0]
                     pb.applyExternalForce(r, -1, force, com, pb.WORLD_FRAME, physicsClientId=c)
@@ -213,12 +212,18 @@ class PyBulletSim:
         self.set_state(ids, torch.tensor([[0.0, 0.0, self.robot.nominal_base_height_m]]).repeat(m, 1),
                        torch.tensor([[1.0, 0, 0, 0]]).repeat(m, 1), torch.tensor(self.robot.nominal_pose_rad).repeat(m, 1))
 
-    def _pd_torque(self, i: int, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    def _pd_torque(self, i: int, q: list[float], qd: list[float]) -> list[float]:
         """World i's clipped PD torque at joint state (q, qd): what it applies from there, and what
         `state()` reports (MuJoCo's actuator force is the same law at the same state)."""
-        tau = self.kp[i] * (self._q_des[i] - q) - self.kd[i] * qd
-        # np.clip's values, without its dispatch: a tenth of a substep on a 10-joint robot
-        return np.minimum(np.maximum(tau, -self._torque_limit_nm), self._torque_limit_nm)
+        # Float by float, not as arrays: numpy's dispatch on ten joints costs more than the arithmetic,
+        # and this runs every substep. The same operations in the same order give the same doubles;
+        # the clip keeps NaN, as np.clip does.
+        torques = []
+        for kp, kd, target, p, v, limit in zip(self.kp[i].tolist(), self.kd[i].tolist(), self._q_des[i].tolist(),
+                                               q, qd, self._torque_limits):
+            t = kp * (target - p) - kd * v
+            torques.append(-limit if t < -limit else limit if t > limit else t)
+        return torques
 
     def set_base_force(self, force_n: Tensor) -> None:
         """External force (N, 3) at the base's CoM, held until changed (push pulses)."""
