@@ -61,7 +61,8 @@ def add_parser(sub) -> None:
                         "and the study's estimates over seeds with 95 %% intervals and its answers to the paper's "
                         "questions join it (in OUT/study)")
     p.add_argument("--budget-study", default=None, metavar="DIR",
-                   help="a finished `footfall study --evaluate-at ...` (the runs evaluated at several budgets): each "
+                   help="a finished study evaluated at several budgets (`footfall study --out DIR --iterations 1500 "
+                        "--evaluate-at 500 1000`): each "
                         "claim's test and verdict at every budget follow the claims table (in OUT/study_long)")
     p.add_argument("--workers", type=int_at_least(1), default=None,
                    help="worker processes for PyBullet (default: all cores)")
