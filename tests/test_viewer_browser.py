@@ -194,7 +194,22 @@ def _footprint_pixels(page) -> int:
     return int((pink | pale_blue).sum())
 
 
-def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footprints(browser, turning_server):
+def _footprints_until(page, done, timeout_s: float, shot) -> int:
+    """Footprint pixels, again until done(count) holds: software WebGL on two busy cores can draw the
+    scene seconds after the readout shows it. Fails keeping the page as it was last drawn in shot."""
+    end = time.monotonic() + timeout_s
+    while True:
+        count = _footprint_pixels(page)
+        if done(count):
+            return count
+        if time.monotonic() > end:
+            page.screenshot(path=shot)
+            pytest.fail(f"{count} footprint pixels after {timeout_s:.0f} s (the page as it was drawn: {shot})")
+        time.sleep(0.5)
+
+
+def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footprints(browser, turning_server,
+                                                                                      tmp_path):
     """The click's ray meets the ground 0.7 m ahead and 0.35 m to the left: the plan, drawn as
     footprints, turns to face the spot, walks to it and steps in place on its last footprints, which
     a velocity command then takes away. It walks at a third of real time, so that the page's readout,
@@ -214,14 +229,14 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     rtf, rtf_box = _slider(page, "real-time factor")
     rtf_box.fill("0.3")  # one action: every key press is a round trip to a busy browser
     assert float(rtf.get_attribute("aria-valuenow")) == pytest.approx(0.3)
+    before = _footprint_pixels(page)  # the targets' tints alone
     page.mouse.click(*_ground_pixel(page, 0.7, 0.35))
     seen = _wait_for(page, lambda r: "plan_away" in r, 30)
     seen += _wait_for(page, lambda r: r["plan_done"] and r["plan_away"] < 0.05, 90)
     # The footprints stay until a velocity command; counted with the robot stepping in place, so that
     # the count does not hang on how far a software renderer let it walk (test_viewer.py pins that
-    # they are drawn when the plan starts).
-    time.sleep(1.0)  # the scene follows the readout
-    with_prints = _footprint_pixels(page)
+    # they are drawn when the plan starts). Eight footprints behind the robot are about 2000 pixels.
+    with_prints = _footprints_until(page, lambda n: n > before + 1000, 60, tmp_path / "with_footprints.png")
     # it set off from about as far from the spot as the click was, and got there standing
     assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
     assert _readout(page)["falls"] == falls
@@ -229,9 +244,7 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     forward.focus()
     page.keyboard.press("ArrowRight")  # any velocity command ends the plan
     _wait_for(page, lambda r: "plan_away" not in r, 10)
-    time.sleep(1.0)  # the scene follows the readout
-    without = _footprint_pixels(page)
-    assert with_prints > without + 1000  # eight footprints behind the robot, about 2000 pixels
+    _footprints_until(page, lambda n: n < with_prints - 1000, 30, tmp_path / "without_footprints.png")
     page.close()
 
 
