@@ -61,7 +61,9 @@ def test_a_longer_budget_goes_on_from_another_study_and_evaluates_at_each_budget
     (["--seeds=-1,2"], "seeds are whole numbers >= 0"),
     (["--seeds", "5"], "at least two seeds"),
     (["--configurations", "lsx"], "--configurations lsx: not built in"),
-    (["--iterations", "10", "--evaluate-at", "20"], "--evaluate-at 20: must be between 0 and --iterations 10"),
+    (["--iterations", "10", "--evaluate-at", "20"], "--evaluate-at 20: must be above 0 and below --iterations 10"),
+    (["--iterations", "10", "--evaluate-at", "10"], "--evaluate-at 10: must be above 0 and below --iterations 10"),
+    (["--iterations", "10", "--evaluate-at", "4", "4"], "--evaluate-at 4: given twice"),
     (["--continue-from", "nowhere"], "--continue-from nowhere: no study.json there"),
 ])
 def test_bad_study_options_are_one_line_exit_2_and_nothing_written(tmp_path, capsys, flags, words):

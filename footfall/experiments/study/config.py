@@ -68,10 +68,13 @@ class StudyConfig:
 
 
 def check_budgets(cfg: StudyConfig) -> None:
-    """--evaluate-at: budgets below --iterations, each a whole number of iterations."""
-    for b in cfg.evaluate_at:
+    """--evaluate-at: budgets below --iterations (the last budget, always evaluated), each given once."""
+    for k, b in enumerate(cfg.evaluate_at):
         if not 0 < b < cfg.iterations:
-            raise UsageError(f"--evaluate-at {b}: must be between 0 and --iterations {cfg.iterations}")
+            raise UsageError(f"--evaluate-at {b}: must be above 0 and below --iterations {cfg.iterations}, "
+                             "which is always evaluated")
+        if b in cfg.evaluate_at[:k]:
+            raise UsageError(f"--evaluate-at {b}: given twice")
 
 
 def run_dir(root: Path, name: str, seed: int) -> Path:
