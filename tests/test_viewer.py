@@ -18,6 +18,7 @@ from footfall.errors import PlanError
 from footfall.planners.plan import check_feasible
 from footfall.policies import resolve
 from footfall.sim.state import LEFT, RIGHT
+from footfall.viewer.follow import FollowCamera
 from footfall.viewer.geometry import RobotPoser, capsule, cylinder
 from footfall.viewer.session import LiveWalk, TerrainChoice, plan_from_upload, planner_switches, terrain_levels
 
@@ -295,3 +296,43 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+
+def _walk_camera(place, reports: list[str], position: np.ndarray, look_at: np.ndarray, steps: int = 100,
+                 walk_m: float = 1.0) -> np.ndarray:
+    """The orbit after a robot walks walk_m along x in `steps` frames from a camera at position
+    looking at look_at, with place(reported position, reported target, target) -> position; the
+    client reports each frame the camera as it holds it, in turn: "new" (both messages applied),
+    "half" (the new position, the old target) or "stale" (neither applied yet)."""
+    step = np.array([walk_m / steps, 0.0, 0.0])
+    previous = position
+    for k in range(steps):
+        shown = {"new": (position, look_at), "half": (position, look_at - step),
+                 "stale": (previous, look_at - step)}[reports[k % len(reports)]]
+        previous, look_at = position, look_at + step
+        position = place(*shown, look_at)
+    return position - look_at
+
+
+def test_the_follow_camera_keeps_its_orbit_whatever_half_of_a_move_the_client_reports():
+    """Viser sets the camera's position and target in two messages and the client may report
+    between them: the orbit stays the one set, where position minus target read back drifts by the
+    robot's motion on each such frame."""
+    offset = np.array([-0.8, -1.0, 0.45])
+    reports, start = ["new", "half", "stale", "half"], (offset, np.zeros(3))
+    assert _walk_camera(FollowCamera(offset).position, reports, *start) == pytest.approx(offset, abs=1e-9)
+    readback = _walk_camera(lambda p, t, look_at: look_at + p - t, reports, *start)
+    assert np.linalg.norm(readback - offset) > 0.2  # what it guards against: a quarter of the walk here
+
+
+def test_the_follow_camera_takes_the_users_orbit_and_keeps_it():
+    """A position the camera never sent is the user's (orbit, zoom): the orbit becomes it, and is
+    kept over a walk from there."""
+    camera = FollowCamera(np.array([-0.8, -1.0, 0.45]))
+    camera.position(np.array([-0.8, -1.0, 0.45]), np.zeros(3), np.zeros(3))
+    users = np.array([0.5, -1.2, 0.9])  # dragged round to the right and up
+    look_at = np.array([0.01, 0.0, 0.0])
+    position = camera.position(users, np.zeros(3), look_at)
+    assert position == pytest.approx(users + look_at)
+    assert _walk_camera(camera.position, ["half", "new"], position, look_at) == pytest.approx(users, abs=1e-9)

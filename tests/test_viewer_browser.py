@@ -99,16 +99,22 @@ def _readout(page) -> dict:
     return out
 
 
+def _until(read, done, timeout_s: float, every_s: float, miss) -> list:
+    """read() until done(value) holds: every value read, the last one passing; miss(values) fails."""
+    seen, end = [], time.monotonic() + timeout_s
+    while True:
+        seen.append(read())
+        if done(seen[-1]):
+            return seen
+        if time.monotonic() > end:
+            miss(seen)
+        time.sleep(every_s)
+
+
 def _wait_for(page, predicate, timeout_s: float, every_s: float = 0.25) -> list[dict]:
     """Readouts until predicate(readout) holds; all of them (the last one passing) or fails."""
-    seen, end = [], time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        r = _readout(page)
-        seen.append(r)
-        if r and predicate(r):
-            return seen
-        time.sleep(every_s)
-    pytest.fail(f"the readout never got there: {seen[-3:]}")
+    return _until(lambda: _readout(page), lambda r: bool(r) and predicate(r), timeout_s, every_s,
+                  lambda seen: pytest.fail(f"the readout never got there: {seen[-3:]}"))
 
 
 def _open(browser, url):
@@ -197,15 +203,11 @@ def _footprint_pixels(page) -> int:
 def _footprints_until(page, done, timeout_s: float, shot) -> int:
     """Footprint pixels, again until done(count) holds: software WebGL on two busy cores can draw the
     scene seconds after the readout shows it. Fails keeping the page as it was last drawn in shot."""
-    end = time.monotonic() + timeout_s
-    while True:
-        count = _footprint_pixels(page)
-        if done(count):
-            return count
-        if time.monotonic() > end:
-            page.screenshot(path=shot)
-            pytest.fail(f"{count} footprint pixels after {timeout_s:.0f} s (the page as it was drawn: {shot})")
-        time.sleep(0.5)
+    def miss(counts):
+        page.screenshot(path=shot)
+        pytest.fail(f"{counts[-1]} footprint pixels after {timeout_s:.0f} s, {_robot_pixels(page)} of the robot, "
+                    f"readout {_readout(page)} (the page as it was drawn: {shot})")
+    return _until(lambda: _footprint_pixels(page), done, timeout_s, 0.5, miss)[-1]
 
 
 def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footprints(browser, turning_server,
@@ -233,13 +235,13 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     page.mouse.click(*_ground_pixel(page, 0.7, 0.35))
     seen = _wait_for(page, lambda r: "plan_away" in r, 30)
     seen += _wait_for(page, lambda r: r["plan_done"] and r["plan_away"] < 0.05, 90)
+    # it set off from about as far from the spot as the click was, and got there standing
+    assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
+    assert _readout(page)["falls"] == falls
     # The footprints stay until a velocity command; counted with the robot stepping in place, so that
     # the count does not hang on how far a software renderer let it walk (test_viewer.py pins that
     # they are drawn when the plan starts). Eight footprints behind the robot are about 2000 pixels.
     with_prints = _footprints_until(page, lambda n: n > before + 1000, 60, tmp_path / "with_footprints.png")
-    # it set off from about as far from the spot as the click was, and got there standing
-    assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
-    assert _readout(page)["falls"] == falls
     forward, _ = _slider(page, "forward speed")
     forward.focus()
     page.keyboard.press("ArrowRight")  # any velocity command ends the plan

@@ -23,6 +23,7 @@ import viser
 from footfall.errors import FootfallError, UsageError
 from footfall.robot.scaling import IMPULSE
 from footfall.sim.state import LEFT, RIGHT
+from footfall.viewer.follow import FollowCamera
 from footfall.viewer.geometry import RobotPoser
 from footfall.viewer.session import LiveWalk, TerrainChoice, plan_from_upload, planner_switches, terrain_levels
 
@@ -76,7 +77,9 @@ class ViewServer:
         self._build_controls()
         home = self._look_at()
         self.server.initial_camera.position, self.server.initial_camera.look_at = home + CAMERA_OFFSET_M, home
+        self._follow: dict[int, FollowCamera] = {}  # per client: made by the simulation thread, dropped with its tab
         self.server.on_client_connect(self._on_connect)
+        self.server.on_client_disconnect(lambda client: self._follow.pop(client.client_id, None))
         self._thread = threading.Thread(target=self._run, name="footfall-view-sim", daemon=True)
 
     # --- scene -------------------------------------------------------------------------------
@@ -142,10 +145,9 @@ class ViewServer:
             self._base_xy = state.base_pos[0, :2].numpy().astype(float)
             look_at = self._look_at()
             for client in self.server.get_clients().values():
-                # Follow the robot, keeping the user's orbit (camera minus target). Viser moves the
-                # target with the camera when the position is set, so the position goes first.
-                orbit = client.camera.position - client.camera.look_at
-                client.camera.position = look_at + orbit
+                follow = self._follow.setdefault(client.client_id, FollowCamera(CAMERA_OFFSET_M))
+                # Viser moves the target with the camera when the position is set, so the position goes first
+                client.camera.position = follow.position(client.camera.position, client.camera.look_at, look_at)
                 client.camera.look_at = look_at
 
     def _draw_footprints(self) -> None:
