@@ -3,6 +3,7 @@ finished, and bad options refused before anything is written."""
 
 import hashlib
 import json
+from pathlib import Path
 
 import pytest
 import torch
@@ -107,3 +108,38 @@ def test_a_budget_below_a_runs_own_iterations_is_refused_and_a_run_kept_lean_lat
     stamp = velocity.stat().st_mtime_ns
     assert main(args) == 0
     assert velocity.stat().st_mtime_ns == stamp  # reused, not run again
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"
+
+
+def test_a_kill_stops_the_study_and_its_training_run_which_saves(tmp_path):
+    """SIGTERM to the study's process alone (a batch scheduler, `kill`): its training run stops too,
+    saving its checkpoint, and the study says how to go on, exit 130."""
+    import subprocess
+    import sys
+    import time
+
+    from footfall.controller.policy import read_checkpoint
+
+    out = tmp_path / "study"
+    proc = subprocess.Popen([sys.executable, "-m", "footfall.cli", "study", "--out", str(out), "--define",
+                             f"a=--planner ls {TINY}", "--configurations", "a", "--seeds", "0,1",
+                             "--iterations", "1000", "--experiments", "velocity", "--quick", "--workers", "1"],
+                            stdout=subprocess.PIPE, text=True)
+    log, end = out / "a" / "seed_0" / "train.log", time.monotonic() + 120
+    while not (log.is_file() and any(line.startswith("it ") for line in log.read_text().splitlines())):
+        assert time.monotonic() < end and proc.poll() is None, "the first run never reached its first iteration"
+        time.sleep(0.5)
+    child = next(int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _alive(int(p.name))
+                 and str(out / "a" / "seed_0") in Path(p, "cmdline").read_bytes().decode(errors="replace"))
+    proc.terminate()
+    stdout = proc.communicate(timeout=120)[0]
+    assert proc.returncode == 130 and "run the same command again to go on" in stdout
+    assert not _alive(child)
+    assert read_checkpoint(out / "a" / "seed_0" / "checkpoint.pt")["meta"]["iterations"] >= 1

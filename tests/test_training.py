@@ -138,7 +138,7 @@ def test_ctrl_c_saves_a_checkpoint_before_leaving(tmp_path):
 def test_a_kill_during_the_bookkeeping_is_delivered_after_it(tmp_path):
     """A SIGTERM that lands while an iteration's row, TensorBoard scalars and checkpoint are written
     waits for them (raised inside TensorBoard's queue lock it made the writer's close hang)."""
-    from footfall.commands.train import _interrupt
+    from footfall.commands.stopping import _interrupt
 
     trainer = Trainer(_task(), TINY, tmp_path / "run")
     sent = []

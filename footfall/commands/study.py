@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from footfall.commands.stopping import stop_like_ctrl_c
 from footfall.experiments.study.config import (CONFIGURATIONS, DEFAULT_CONFIGURATIONS, NUMERIC_EXPERIMENTS,
                                                StudyConfig, parse_definition)
 from footfall.experiments.study.runs import run_study, write_tables
@@ -35,6 +36,7 @@ def _main(args: argparse.Namespace) -> int:
     if args.render:
         print(json.dumps({"study": str(write_tables(Path(args.out)))}))
         return 0
+    stop_like_ctrl_c()  # a kill stops the training runs it started too, each saving its checkpoint
     try:
         with sole_writer(args.out, "--out"):
             path = run_study(cfg, args.out)
@@ -54,8 +56,9 @@ def add_parser(sub) -> None:
                     "seeds with its 95 % interval, Wilson for "
                     "proportions and Student's t on the log for positive quantities; a direction only where "
                     "Welch's t on the seeds finds one), OUT/study.json (every seed) and OUT/study.png. Runs train seed by "
-                    "seed, are evaluated at every budget (--evaluate-at) and kept lean once finished. Resumable: "
-                    "run the same command again. Built-in configurations: "
+                    "seed, are evaluated at every budget (--evaluate-at) and kept lean once finished. Ctrl-C or "
+                    "SIGTERM stops it and the runs it started, each saving its checkpoint; run the same command "
+                    "again to go on. Built-in configurations: "
                     + "; ".join(f"{k} = '{v}'" for k, v in CONFIGURATIONS.items()) + ".",
         epilog="Examples: `footfall study --out study --configurations ls_paper lipm_paper` (the paper's pair as "
                "the paper runs them); `footfall study --out study --configurations ls lipm` (the default pair); "

@@ -6,10 +6,10 @@ import argparse
 import contextlib
 import os
 import shlex
-import signal
 import sys
 from pathlib import Path
 
+from footfall.commands.stopping import stop_like_ctrl_c
 from footfall.errors import RunError, UsageError
 from footfall.io import sole_writer
 from footfall.training.flags import add_train_arguments, configs_from_args
@@ -20,10 +20,6 @@ from footfall.validation import check_fits_in_memory, check_output_dir
 # actor and critic, actions, their distribution, values, returns, advantages).
 _TASK_BYTES_PER_ENV = 10_000
 _STORAGE_BYTES_PER_ENV_STEP = 142 * 4
-
-
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
 
 
 def default_run_dir(task) -> str:
@@ -74,10 +70,7 @@ def _main(args: argparse.Namespace) -> int:
 def _run(procs: int, rank, task, ppo, run_dir: Path, iterations: int, kwargs: dict) -> int:
     from footfall.training.distributed import RankFailed, lost_peers, spawn
 
-    # A kill (or a batch scheduler) saves like Ctrl-C; SIGINT too in a background job (nohup ... &),
-    # which starts with SIGINT ignored.
-    signal.signal(signal.SIGTERM, _interrupt)
-    signal.signal(signal.SIGINT, _interrupt)
+    stop_like_ctrl_c()
     try:
         if procs > 1:
             spawn(_train_process, procs, task, ppo, run_dir, iterations, kwargs)
@@ -117,9 +110,7 @@ def _train_process(rank, task, ppo, run_dir, iterations, kwargs) -> None:
 
     rank = rank or SINGLE
     if rank.world_size > 1:
-        # a spawned process starts with the launcher's dispositions (SIGINT ignored in a background job)
-        signal.signal(signal.SIGINT, _interrupt)
-        signal.signal(signal.SIGTERM, _interrupt)
+        stop_like_ctrl_c()  # a spawned process starts with the launcher's dispositions
     trainer = Trainer(task, ppo, run_dir, rank=rank, **kwargs)
     if rank.is_main:
         print(f"training {task.planner} planner: {task.num_envs} envs x {ppo.num_steps_per_env} steps over "
