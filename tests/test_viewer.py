@@ -336,3 +336,12 @@ def test_the_follow_camera_takes_the_users_orbit_and_keeps_it():
     position = camera.position(users, np.zeros(3), look_at)
     assert position == pytest.approx(users + look_at)
     assert _walk_camera(camera.position, ["half", "new"], position, look_at) == pytest.approx(users, abs=1e-9)
+
+
+def test_a_tab_that_connects_after_a_walk_keeps_the_orbit_it_is_placed_on():
+    """A second tab opens where the robot has walked to: its first report may pair the position the
+    server placed it at with the initial target, metres away; that is not the user's orbit."""
+    offset, walked = np.array([-0.8, -1.0, 0.45]), np.array([5.0, 2.0, 0.0])
+    camera = FollowCamera(offset)
+    placed = camera.place(walked)
+    assert camera.position(placed, np.zeros(3), walked) == pytest.approx(walked + offset)

@@ -30,6 +30,10 @@ class FollowCamera:
         reported_position = np.asarray(reported_position, dtype=float)
         if not any(np.allclose(reported_position, p, rtol=0.0, atol=SAME_POSITION_M) for p in self._sent):
             self.orbit_m = reported_position - np.asarray(reported_look_at, dtype=float)  # the user moved it
+        return self.place(look_at)
+
+    def place(self, look_at: np.ndarray) -> np.ndarray:
+        """Where the camera goes to look at `look_at` on the orbit it has (a tab that connects)."""
         position = np.asarray(look_at, dtype=float) + self.orbit_m
         self._sent.append(position)
         return position

@@ -77,7 +77,7 @@ class ViewServer:
         self._build_controls()
         home = self._look_at()
         self.server.initial_camera.position, self.server.initial_camera.look_at = home + CAMERA_OFFSET_M, home
-        self._follow: dict[int, FollowCamera] = {}  # per client: made by the simulation thread, dropped with its tab
+        self._follow: dict[int, FollowCamera] = {}  # per client: made as its tab connects, dropped with it
         self.server.on_client_connect(self._on_connect)
         self.server.on_client_disconnect(lambda client: self._follow.pop(client.client_id, None))
         self._thread = threading.Thread(target=self._run, name="footfall-view-sim", daemon=True)
@@ -173,7 +173,8 @@ class ViewServer:
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         look_at = self._look_at()
-        client.camera.position = look_at + CAMERA_OFFSET_M
+        follow = self._follow[client.client_id] = FollowCamera(CAMERA_OFFSET_M)
+        client.camera.position = follow.place(look_at)
         client.camera.look_at = look_at
 
     # --- controls ----------------------------------------------------------------------------
