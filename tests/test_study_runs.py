@@ -118,6 +118,14 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _command_line(pid: str) -> str:
+    """A process's command line; empty once it has gone (between listing /proc and reading it)."""
+    try:
+        return Path("/proc", pid, "cmdline").read_bytes().decode(errors="replace")
+    except (FileNotFoundError, ProcessLookupError):
+        return ""
+
+
 def test_a_kill_stops_the_study_and_its_training_run_which_saves(tmp_path):
     """SIGTERM to the study's process alone (a batch scheduler, `kill`): its training run stops too,
     saving its checkpoint, and the study says how to go on, exit 130."""
@@ -137,7 +145,7 @@ def test_a_kill_stops_the_study_and_its_training_run_which_saves(tmp_path):
         assert time.monotonic() < end and proc.poll() is None, "the first run never reached its first iteration"
         time.sleep(0.5)
     child = next(int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _alive(int(p.name))
-                 and str(out / "a" / "seed_0") in Path(p, "cmdline").read_bytes().decode(errors="replace"))
+                 and str(out / "a" / "seed_0") in _command_line(p.name))
     proc.terminate()
     stdout = proc.communicate(timeout=120)[0]
     assert proc.returncode == 130 and "run the same command again to go on" in stdout
