@@ -330,7 +330,7 @@ def test_the_follow_camera_takes_the_users_orbit_and_keeps_it():
     """A position the camera never sent is the user's (orbit, zoom): the orbit becomes it, and is
     kept over a walk from there."""
     camera = FollowCamera(np.array([-0.8, -1.0, 0.45]))
-    camera.position(np.array([-0.8, -1.0, 0.45]), np.zeros(3), np.zeros(3))
+    camera.position(camera.place(np.zeros(3)), np.zeros(3), np.zeros(3))  # the tab shows the camera sent
     users = np.array([0.5, -1.2, 0.9])  # dragged round to the right and up
     look_at = np.array([0.01, 0.0, 0.0])
     position = camera.position(users, np.zeros(3), look_at)
@@ -345,3 +345,33 @@ def test_a_tab_that_connects_after_a_walk_keeps_the_orbit_it_is_placed_on():
     camera = FollowCamera(offset)
     placed = camera.place(walked)
     assert camera.position(placed, np.zeros(3), walked) == pytest.approx(walked + offset)
+
+
+def test_a_loading_tabs_own_camera_is_not_the_users_orbit(ls):
+    """A tab still loading reports its own camera: the browser's default view (3 m out on each axis,
+    at the origin), then the server's initial one. Neither is the user's orbit, or the robot stays a
+    speck 5 m away for good; and Viser lists a tab before its connect handler has placed it, so the
+    draw loop leaves such a tab alone until then."""
+    from types import SimpleNamespace
+
+    from footfall.viewer.server import CAMERA_OFFSET_M, ViewServer
+
+    camera = FollowCamera(CAMERA_OFFSET_M)
+    placed = camera.place(np.zeros(3))
+    for position, look_at in ((np.full(3, 3.0), np.zeros(3)), (placed + [0.01, 0.0, 0.0], np.zeros(3))):
+        assert camera.position(position, look_at, np.zeros(3)) == pytest.approx(CAMERA_OFFSET_M)
+    camera.position(placed, np.zeros(3), np.zeros(3))  # now it shows the camera sent
+    users = np.array([0.5, -1.2, 0.9])
+    assert camera.position(users, np.zeros(3), np.zeros(3)) == pytest.approx(users)
+
+    view = ViewServer(_walking(ls), port=_free_port())
+    try:
+        tab = SimpleNamespace(client_id=7, camera=SimpleNamespace(position=np.full(3, 3.0), look_at=np.zeros(3)))
+        view.server.get_clients = lambda: {7: tab}
+        view._draw()  # listed, not yet connected
+        assert tab.camera.position == pytest.approx(np.full(3, 3.0)) and 7 not in view._follow
+        view._on_connect(tab)
+        view._draw()
+        assert tab.camera.position - tab.camera.look_at == pytest.approx(CAMERA_OFFSET_M)
+    finally:
+        view.stop()

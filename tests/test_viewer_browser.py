@@ -238,6 +238,9 @@ def test_a_click_on_the_ground_walks_a_turning_robot_there_over_the_plans_footpr
     # it set off from about as far from the spot as the click was, and got there standing
     assert 0.65 < max(r.get("plan_away", 0.0) for r in seen) < 0.95
     assert _readout(page)["falls"] == falls
+    # the camera followed it on its orbit: about 9000 of the robot's pixels there, 1300 on the browser's
+    # default 5 m orbit, which a tab's own camera reported while it loaded once set for good
+    assert _robot_pixels(page) > 4000
     # The footprints stay until a velocity command; counted with the robot stepping in place, so that
     # the count does not hang on how far a software renderer let it walk (test_viewer.py pins that
     # they are drawn when the plan starts). Eight footprints behind the robot are about 2000 pixels.

@@ -7,6 +7,10 @@ with the new one: an orbit read from it is off by the robot's motion over a fram
 add up over a walk (20 cm over a 0.8 m walk, measured; enough to lose the robot's footprints off
 the bottom of the view). So the orbit changes only where a client reports a position this camera
 did not send: the user's own orbit, zoom or pan.
+
+Nor is a report from before the client has shown a position this camera sent: a tab that is still
+loading reports the browser's default view (3 m out on each axis) or the server's initial one, and
+an orbit taken from the default keeps the robot a speck 5 m away for good.
 """
 
 from __future__ import annotations
@@ -23,12 +27,15 @@ class FollowCamera:
     def __init__(self, orbit_m: np.ndarray):
         self.orbit_m = np.asarray(orbit_m, dtype=float).copy()
         self._sent: deque[np.ndarray] = deque(maxlen=SENT_KEPT)
+        self._shown = False  # whether the client has reported a position sent here
 
     def position(self, reported_position: np.ndarray, reported_look_at: np.ndarray,
                  look_at: np.ndarray) -> np.ndarray:
         """Where the camera goes to look at `look_at`, given the client's last report."""
         reported_position = np.asarray(reported_position, dtype=float)
-        if not any(np.allclose(reported_position, p, rtol=0.0, atol=SAME_POSITION_M) for p in self._sent):
+        if any(np.allclose(reported_position, p, rtol=0.0, atol=SAME_POSITION_M) for p in self._sent):
+            self._shown = True
+        elif self._shown:
             self.orbit_m = reported_position - np.asarray(reported_look_at, dtype=float)  # the user moved it
         return self.place(look_at)
 

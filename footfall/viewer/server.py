@@ -145,8 +145,10 @@ class ViewServer:
             self._base_xy = state.base_pos[0, :2].numpy().astype(float)
             look_at = self._look_at()
             for client in self.server.get_clients().values():
-                follow = self._follow.get(client.client_id) or self._follow.setdefault(client.client_id,
-                                                                                     FollowCamera(CAMERA_OFFSET_M))
+                # Viser lists a client before its connect handler has run: that handler places it first
+                follow = self._follow.get(client.client_id)
+                if follow is None:
+                    continue
                 # Viser moves the target with the camera when the position is set, so the position goes first
                 client.camera.position = follow.position(client.camera.position, client.camera.look_at, look_at)
                 client.camera.look_at = look_at
