@@ -299,20 +299,34 @@ def _free_port() -> int:
 
 
 
+class _Clock:
+    """A clock the test moves: a frame's time at a time."""
+
+    def __init__(self):
+        self.now_s = 0.0
+
+    def __call__(self) -> float:
+        return self.now_s
+
+
 def _walk_camera(place, reports: list[str], position: np.ndarray, look_at: np.ndarray, steps: int = 100,
-                 walk_m: float = 1.0) -> np.ndarray:
-    """The orbit after a robot walks walk_m along x in `steps` frames from a camera at position
-    looking at look_at, with place(reported position, reported target, target) -> position; the
-    client reports each frame the camera as it holds it, in turn: "new" (both messages applied),
-    "half" (the new position, the old target) or "stale" (neither applied yet)."""
+                 walk_m: float = 1.0, clock: _Clock | None = None, frame_s: float = 1 / 30) -> np.ndarray:
+    """The orbit the camera is on (the last position sent minus its target) after a robot walks
+    walk_m along x in `steps` frames from a camera at position looking at look_at, with
+    place(reported position, reported target, target) -> position, or None for no move; the client
+    reports each frame the camera as it holds it, in turn: "new" (the last move applied), "half"
+    (its position with the target before it) or "stale" (the move before it)."""
     step = np.array([walk_m / steps, 0.0, 0.0])
-    previous = position
+    sent = previous = (position, look_at)
     for k in range(steps):
-        shown = {"new": (position, look_at), "half": (position, look_at - step),
-                 "stale": (previous, look_at - step)}[reports[k % len(reports)]]
-        previous, look_at = position, look_at + step
+        if clock is not None:
+            clock.now_s += frame_s
+        shown = {"new": sent, "half": (sent[0], previous[1]), "stale": previous}[reports[k % len(reports)]]
+        look_at = look_at + step
         position = place(*shown, look_at)
-    return position - look_at
+        if position is not None:
+            previous, sent = sent, (position, look_at)
+    return sent[0] - sent[1]
 
 
 def test_the_follow_camera_keeps_its_orbit_whatever_half_of_a_move_the_client_reports():
@@ -321,7 +335,9 @@ def test_the_follow_camera_keeps_its_orbit_whatever_half_of_a_move_the_client_re
     robot's motion on each such frame."""
     offset = np.array([-0.8, -1.0, 0.45])
     reports, start = ["new", "half", "stale", "half"], (offset, np.zeros(3))
-    assert _walk_camera(FollowCamera(offset).position, reports, *start) == pytest.approx(offset, abs=1e-9)
+    clock = _Clock()
+    assert _walk_camera(FollowCamera(offset, clock).position, reports, *start, clock=clock) == pytest.approx(offset,
+                                                                                                        abs=1e-9)
     readback = _walk_camera(lambda p, t, look_at: look_at + p - t, reports, *start)
     assert np.linalg.norm(readback - offset) > 0.2  # what it guards against: a quarter of the walk here
 
@@ -359,7 +375,8 @@ def test_a_loading_tabs_own_camera_is_not_the_users_orbit(ls):
     camera = FollowCamera(CAMERA_OFFSET_M)
     placed = camera.place(np.zeros(3))
     for position, look_at in ((np.full(3, 3.0), np.zeros(3)), (placed + [0.01, 0.0, 0.0], np.zeros(3))):
-        assert camera.position(position, look_at, np.zeros(3)) == pytest.approx(CAMERA_OFFSET_M)
+        assert camera.position(position, look_at, np.zeros(3)) is None  # left as it is, the placement on its way
+        assert camera.orbit_m == pytest.approx(CAMERA_OFFSET_M)
     camera.position(placed, np.zeros(3), np.zeros(3))  # now it shows the camera sent
     users = np.array([0.5, -1.2, 0.9])
     assert camera.position(users, np.zeros(3), np.zeros(3)) == pytest.approx(users)
@@ -375,3 +392,40 @@ def test_a_loading_tabs_own_camera_is_not_the_users_orbit(ls):
         assert tab.camera.position - tab.camera.look_at == pytest.approx(CAMERA_OFFSET_M)
     finally:
         view.stop()
+
+
+def test_the_follow_camera_waits_for_a_busy_browser_to_show_each_move(monkeypatch):
+    """A browser that renders in software on busy cores shows a move seconds late, and may report
+    the position it last drew with the newest target (a canvas resize reports between its frames).
+    The camera sends its next move only once the last is shown, or a second on: the moves do not
+    pile up and the orbit stays. Sent at the draw rate, such reports fall out of what is remembered
+    as sent, read as the user's, and each turns the orbit by the walk since."""
+    from footfall.viewer import follow
+
+    offset = np.array([-0.8, -1.0, 0.45])
+
+    def walk() -> tuple[np.ndarray, int]:
+        clock = _Clock()
+        camera = FollowCamera(offset, clock)
+        drawn = camera.place(np.zeros(3))
+        shown, inbox, sends, target = (drawn, np.zeros(3)), [], 0, np.zeros(3)
+        for frame in range(30 * 20):  # 20 s at 30 frames a second, walking 0.5 m/s
+            clock.now_s += 1 / 30
+            target = target + [0.5 / 30, 0.0, 0.0]
+            position = camera.position(*shown, target)
+            if position is not None:
+                inbox.append((position, target))
+                sends += 1
+            if inbox and frame % 90 == 89:  # a frame drawn every 3 s: the newest move shown
+                drawn, shown = inbox[-1][0], inbox[-1]
+                inbox.clear()
+            elif inbox:  # between frames: the position drawn with the newest target
+                shown = (drawn, inbox[-1][1])
+        return camera.orbit_m, sends
+
+    orbit, sends = walk()
+    assert orbit == pytest.approx(offset, abs=1e-9)
+    assert sends <= 20 + 20 / 3 + 1  # one a second while waiting, one as each move is shown
+    monkeypatch.setattr(follow, "RESEND_S", 0.0)  # a move every frame
+    orbit, sends = walk()
+    assert sends == 30 * 20 and np.linalg.norm(orbit - offset) > 0.5

@@ -149,8 +149,11 @@ class ViewServer:
                 follow = self._follow.get(client.client_id)
                 if follow is None:
                     continue
+                position = follow.position(client.camera.position, client.camera.look_at, look_at)
+                if position is None:  # the client has not shown the last move yet
+                    continue
                 # Viser moves the target with the camera when the position is set, so the position goes first
-                client.camera.position = follow.position(client.camera.position, client.camera.look_at, look_at)
+                client.camera.position = position
                 client.camera.look_at = look_at
 
     def _draw_footprints(self) -> None:
