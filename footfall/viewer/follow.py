@@ -45,13 +45,14 @@ class FollowCamera:
         client has not yet shown the last move (the camera is left as it is)."""
         reported_position = np.asarray(reported_position, dtype=float)
         sent = [np.allclose(reported_position, p, rtol=0.0, atol=SAME_POSITION_M) for p in self._sent]
+        waiting = self._clock() - self._sent_at_s < RESEND_S  # the last move sent may yet show (none: -inf)
         if any(sent):
             self._shown = True
-            if not sent[-1] and self._clock() - self._sent_at_s < RESEND_S:
+            if not sent[-1] and waiting:
                 return None  # an earlier move: the last one is still on its way
         elif self._shown:
             self.orbit_m = reported_position - np.asarray(reported_look_at, dtype=float)  # the user moved it
-        elif self._sent and self._clock() - self._sent_at_s < RESEND_S:
+        elif waiting:
             return None  # still loading: its own camera, until the placement arrives
         return self.place(look_at)
 
