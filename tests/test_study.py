@@ -51,6 +51,10 @@ def test_a_study_trains_every_seed_evaluates_it_and_resumes(tmp_path, capsys):
     readme = (out / "README.md").read_text()
     assert "| MAE [m/s] | t on the log |" in readme and "| tiny |" in readme and (out / "study.png").is_file()
     assert "## Stability analysis beside the measured tracking" in readme
+    # where the runs come from, each run's own record: a study gathered over sessions mixes commits and CPUs
+    from footfall.io import git_commit
+    assert (f"its runs trained at commit {git_commit()} (2 runs) on CPUs of torch capability "
+            f"{torch.backends.cpu.get_cpu_capability()} (2 runs)") in readme
     (out / "README.md").unlink()
     assert main(["study", "--out", str(out), "--render"]) == 0  # the tables from study.json alone
     assert (out / "README.md").read_text() == readme

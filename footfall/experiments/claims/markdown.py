@@ -28,10 +28,30 @@ def _verdict_cell(verdict) -> str:
     return f"**{verdict.heading}**" + (f": {verdict.why}" if verdict.why else "")
 
 
+def provenance(data: dict) -> str:
+    """Where a study's runs come from: the commits and the CPUs (torch's capability) they trained at,
+    from each run's record; a study gathered over several sessions mixes them. A study.json from
+    before runs recorded them says only where it was gathered."""
+    seeds = [r for c in data["configurations"].values() for r in c["seeds"].values()]
+    if not seeds or any("trained_at" not in r for r in seeds):
+        return f"gathered with the code of {data['git_commit']}"
+
+    def counted(key: str, one: str, several: str) -> str:
+        counts: dict[str, int] = {}
+        for r in seeds:
+            counts[r[key] or "unknown"] = counts.get(r[key] or "unknown", 0) + 1
+        return (f"{several if len(counts) > 1 else one} "
+                + ", ".join(f"{k} ({n} run{'s' if n > 1 else ''})" for k, n in sorted(counts.items())))
+
+    return (f"its runs trained at {counted('trained_at', 'commit', 'commits')} on "
+            f"{counted('cpu_capability', 'CPUs of torch capability', 'CPUs of torch capabilities')}, "
+            f"gathered at {data['git_commit']}")
+
+
 def _study_line(data: dict, commit: bool = True) -> str:
     cfg = config_from_data(data)
     # The study's commit reads as its own, apart from the report's "Generated ... at commit" line.
-    code = f", all its runs trained and evaluated with the code of {data['git_commit']}" if commit else ""
+    code = f", {provenance(data)}" if commit else ""
     start = f"continued from {data['continued_from']}" if data.get("continued_from") else "from scratch"
     return (f"`footfall study`: {cfg.seeds} seeds per configuration, {cfg.iterations} iterations each {start}, "
             f"evaluated in {cfg.sim}{code}")

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from footfall.experiments import BEYOND_PAPER, EVALUATIONS, EXPERIMENTS, gaps, protocol_for, push, rough
-from footfall.experiments.claims.markdown import claims_by_budget, claims_table
+from footfall.experiments.claims.markdown import claims_by_budget, claims_table, provenance
 from footfall.experiments.report.entries import (ENTRIES, PAPER_ENTRIES, ROBOT_EXPERIMENTS, SIM_NAMES, SIMS, column,
                                                  figure, of_robot, robots_of)
 from footfall.errors import UsageError
@@ -159,7 +159,7 @@ def _study_section(study: dict | None) -> list[str]:
     seeds = len(next(iter(configs.values()))["seeds"])
     return ["## Seeds and intervals (`footfall study`)", "",
             f"{', '.join(configs)}: {seeds} seeds each, {study['iterations']} iterations from scratch, "
-            f"evaluated in {study['sim']}, all trained and evaluated with the code of {study['git_commit']}. "
+            f"evaluated in {study['sim']}, {provenance(study)}. "
             "Every metric with its 95 % interval over the seeds (Wilson for proportions, Student's t on the log "
             "for positive quantities), the answers to the paper's questions and every other pair: "
             "[study/README.md](study/README.md); every seed's numbers: [study/study.json](study/study.json). A "

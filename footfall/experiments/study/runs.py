@@ -226,7 +226,9 @@ def collect(cfg: StudyConfig, root: Path, tasks: dict) -> dict:
             bar = meta.get("walking_bar")
             record = {"samples": meta["samples"], "training_min": meta["wall_clock_s"] / 60,
                       "bar_samples": bar["samples"] if bar else None,
-                      "bar_training_min": bar["wall_clock_s"] / 60 if bar else None}
+                      "bar_training_min": bar["wall_clock_s"] / 60 if bar else None,
+                      "trained_at": meta.get("git_commit"),
+                      "cpu_capability": (meta.get("precision") or {}).get("capability")}
             out["training_min"] += (meta["wall_clock_s"] + meta.get("check_wall_clock_s", 0.0)) / 60
             record["summaries"], minutes = _summaries(cfg, d)
             out["evaluation_min"] += minutes
