@@ -84,8 +84,10 @@ def test_every_figure_of_the_report_is_reachable_and_has_a_caption(report):
     its one-line caption (an italic line)."""
     readme = report / "README.md"
     linked = {(report / t).resolve() for t in _links(readme)}
-    nested = report / "study"  # the study's figures are its own README's
-    unreached = [_id(p) for p in report.rglob("*.png") if nested not in p.parents and p.resolve() not in linked]
+    from footfall.experiments.report.runs import STUDY_FOLDERS
+    nested = {report / folder for folder in STUDY_FOLDERS.values()}  # a study's figures are its own README's
+    unreached = [_id(p) for p in report.rglob("*.png")
+                 if not nested & set(p.parents) and p.resolve() not in linked]
     assert not unreached, f"figures {_id(readme)} does not reach: {unreached}"
     lines = readme.read_text().splitlines()
     for k, line in enumerate(lines):
