@@ -287,7 +287,7 @@ def test_the_report_is_a_loop_over_the_experiments_sections(report_robots):
 
 
 def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsys, report_robots):
-    """report/README.md is what its JSON files render to (`footfall report --out report --render
+    """report/README.md is what its JSON files and studies render to (`footfall report --out report --render
     --force`), and `footfall report` refuses to write into it without --force."""
     from pathlib import Path
 
@@ -298,7 +298,8 @@ def test_the_committed_report_renders_from_its_json_and_is_not_overwritten(capsy
     runs = report_runs.stored_runs(root)
     text = markdown.render_markdown(runs, report_runs.ran_quick(runs),
                                     sum(d.get("wall_clock_s", 0.0) for d in runs.values()), root,
-                                    report_runs.read_study(root / "study"), report_runs.stale_columns(root))
+                                    report_runs.read_study(root / "study"), report_runs.stale_columns(root),
+                                    report_runs.read_study(root / "study_long", report_runs.BUDGET_FLAG))
     assert text == (root / "README.md").read_text()
     single_seed = text.split("ranks nothing on its own")[1]
     assert not any(word in single_seed for word in (" better", "worse", "improves", "agrees with"))
