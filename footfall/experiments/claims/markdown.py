@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections import Counter
 from pathlib import Path
 
 from footfall.experiments.claims.verdicts import (ALPHA, DIAGNOSES, HOLDS, NOT_COMPARABLE, PAIRS, RATE_MARGIN,
@@ -37,9 +38,7 @@ def provenance(data: dict) -> str:
         return f"gathered with the code of {data['git_commit']}"
 
     def counted(key: str, one: str, several: str) -> str:
-        counts: dict[str, int] = {}
-        for r in seeds:
-            counts[r[key] or "unknown"] = counts.get(r[key] or "unknown", 0) + 1
+        counts = Counter(r[key] or "unknown" for r in seeds)
         return (f"{several if len(counts) > 1 else one} "
                 + ", ".join(f"{k} ({n} run{'s' if n > 1 else ''})" for k, n in sorted(counts.items())))
 
